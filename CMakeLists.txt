@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.16)
+project(voxlum C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(VL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VL_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(VL_CORE_ONLY "Build only the portable core and its numerics tests (cross builds)" OFF)
+
+# -ffp-contract=off: no fused multiply-add, so double-precision setup code gives the
+# same bits on x86-64, armhf and aarch64.
+add_compile_options(-Wall -Wextra -Werror -ffp-contract=off -D_POSIX_C_SOURCE=200809L)
+if(VL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+enable_testing()
+
+# The portable core: no OS headers, no stdio.
+file(GLOB VL_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
+add_library(voxlum_core STATIC ${VL_CORE_SOURCES})
+target_include_directories(voxlum_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(voxlum_core PUBLIC m)
+
+if(NOT VL_CORE_ONLY)
+  find_package(ZLIB REQUIRED)
+  find_package(PNG REQUIRED)
+  find_package(Threads REQUIRED)
+
+  # File formats shared by the tools and the kiosk.
+  file(GLOB VL_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/io/*.c)
+  add_library(voxlum_io STATIC ${VL_IO_SOURCES})
+  target_include_directories(voxlum_io PUBLIC ${CMAKE_SOURCE_DIR}/io)
+  target_link_libraries(voxlum_io PUBLIC voxlum_core ZLIB::ZLIB PNG::PNG)
+
+  # The desktop tool.
+  file(GLOB VL_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.c)
+  add_executable(voxlum ${VL_HOST_SOURCES})
+  target_include_directories(voxlum PRIVATE ${CMAKE_SOURCE_DIR}/host)
+  target_link_libraries(voxlum PRIVATE voxlum_io Threads::Threads)
+endif()
+
+# Further parts (tests, firmware, fuzzers) each add a fragment here.
+file(GLOB VL_PARTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cmake/parts/*.cmake)
+list(SORT VL_PARTS)
+foreach(part ${VL_PARTS})
+  include(${part})
+endforeach()

@@ -1,0 +1,44 @@
+/* What the voxlum subcommands share: loading a scene with overrides, its volume, a frame. */
+#ifndef VL_CLI_H
+#define VL_CLI_H
+
+#include <stdio.h>
+#include "vl_io.h"
+#include "render.h"
+#include "volume.h"
+
+/* A loaded scene, ready to render: the scene, its raw volume and the core volume. */
+typedef struct {
+    char path[VL_PATH_MAX];
+    char dir[VL_PATH_MAX];      /* directory of the scene file */
+    vl_scene scene;
+    vl_raw_volume raw;
+    vl_volume *volume;
+} vl_cli_scene;
+
+/* Loads the scene file, applies the --set overrides (sets[0..n_sets)), loads its
+ * volume. Prints one line to stderr and returns non-zero on failure. */
+int vl_cli_scene_open(vl_cli_scene *cs, const char *path, char **sets, int n_sets);
+void vl_cli_scene_close(vl_cli_scene *cs);
+
+/* Collects "--set section.key=value" and "--set=..." arguments; returns the count. */
+int vl_cli_collect_sets(int argc, char **argv, char **sets, int max_sets);
+
+/* Renders a prepared frame on `threads` threads (0 = one per core). Returns samples. */
+uint64_t vl_cli_render_frame(vl_renderer *r, uint32_t threads);
+uint32_t vl_cli_cpu_count(void);
+
+double vl_cli_now_ms(void);
+
+/* Every subcommand: argv[0] is the subcommand's name. */
+typedef int (*vl_cmd_fn)(int argc, char **argv);
+int vl_cmd_render(int argc, char **argv);
+int vl_cmd_reference(int argc, char **argv);
+int vl_cmd_info(int argc, char **argv);
+int vl_cmd_bench(int argc, char **argv);
+int vl_cmd_compare(int argc, char **argv);
+int vl_cmd_accuracy(int argc, char **argv);
+int vl_cmd_capture(int argc, char **argv);
+int vl_cmd_knobs(int argc, char **argv);
+
+#endif

@@ -1,0 +1,73 @@
+/* File formats shared by the tools and the kiosk: volumes, scene files, images. */
+#ifndef VL_IO_H
+#define VL_IO_H
+
+#include <stdint.h>
+#include <stddef.h>
+#include "vl_types.h"
+#include "scene.h"
+
+/* One line naming the file and the problem, e.g. "head.nhdr:7: sizes: expected 3 values". */
+typedef struct {
+    char msg[512];
+} vl_err;
+
+/* Fills err->msg (printf-style) and returns code, so callers can `return vl_fail(...)`. */
+int vl_fail(vl_err *err, int code, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+/* A volume as read from a file: samples in host byte order, x fastest, then y, then z. */
+typedef struct {
+    uint32_t dims[3];
+    double spacing[3];          /* physical units per voxel (1 when the file says nothing) */
+    vl_sample_type type;
+    void *data;                 /* dims[0]*dims[1]*dims[2] samples of `type` */
+    double data_min, data_max;  /* over all samples (NaN-free: NaN samples are an error) */
+} vl_raw_volume;
+
+/* Largest volume the readers accept, checked before any large allocation. */
+#define VL_MAX_DIM 16384u
+#define VL_MAX_VOXELS ((uint64_t)1 << 31)
+
+/* NRRD: attached or detached header, raw or gzip, see io/nrrd.c for what is supported. */
+int vl_nrrd_load(const char *path, vl_raw_volume *out, vl_err *err);
+/* Headerless raw file. */
+int vl_rawfile_load(const char *path, const uint32_t dims[3], vl_sample_type type,
+                    vl_endian endian, uint64_t byte_skip, const double spacing[3],
+                    vl_raw_volume *out, vl_err *err);
+/* What a scene's [volume] section names: NRRD when the file says NRRD, else raw with
+ * the section's dims/type. Relative paths are resolved against scene_dir (may be NULL). */
+int vl_volume_file_load(const vl_scene_volume *sv, const char *scene_dir,
+                        vl_raw_volume *out, vl_err *err);
+void vl_raw_volume_free(vl_raw_volume *v);
+/* Sample i as a double, in data units. */
+double vl_raw_volume_value(const vl_raw_volume *v, size_t i);
+
+/* Scene files (io/scene_file.c). Parsing a buffer never touches the file system. */
+int vl_scene_parse(const char *text, size_t len, const char *name, vl_scene *out, vl_err *err);
+int vl_scene_load(const char *path, vl_scene *out, vl_err *err);
+/* "section.key=value", as given to --set. */
+int vl_scene_override(vl_scene *s, const char *assignment, vl_err *err);
+/* Writes a scene back as text that vl_scene_parse reads to the same struct. */
+int vl_scene_format(const vl_scene *s, char *buf, size_t len);
+
+/* Images (io/image.c). Float images are linear RGB, rows top to bottom in memory. */
+typedef struct {
+    uint32_t width, height;
+    uint32_t channels;          /* 1 or 3 */
+    float *pixels;              /* width*height*channels, 0..1 for 8-bit sources */
+} vl_image;
+int vl_image_load(const char *path, vl_image *out, vl_err *err);       /* PNG, PGM, PPM, PFM */
+int vl_image_save_pfm(const char *path, const vl_image *img, vl_err *err);
+/* 8-bit pixels, rows top to bottom: PNG (by extension .png), PGM (1 channel) or PPM (3). */
+int vl_image_save_u8(const char *path, const uint8_t *px, uint32_t width, uint32_t height,
+                     uint32_t channels, vl_err *err);
+void vl_image_free(vl_image *img);
+
+typedef struct {
+    double rmse, psnr_db, max_abs;  /* on 0..1 values over all channels */
+    double share_over_1_255;        /* share of pixels with any channel off by more than 1/255 */
+} vl_image_diff;
+int vl_image_compare(const vl_image *a, const vl_image *b, vl_image_diff *out, vl_err *err);
+
+#endif

@@ -1,0 +1,48 @@
+/* Camera: where the eye is and which ray each pixel casts, in the volume's physical units. */
+#ifndef VL_CAMERA_H
+#define VL_CAMERA_H
+
+#include <stdint.h>
+#include "scene.h"
+
+/*
+ * The volume's box is [0, dims*spacing] on each axis; the camera looks at its centre.
+ * At azimuth 0, elevation 0 the eye is on the +z side looking along -z, image x = +x,
+ * image y = +y (row 0 is the top). Positive azimuth swings the eye about +y towards +x;
+ * positive elevation raises it towards +y. The eye direction (from the centre) is
+ * (sin az cos el, sin el, cos az cos el); image x stays horizontal.
+ *
+ * Rays: orthographic rays start on the plane through the centre, perpendicular to the
+ * view, and t may be negative; perspective rays start at the eye (t >= 0). In both, t is
+ * the physical distance along the unit direction, so samples at t = k * step lie on
+ * planes (orthographic) or spheres around the eye (perspective).
+ *
+ * All arithmetic is IEEE double with no library calls (own sine and cosine), so every
+ * architecture computes the same rays bit for bit.
+ */
+typedef struct {
+    vl_projection projection;
+    uint32_t width, height;
+    double box[3];          /* physical size of the volume's box */
+    double centre[3];
+    double eye[3];          /* perspective: the eye; orthographic: the centre */
+    double right[3], up[3], forward[3];
+    double pixel;           /* orthographic: physical size of a pixel; perspective: tan per pixel */
+    double vox_len;         /* the "voxel" length unit: the smallest spacing */
+    double t_min;           /* lowest t a ray may have: -inf (ortho) or 0 (perspective) */
+} vl_camera;
+
+int vl_camera_setup(vl_camera *cam, const vl_scene_camera *sc, const uint32_t dims[3],
+                    const double spacing[3], uint32_t width, uint32_t height);
+/* Ray of pixel (px, py): origin and unit direction, physical units. */
+void vl_camera_ray(const vl_camera *cam, double px, double py, double origin[3], double dir[3]);
+/* Clip o + t d (t >= t_min) to the box; 1 and [t_in, t_out] if it crosses, else 0. */
+int vl_box_clip(const double box[3], const double o[3], const double d[3], double t_min,
+                double *t_in, double *t_out);
+
+/* Deterministic sine and cosine of an angle in degrees (same bits on every target). */
+double vl_sin_deg(double deg);
+double vl_cos_deg(double deg);
+double vl_sqrt(double x);
+
+#endif

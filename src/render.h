@@ -1,0 +1,47 @@
+/* The renderer: one frame = prepare once, then render tiles (any order, any thread). */
+#ifndef VL_RENDER_H
+#define VL_RENDER_H
+
+#include <stdint.h>
+#include <stddef.h>
+#include "scene.h"
+#include "volume.h"
+
+typedef struct {
+    uint32_t x, y, width, height;   /* pixels; y = 0 is the top row */
+} vl_area;
+
+typedef struct vl_renderer vl_renderer;
+
+/* Allocates everything a frame needs, for images up to max_width x max_height. */
+int vl_renderer_create(vl_renderer **out, const vl_volume *vol, uint32_t max_width,
+                       uint32_t max_height);
+void vl_renderer_destroy(vl_renderer *r);
+
+/* Per frame: camera, tables (rebuilt only if the transfer function or step changed),
+ * tile grid and the specialised sample loop. No allocation. */
+int vl_renderer_prepare(vl_renderer *r, const vl_scene *s);
+
+uint32_t vl_renderer_tile_count(const vl_renderer *r);
+vl_area vl_renderer_tile_area(const vl_renderer *r, uint32_t tile);
+
+/* Renders tile i into its accumulators. Thread-safe for distinct tiles.
+ * Returns the number of samples taken. */
+uint64_t vl_renderer_render_tile(vl_renderer *r, uint32_t tile);
+
+/* Converts tile i to a display format (row stride in bytes), with ordered dithering
+ * if the scene asks for it. Dithering uses image coordinates, so tiles agree. */
+void vl_renderer_tile_pixels(const vl_renderer *r, uint32_t tile, vl_format format,
+                             void *out, size_t stride);
+/* The whole image in a display format, rows top to bottom. */
+void vl_renderer_read_pixels(const vl_renderer *r, vl_format format, void *out, size_t stride);
+/* Linear RGB floats, width*height*3, rows top to bottom, not clamped or quantised. */
+void vl_renderer_read_float(const vl_renderer *r, float *rgb);
+
+size_t vl_format_bytes_per_pixel(vl_format f);
+
+/* Nominal sample count of the prepared frame: every sample every ray would take
+ * without early termination (for samples-per-second figures). */
+uint64_t vl_renderer_nominal_samples(const vl_renderer *r);
+
+#endif

@@ -1,0 +1,41 @@
+/* Transfer function: evaluation in data units, and the per-frame tables of the sample loops. */
+#ifndef VL_TF_H
+#define VL_TF_H
+
+#include <stdint.h>
+#include "scene.h"
+#include "volume.h"
+
+/* Colour and opacity per unit distance at a value (linear between points, constant beyond). */
+void vl_tf_eval(const vl_scene_transfer *tf, double value, double rgba[4]);
+
+/* Extinction per voxel for an opacity per unit distance: -ln(1 - a) / unit_vox; +inf for a = 1. */
+double vl_tf_extinction(double opacity, double unit_vox);
+
+/* Table index of a 16-bit sample: entries sit at q = i << VL_TF_SHIFT, looked up by nearest. */
+#define VL_TF_BITS 12
+#define VL_TF_SHIFT (16 - VL_TF_BITS)
+#define VL_TF_ROUND (1u << (VL_TF_SHIFT - 1))
+#define VL_TF_ENTRIES ((1u << VL_TF_BITS) + 1)
+
+typedef struct {
+    uint32_t alpha_q30;     /* opacity of one full step */
+    uint32_t ca_q30[3];     /* colour times that opacity */
+} vl_tf_step_entry;
+
+typedef struct {
+    uint32_t rho_q20;       /* extinction per voxel, VL_RHO_OPAQUE_Q20 for opacity 1 */
+    uint32_t c_q30[3];      /* colour */
+} vl_tf_rho_entry;
+
+typedef struct {
+    vl_tf_step_entry step[VL_TF_ENTRIES];
+    vl_tf_rho_entry rho[VL_TF_ENTRIES];
+    double step_vox;        /* the step the table was built for */
+} vl_tf_table;
+
+/* Build both tables for a step (voxels) under the volume's value map. */
+void vl_tf_table_build(vl_tf_table *t, const vl_scene_transfer *tf, vl_value_map map,
+                       double step_vox);
+
+#endif

@@ -1,0 +1,60 @@
+/* The volume: voxels quantised to 16 bits by an exact value map, taking slices one at a time. */
+#ifndef VL_VOLUME_H
+#define VL_VOLUME_H
+
+#include <stdint.h>
+#include <stddef.h>
+#include "vl_types.h"
+
+/*
+ * Data value = offset + scale * q, for q = 0..65535. For integer data whose range
+ * fits in 16 bits the scale is a power of two (exact); otherwise the range is
+ * spread linearly over 0..65535. Samples outside the map clamp (and are counted).
+ */
+typedef struct {
+    double offset;
+    double scale;
+    int shift;          /* >= 0: q = (v - offset) << shift exactly; -1: generic rounding */
+} vl_value_map;
+
+/* The map for data known to lie in [lo, hi] (for a file: its min and max). */
+vl_value_map vl_value_map_for_range(vl_sample_type type, double lo, double hi);
+/* The map for a stream of this type before any data are seen: the type's full range. */
+vl_value_map vl_value_map_for_type(vl_sample_type type);
+
+typedef struct {
+    uint64_t slices_received;
+    uint64_t slices_dropped;     /* wrong size, z out of range, sequence gaps */
+    uint64_t samples_clamped;    /* outside the value map */
+} vl_volume_counters;
+
+typedef struct vl_volume vl_volume;
+
+int vl_volume_create(vl_volume **out, const uint32_t dims[3], const double spacing[3],
+                     vl_value_map map);
+void vl_volume_destroy(vl_volume *v);
+
+/* Stores slice z (dims[0]*dims[1] samples of `type`, host byte order, x fastest).
+ * seq is the source's sequence number (gaps are counted as drops). */
+int vl_volume_put_slice(vl_volume *v, uint32_t z, const void *pixels, vl_sample_type type,
+                        uint64_t seq);
+/* Stores a whole volume (dims[2] slices). */
+int vl_volume_put_all(vl_volume *v, const void *samples, vl_sample_type type);
+
+const uint32_t *vl_volume_dims(const vl_volume *v);
+const double *vl_volume_spacing(const vl_volume *v);
+vl_value_map vl_volume_map(const vl_volume *v);
+vl_volume_counters vl_volume_get_counters(const vl_volume *v);
+/* Generation of slice z: bumped every time the slice is written (0 = never written). */
+uint64_t vl_volume_slice_generation(const vl_volume *v, uint32_t z);
+
+/* The padded voxel array the sample loops read: (dims + 2) on each axis, the border
+ * replicating the edge voxels, so clamping to the edge costs nothing per sample. */
+typedef struct {
+    const uint16_t *q16;        /* points at padded voxel (0, 0, 0) */
+    size_t stride_y, stride_z;  /* in samples */
+    uint32_t dims[3];           /* unpadded */
+} vl_voxels;
+vl_voxels vl_volume_voxels(const vl_volume *v);
+
+#endif
