@@ -70,4 +70,11 @@ typedef struct {
 } vl_image_diff;
 int vl_image_compare(const vl_image *a, const vl_image *b, vl_image_diff *out, vl_err *err);
 
+/* Largest image the readers accept, checked before any large allocation. */
+#define VL_IMAGE_MAX_SIDE 65536u
+#define VL_IMAGE_MAX_PIXELS ((uint64_t)1 << 28)
+/* Decodes a PNG, PGM, PPM or PFM file held in memory (what vl_image_load does after
+ * reading the file; the fuzzer's entry point). `name` only labels error messages. */
+int vl_image_decode(const void *buf, size_t len, const char *name, vl_image *out, vl_err *err);
+
 #endif
