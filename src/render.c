@@ -1,0 +1,253 @@
+/* The renderer: per-frame preparation, per-pixel ray setup, tiles and their accumulators. */
+#include <math.h>
+#include <string.h>
+#include "render.h"
+#include "camera.h"
+#include "raycast.h"
+#include "render_internal.h"
+#include "tf.h"
+#include "vl_alloc.h"
+#include "vl_error.h"
+#include "vl_fixed.h"
+
+struct vl_renderer {
+    const vl_volume *vol;
+    uint32_t max_width, max_height;
+    vl_accum *accum;            /* per-tile blocks: tile t's pixels are contiguous */
+    vl_tf_table *tf;
+    int tf_valid;               /* tf holds the table for tf_source at tf->step_vox */
+    vl_scene_transfer tf_source;
+
+    vl_camera cam;
+    vl_scene_render rs;
+    uint32_t tile, tiles_x, tiles_y;
+    double step_phys;
+    vl_loop_ctx ctx;
+    vl_ray_loop loop;
+};
+
+int vl_renderer_create(vl_renderer **out, const vl_volume *vol, uint32_t max_width,
+                       uint32_t max_height)
+{
+    if (!vol || !max_width || !max_height || max_width > 16384 || max_height > 16384)
+        return VL_ERR_ARG;
+    vl_renderer *r = vl_calloc(1, sizeof *r);
+    if (!r)
+        goto fail;
+    r->accum = vl_calloc((size_t)max_width * max_height, sizeof *r->accum);
+    if (!r->accum)
+        goto fail_renderer;
+    r->tf = vl_calloc(1, sizeof *r->tf);
+    if (!r->tf)
+        goto fail_accum;
+    r->vol = vol;
+    r->max_width = max_width;
+    r->max_height = max_height;
+    *out = r;
+    return VL_OK;
+
+fail_accum:
+    vl_free(r->accum);
+fail_renderer:
+    vl_free(r);
+fail:
+    return VL_ERR_NOMEM;
+}
+
+void vl_renderer_destroy(vl_renderer *r)
+{
+    if (!r)
+        return;
+    vl_free(r->tf);
+    vl_free(r->accum);
+    vl_free(r);
+}
+
+static int same_transfer(const vl_scene_transfer *a, const vl_scene_transfer *b)
+{
+    return a->unit_vox == b->unit_vox && a->n_points == b->n_points &&
+           !memcmp(a->points, b->points, (size_t)a->n_points * sizeof a->points[0]);
+}
+
+static uint32_t unit_to_q30(double x)
+{
+    x = x < 0 ? 0 : x > 1 ? 1 : x;
+    return (uint32_t)(x * VL_ONE_Q30 + 0.5);
+}
+
+int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
+{
+    const vl_scene_render *rs = &s->render;
+    if (rs->width > r->max_width || rs->height > r->max_height || !rs->tile ||
+        !(rs->step_vox > 0) || !(s->transfer.unit_vox > 0) ||
+        !(rs->termination >= 0 && rs->termination < 1))
+        return VL_ERR_ARG;
+    const uint32_t *dims = vl_volume_dims(r->vol);
+    int rc = vl_camera_setup(&r->cam, &s->camera, dims, vl_volume_spacing(r->vol), rs->width,
+                             rs->height);
+    if (rc)
+        return rc;
+    r->rs = *rs;
+    r->tile = rs->tile;
+    r->tiles_x = (rs->width + rs->tile - 1) / rs->tile;
+    r->tiles_y = (rs->height + rs->tile - 1) / rs->tile;
+    r->step_phys = rs->step_vox * r->cam.vox_len;
+
+    if (!r->tf_valid || r->tf->step_vox != rs->step_vox ||
+        !same_transfer(&r->tf_source, &s->transfer)) {
+        vl_tf_table_build(r->tf, &s->transfer, vl_volume_map(r->vol), rs->step_vox);
+        r->tf_source = s->transfer;
+        r->tf_valid = 1;
+    }
+
+    r->ctx.vox = vl_volume_voxels(r->vol);
+    r->ctx.tf = r->tf;
+    r->ctx.t_stop_q30 = (uint32_t)(rs->termination * VL_ONE_Q30);
+    for (int c = 0; c < 3; c++)
+        r->ctx.background_q30[c] = unit_to_q30(rs->background[c]);
+    vl_loop_kind kind = rs->order == VL_FRONT_TO_BACK
+                            ? (rs->interpolation == VL_NEAREST ? VL_LOOP_FTB_NEAREST
+                                                               : VL_LOOP_FTB_TRILINEAR)
+                            : (rs->interpolation == VL_NEAREST ? VL_LOOP_BTF_NEAREST
+                                                               : VL_LOOP_BTF_TRILINEAR);
+    r->loop = vl_raycast_loop(kind);
+    return VL_OK;
+}
+
+uint32_t vl_renderer_tile_count(const vl_renderer *r)
+{
+    return r->tiles_x * r->tiles_y;
+}
+
+vl_area vl_renderer_tile_area(const vl_renderer *r, uint32_t tile)
+{
+    vl_area a;
+    a.x = (tile % r->tiles_x) * r->tile;
+    a.y = (tile / r->tiles_x) * r->tile;
+    a.width = r->rs.width - a.x < r->tile ? r->rs.width - a.x : r->tile;
+    a.height = r->rs.height - a.y < r->tile ? r->rs.height - a.y : r->tile;
+    return a;
+}
+
+/* Tiles are stored band by band: the bands above, then the tiles to the left in this band. */
+static vl_accum *tile_accum(const vl_renderer *r, const vl_area *a)
+{
+    return r->accum + (size_t)a->y * r->rs.width + (size_t)a->x * a->height;
+}
+
+static int64_t to_q32(double x)
+{
+    return (int64_t)floor(x * 4294967296.0 + 0.5);
+}
+
+/* Padded voxel-index coordinate of a physical point: voxel i's centre is at i + 1. */
+static void to_index_q32(const vl_renderer *r, const double o[3], const double d[3], double t,
+                         int64_t out[3])
+{
+    const double *sp = vl_volume_spacing(r->vol);
+    const uint32_t *dims = vl_volume_dims(r->vol);
+    for (int a = 0; a < 3; a++) {
+        double u = (o[a] + t * d[a]) / sp[a] + 0.5;
+        /* the box spans [0.5, dims + 0.5]: rounding must not leave the padding */
+        double hi = dims[a] + 0.5;
+        u = u < 0.5 ? 0.5 : u > hi ? hi : u;
+        out[a] = to_q32(u);
+    }
+}
+
+static uint32_t len_to_q16(double len_phys, double vox_len)
+{
+    double q = len_phys / vox_len * 65536.0 + 0.5;
+    return q < 1 ? 0 : q > 4294967295.0 ? 0xffffffffu : (uint32_t)q;
+}
+
+/* Splits pixel (px, py)'s ray into partial and interior segments. 0 if it misses. */
+static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *ray)
+{
+    double o[3], d[3], t_in, t_out;
+    vl_camera_ray(&r->cam, px, py, o, d);
+    memset(ray, 0, sizeof *ray);
+    if (!vl_box_clip(r->cam.box, o, d, r->cam.t_min, &t_in, &t_out))
+        return 0;
+    double h = r->step_phys;
+    /* interior samples k own [(k - 1/2) h, (k + 1/2) h] entirely inside [t_in, t_out] */
+    double ka = ceil(t_in / h + 0.5), kb = floor(t_out / h - 0.5);
+    double front_end, back_start;
+    if (kb >= ka) {
+        front_end = (ka - 0.5) * h;
+        back_start = (kb + 0.5) * h;
+        ray->n = (uint32_t)(kb - ka + 1);
+        to_index_q32(r, o, d, ka * h, ray->pos_q32);
+        const double *sp = vl_volume_spacing(r->vol);
+        for (int a = 0; a < 3; a++)
+            ray->step_q32[a] = to_q32(h * d[a] / sp[a]);
+    } else if (kb == ka - 1) {
+        front_end = back_start = (ka - 0.5) * h; /* one cell boundary inside */
+    } else {
+        front_end = back_start = t_out;          /* the whole ray within one cell */
+    }
+    if (front_end > t_out)
+        front_end = t_out;
+    if (back_start < t_in)
+        back_start = t_in;
+    ray->end_len_q16[0] = len_to_q16(front_end - t_in, r->cam.vox_len);
+    ray->end_len_q16[1] = len_to_q16(t_out - back_start, r->cam.vox_len);
+    to_index_q32(r, o, d, 0.5 * (t_in + front_end), ray->end_pos_q32[0]);
+    to_index_q32(r, o, d, 0.5 * (back_start + t_out), ray->end_pos_q32[1]);
+    return 1;
+}
+
+static void background_pixel(const vl_renderer *r, vl_accum *acc)
+{
+    for (int c = 0; c < 3; c++)
+        acc->c_q30[c] = r->ctx.background_q30[c];
+    acc->t_q30 = VL_ONE_Q30;
+}
+
+uint64_t vl_renderer_render_tile(vl_renderer *r, uint32_t tile)
+{
+    vl_area a = vl_renderer_tile_area(r, tile);
+    vl_accum *acc = tile_accum(r, &a);
+    uint64_t taken = 0;
+    vl_ray_fx ray;
+    for (uint32_t y = 0; y < a.height; y++)
+        for (uint32_t x = 0; x < a.width; x++, acc++) {
+            if (setup_ray(r, a.x + x, a.y + y, &ray))
+                taken += r->loop(&r->ctx, &ray, acc);
+            else
+                background_pixel(r, acc);
+        }
+    return taken;
+}
+
+uint64_t vl_renderer_nominal_samples(const vl_renderer *r)
+{
+    uint64_t n = 0;
+    vl_ray_fx ray;
+    for (uint32_t y = 0; y < r->rs.height; y++)
+        for (uint32_t x = 0; x < r->rs.width; x++)
+            if (setup_ray(r, x, y, &ray))
+                n += ray.n + (ray.end_len_q16[0] != 0) + (ray.end_len_q16[1] != 0);
+    return n;
+}
+
+const vl_accum *vl_renderer_pixel(const vl_renderer *r, uint32_t x, uint32_t y)
+{
+    vl_area a = vl_renderer_tile_area(r, (y / r->tile) * r->tiles_x + x / r->tile);
+    return tile_accum(r, &a) + (size_t)(y - a.y) * a.width + (x - a.x);
+}
+
+void vl_renderer_read_float(const vl_renderer *r, float *rgb)
+{
+    for (uint32_t y = 0; y < r->rs.height; y++)
+        for (uint32_t x = 0; x < r->rs.width; x++) {
+            const vl_accum *p = vl_renderer_pixel(r, x, y);
+            for (int c = 0; c < 3; c++)
+                *rgb++ = (float)((double)p->c_q30[c] / VL_ONE_Q30);
+        }
+}
+
+int vl_renderer_dither(const vl_renderer *r)
+{
+    return r->rs.dither;
+}

@@ -1,0 +1,222 @@
+/* The volume: 16-bit quantised voxels in a padded array, written one slice at a time. */
+#include <stdlib.h>
+#include <string.h>
+#include <math.h>
+#include "volume.h"
+#include "vl_error.h"
+#include "vl_alloc.h"
+
+#define VL_VOLUME_MAX_DIM 16384u
+#define VL_VOLUME_MAX_PADDED ((uint64_t)1 << 31)
+
+struct vl_volume {
+    uint32_t dims[3];
+    double spacing[3];
+    vl_value_map map;
+    uint16_t *q16;              /* padded: (dims[0]+2) x (dims[1]+2) x (dims[2]+2) */
+    size_t stride_y, stride_z;
+    uint64_t *slice_generation; /* dims[2] */
+    int have_seq;
+    uint64_t last_seq;
+    vl_volume_counters counters;
+};
+
+static int is_integer_type(vl_sample_type t)
+{
+    return t == VL_U8 || t == VL_S8 || t == VL_U16 || t == VL_S16 || t == VL_U32 || t == VL_S32;
+}
+
+vl_value_map vl_value_map_for_range(vl_sample_type type, double lo, double hi)
+{
+    vl_value_map m;
+    if (!(hi >= lo)) {
+        lo = 0;
+        hi = 1;
+    }
+    if (is_integer_type(type) && hi - lo <= 65535.0) {
+        /* exact: q = (v - lo) << shift, the largest shift that keeps the range in 16 bits */
+        int shift = 0;
+        while (shift < 15 && (hi - lo) * (double)(2u << shift) <= 65535.0)
+            shift++;
+        m.offset = lo;
+        m.shift = shift;
+        m.scale = 1.0 / (double)(1u << shift);
+        return m;
+    }
+    m.offset = lo;
+    m.scale = hi > lo ? (hi - lo) / 65535.0 : 1.0;
+    m.shift = -1;
+    return m;
+}
+
+vl_value_map vl_value_map_for_type(vl_sample_type type)
+{
+    switch (type) {
+    case VL_U8: return vl_value_map_for_range(type, 0, 255);
+    case VL_S8: return vl_value_map_for_range(type, -128, 127);
+    case VL_U16: return vl_value_map_for_range(type, 0, 65535);
+    case VL_S16: return vl_value_map_for_range(type, -32768, 32767);
+    case VL_U32: return vl_value_map_for_range(type, 0, 4294967295.0);
+    case VL_S32: return vl_value_map_for_range(type, -2147483648.0, 2147483647.0);
+    default: return vl_value_map_for_range(type, 0, 1);
+    }
+}
+
+int vl_volume_create(vl_volume **out, const uint32_t dims[3], const double spacing[3],
+                     vl_value_map map)
+{
+    uint64_t padded = 1;
+    for (int i = 0; i < 3; i++) {
+        if (dims[i] == 0 || dims[i] > VL_VOLUME_MAX_DIM || !(spacing[i] > 0) ||
+            !isfinite(spacing[i]))
+            return VL_ERR_RANGE;
+        padded *= (uint64_t)dims[i] + 2;
+    }
+    if (padded > VL_VOLUME_MAX_PADDED || !(map.scale > 0))
+        return VL_ERR_RANGE;
+
+    vl_volume *v = vl_calloc(1, sizeof *v);
+    if (!v)
+        goto fail;
+    v->q16 = vl_calloc((size_t)padded, sizeof *v->q16);
+    if (!v->q16)
+        goto fail_volume;
+    v->slice_generation = vl_calloc(dims[2], sizeof *v->slice_generation);
+    if (!v->slice_generation)
+        goto fail_voxels;
+    memcpy(v->dims, dims, sizeof v->dims);
+    memcpy(v->spacing, spacing, sizeof v->spacing);
+    v->map = map;
+    v->stride_y = (size_t)dims[0] + 2;
+    v->stride_z = v->stride_y * ((size_t)dims[1] + 2);
+    *out = v;
+    return VL_OK;
+
+fail_voxels:
+    vl_free(v->q16);
+fail_volume:
+    vl_free(v);
+fail:
+    return VL_ERR_NOMEM;
+}
+
+void vl_volume_destroy(vl_volume *v)
+{
+    if (!v)
+        return;
+    vl_free(v->slice_generation);
+    vl_free(v->q16);
+    vl_free(v);
+}
+
+static double sample_value(const void *px, vl_sample_type type, size_t i)
+{
+    switch (type) {
+    case VL_U8: return ((const uint8_t *)px)[i];
+    case VL_S8: return ((const int8_t *)px)[i];
+    case VL_U16: return ((const uint16_t *)px)[i];
+    case VL_S16: return ((const int16_t *)px)[i];
+    case VL_U32: return ((const uint32_t *)px)[i];
+    case VL_S32: return ((const int32_t *)px)[i];
+    case VL_F32: return ((const float *)px)[i];
+    case VL_F64: return ((const double *)px)[i];
+    default: return 0;
+    }
+}
+
+/* One sample through the value map, clamped (and counted) outside it. */
+static uint16_t quantise(const vl_value_map *m, double v, uint64_t *clamped)
+{
+    double q;
+    if (m->shift >= 0)
+        q = (v - m->offset) * (double)(1u << m->shift); /* exact for integer data */
+    else
+        q = floor((v - m->offset) / m->scale + 0.5);
+    if (q >= 0 && q <= 65535)
+        return (uint16_t)q;
+    (*clamped)++;
+    return q > 0 ? 65535 : 0; /* NaN clamps to 0 */
+}
+
+/* Copies the edge voxels of row/slice z into the padding around it. */
+static void pad_slice(vl_volume *v, uint32_t zp)
+{
+    uint16_t *s = v->q16 + zp * v->stride_z;
+    uint32_t nx = v->dims[0], ny = v->dims[1];
+    for (uint32_t y = 1; y <= ny; y++) {
+        uint16_t *row = s + y * v->stride_y;
+        row[0] = row[1];
+        row[nx + 1] = row[nx];
+    }
+    memcpy(s, s + v->stride_y, v->stride_y * sizeof *s);
+    memcpy(s + (ny + 1) * v->stride_y, s + ny * v->stride_y, v->stride_y * sizeof *s);
+}
+
+static void store_slice(vl_volume *v, uint32_t z, const void *pixels, vl_sample_type type)
+{
+    uint32_t nx = v->dims[0], ny = v->dims[1];
+    uint32_t zp = z + 1;
+    uint16_t *s = v->q16 + zp * v->stride_z;
+    for (uint32_t y = 0; y < ny; y++) {
+        uint16_t *row = s + (y + 1) * v->stride_y + 1;
+        size_t base = (size_t)y * nx;
+        for (uint32_t x = 0; x < nx; x++)
+            row[x] = quantise(&v->map, sample_value(pixels, type, base + x),
+                              &v->counters.samples_clamped);
+    }
+    pad_slice(v, zp);
+    if (z == 0)
+        memcpy(v->q16, s, v->stride_z * sizeof *s);
+    if (z == v->dims[2] - 1)
+        memcpy(v->q16 + (zp + 1) * v->stride_z, s, v->stride_z * sizeof *s);
+    v->slice_generation[z]++;
+}
+
+int vl_volume_put_slice(vl_volume *v, uint32_t z, const void *pixels, vl_sample_type type,
+                        uint64_t seq)
+{
+    if (v->have_seq && seq > v->last_seq + 1)
+        v->counters.slices_dropped += seq - v->last_seq - 1;
+    if (!v->have_seq || seq > v->last_seq)
+        v->last_seq = seq;
+    v->have_seq = 1;
+    if (z >= v->dims[2] || !pixels || vl_type_size(type) == 0) {
+        v->counters.slices_dropped++;
+        return VL_ERR_ARG;
+    }
+    v->counters.slices_received++;
+    store_slice(v, z, pixels, type);
+    return VL_OK;
+}
+
+int vl_volume_put_all(vl_volume *v, const void *samples, vl_sample_type type)
+{
+    size_t slice_bytes = (size_t)v->dims[0] * v->dims[1] * vl_type_size(type);
+    if (!samples || !slice_bytes)
+        return VL_ERR_ARG;
+    for (uint32_t z = 0; z < v->dims[2]; z++) {
+        store_slice(v, z, (const char *)samples + z * slice_bytes, type);
+        v->counters.slices_received++;
+    }
+    return VL_OK;
+}
+
+const uint32_t *vl_volume_dims(const vl_volume *v) { return v->dims; }
+const double *vl_volume_spacing(const vl_volume *v) { return v->spacing; }
+vl_value_map vl_volume_map(const vl_volume *v) { return v->map; }
+vl_volume_counters vl_volume_get_counters(const vl_volume *v) { return v->counters; }
+
+uint64_t vl_volume_slice_generation(const vl_volume *v, uint32_t z)
+{
+    return z < v->dims[2] ? v->slice_generation[z] : 0;
+}
+
+vl_voxels vl_volume_voxels(const vl_volume *v)
+{
+    vl_voxels x;
+    x.q16 = v->q16;
+    x.stride_y = v->stride_y;
+    x.stride_z = v->stride_z;
+    memcpy(x.dims, v->dims, sizeof x.dims);
+    return x;
+}
