@@ -1,0 +1,177 @@
+/* `voxlum info`: what a volume file holds, in the units the scene file uses. */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "cli.h"
+#include "vl_error.h"
+#include "vl_volume.h"
+
+static void vl_info_usage(FILE *f)
+{
+    fprintf(f,
+            "usage: voxlum info FILE [--dims X,Y,Z --type T --endian little|big --skip N "
+            "--spacing A,B,C]\n"
+            "\n"
+            "Prints dims, sample type, value range, spacing and box size of a volume file.\n"
+            "NRRD files (.nrrd, .nhdr) describe themselves; a headerless raw file needs\n"
+            "--dims and --type (uint8 int8 uint16 int16 uint32 int32 float32 float64, or\n"
+            "the NRRD spellings), optionally --endian (default little), --skip (bytes\n"
+            "before the data, default 0) and --spacing (default 1,1,1).\n");
+}
+
+/* "--key value" or "--key=value"; returns the value and advances *i, or NULL. */
+static const char *vl_info_opt(int argc, char **argv, int *i, const char *key)
+{
+    size_t n = strlen(key);
+    if (strncmp(argv[*i], key, n) != 0)
+        return NULL;
+    if (argv[*i][n] == '=')
+        return argv[*i] + n + 1;
+    if (argv[*i][n] != '\0' || *i + 1 >= argc)
+        return NULL;
+    return argv[++*i];
+}
+
+static int vl_info_dims(const char *s, uint32_t dims[3])
+{
+    unsigned long v[3];
+    char *end;
+    for (int a = 0; a < 3; a++) {
+        errno = 0;
+        v[a] = strtoul(s, &end, 10);
+        if (end == s || errno || *s == '-' || v[a] == 0 || v[a] > VL_MAX_DIM)
+            return -1;
+        if (*end != (a < 2 ? ',' : '\0'))
+            return -1;
+        dims[a] = (uint32_t)v[a];
+        s = end + 1;
+    }
+    return 0;
+}
+
+static int vl_info_spacing(const char *s, double sp[3])
+{
+    char *end;
+    for (int a = 0; a < 3; a++) {
+        sp[a] = strtod(s, &end);
+        if (end == s || !(sp[a] > 0) || sp[a] > 1e300 || *end != (a < 2 ? ',' : '\0'))
+            return -1;
+        s = end + 1;
+    }
+    return 0;
+}
+
+static int vl_info_skip(const char *s, uint64_t *out)
+{
+    char *end;
+    errno = 0;
+    unsigned long long v = strtoull(s, &end, 10);
+    if (end == s || *end || errno || *s == '-')
+        return -1;
+    *out = v;
+    return 0;
+}
+
+static int vl_info_bad(const char *what, const char *value)
+{
+    fprintf(stderr, "voxlum info: %s: '%s' is not valid (voxlum info --help)\n", what, value);
+    return 1;
+}
+
+/* One option into sv; 1 when it was bad (already reported), -1 when it is not an option. */
+static int vl_info_parse_opt(int argc, char **argv, int *i, vl_scene_volume *sv)
+{
+    const char *v;
+    if ((v = vl_info_opt(argc, argv, i, "--dims"))) {
+        sv->has_dims = 1;
+        return vl_info_dims(v, sv->dims) ? vl_info_bad("--dims", v) : 0;
+    }
+    if ((v = vl_info_opt(argc, argv, i, "--type"))) {
+        sv->has_type = 1;
+        return vl_type_parse(v, &sv->type) ? vl_info_bad("--type", v) : 0;
+    }
+    if ((v = vl_info_opt(argc, argv, i, "--endian"))) {
+        sv->endian = !strcmp(v, "big") ? VL_ENDIAN_BIG : VL_ENDIAN_LITTLE;
+        return strcmp(v, "big") && strcmp(v, "little") ? vl_info_bad("--endian", v) : 0;
+    }
+    if ((v = vl_info_opt(argc, argv, i, "--skip")))
+        return vl_info_skip(v, &sv->byte_skip) ? vl_info_bad("--skip", v) : 0;
+    if ((v = vl_info_opt(argc, argv, i, "--spacing"))) {
+        sv->has_spacing = 1;
+        return vl_info_spacing(v, sv->spacing) ? vl_info_bad("--spacing", v) : 0;
+    }
+    return -1;
+}
+
+static int vl_info_args(int argc, char **argv, vl_scene_volume *sv, int *help)
+{
+    const char *file = NULL;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            *help = 1;
+            return 0;
+        }
+        int rc = vl_info_parse_opt(argc, argv, &i, sv);
+        if (rc > 0)
+            return 1;
+        if (rc == 0)
+            continue;
+        if (argv[i][0] == '-' || file) {
+            fprintf(stderr, "voxlum info: unexpected argument '%s' (voxlum info --help)\n",
+                    argv[i]);
+            return 1;
+        }
+        file = argv[i];
+    }
+    if (!file) {
+        fprintf(stderr, "voxlum info: no volume file given (voxlum info --help)\n");
+        return 1;
+    }
+    if (strlen(file) >= sizeof sv->file) {
+        fprintf(stderr, "voxlum info: %s: path too long\n", file);
+        return 1;
+    }
+    strcpy(sv->file, file);
+    return 0;
+}
+
+static void vl_info_print(const char *path, int is_nrrd, const vl_raw_volume *v)
+{
+    printf("file: %s\n", path);
+    printf("format: %s\n", is_nrrd ? "nrrd" : "raw");
+    printf("dims: %u %u %u\n", v->dims[0], v->dims[1], v->dims[2]);
+    printf("voxels: %llu\n",
+           (unsigned long long)v->dims[0] * v->dims[1] * (unsigned long long)v->dims[2]);
+    printf("type: %s\n", vl_type_name(v->type));
+    printf("range: %.10g %.10g\n", v->data_min, v->data_max);
+    printf("spacing: %.10g %.10g %.10g\n", v->spacing[0], v->spacing[1], v->spacing[2]);
+    printf("box: %.10g %.10g %.10g\n", v->dims[0] * v->spacing[0], v->dims[1] * v->spacing[1],
+           v->dims[2] * v->spacing[2]);
+    printf("units: transfer-function values are in data units (the range above); opacities "
+           "are per unit distance, in voxels (transfer unit_vox)\n");
+}
+
+int vl_cmd_info(int argc, char **argv)
+{
+    vl_scene_volume sv;
+    vl_raw_volume v;
+    vl_err err = {{0}};
+    int help = 0;
+    memset(&sv, 0, sizeof sv);
+    sv.endian = VL_ENDIAN_LITTLE;
+    if (vl_info_args(argc, argv, &sv, &help))
+        return 1;
+    if (help) {
+        vl_info_usage(stdout);
+        return 0;
+    }
+    int is_nrrd = vl_volume_file_is_nrrd(sv.file, &err);
+    if (is_nrrd >= 0 && vl_volume_file_load(&sv, NULL, &v, &err) >= 0) {
+        vl_info_print(sv.file, is_nrrd, &v);
+        vl_raw_volume_free(&v);
+        return 0;
+    }
+    fprintf(stderr, "voxlum info: %s\n", err.msg);
+    return 1;
+}

@@ -1,0 +1,171 @@
+/* Volume files as a scene names them: NRRD or headerless raw, plus what both readers share. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "vl_error.h"
+#include "vl_volume.h"
+
+int vl_volume_check_dims(const char *name, const uint32_t dims[3], vl_sample_type type,
+                         uint64_t *bytes, vl_err *err)
+{
+    size_t tsize = vl_type_size(type);
+    if (tsize == 0)
+        return vl_fail(err, VL_ERR_ARG, "%s: invalid sample type %d", name, (int)type);
+    for (int a = 0; a < 3; a++)
+        if (dims[a] == 0 || dims[a] > VL_MAX_DIM)
+            return vl_fail(err, VL_ERR_RANGE, "%s: size %u on axis %d is outside 1..%u",
+                           name, dims[a], a, VL_MAX_DIM);
+    /* Each factor is at most 2^14, so the product fits in 64 bits. */
+    uint64_t voxels = (uint64_t)dims[0] * dims[1] * dims[2];
+    if (voxels > VL_MAX_VOXELS)
+        return vl_fail(err, VL_ERR_RANGE,
+                       "%s: %u x %u x %u is %llu voxels, more than the %llu voxlum accepts",
+                       name, dims[0], dims[1], dims[2], (unsigned long long)voxels,
+                       (unsigned long long)VL_MAX_VOXELS);
+    if (voxels > SIZE_MAX / tsize)
+        return vl_fail(err, VL_ERR_RANGE, "%s: %llu voxels do not fit in memory here", name,
+                       (unsigned long long)voxels);
+    *bytes = voxels * tsize;
+    return VL_OK;
+}
+
+static int vl_host_is_big_endian(void)
+{
+    const uint16_t probe = 1;
+    return *(const uint8_t *)&probe == 0;
+}
+
+static void vl_swap_bytes(uint8_t *p, size_t count, size_t tsize)
+{
+    for (size_t i = 0; i < count; i++, p += tsize)
+        for (size_t a = 0, b = tsize - 1; a < b; a++, b--) {
+            uint8_t t = p[a];
+            p[a] = p[b];
+            p[b] = t;
+        }
+}
+
+double vl_raw_volume_value(const vl_raw_volume *v, size_t i)
+{
+    switch (v->type) {
+    case VL_U8: return ((const uint8_t *)v->data)[i];
+    case VL_S8: return ((const int8_t *)v->data)[i];
+    case VL_U16: return ((const uint16_t *)v->data)[i];
+    case VL_S16: return ((const int16_t *)v->data)[i];
+    case VL_U32: return ((const uint32_t *)v->data)[i];
+    case VL_S32: return ((const int32_t *)v->data)[i];
+    case VL_F32: return ((const float *)v->data)[i];
+    case VL_F64: return ((const double *)v->data)[i];
+    default: return NAN;
+    }
+}
+
+int vl_volume_finish(const char *name, vl_raw_volume *v, vl_endian file_endian, vl_err *err)
+{
+    size_t tsize = vl_type_size(v->type);
+    size_t count = (size_t)v->dims[0] * v->dims[1] * v->dims[2];
+    int host_big = vl_host_is_big_endian();
+    if (tsize > 1 && host_big != (file_endian == VL_ENDIAN_BIG))
+        vl_swap_bytes(v->data, count, tsize);
+    double lo = INFINITY, hi = -INFINITY;
+    for (size_t i = 0; i < count; i++) {
+        double x = vl_raw_volume_value(v, i);
+        if (!isfinite(x)) {
+            size_t nxy = (size_t)v->dims[0] * v->dims[1];
+            return vl_fail(err, VL_ERR_FORMAT,
+                           "%s: voxel (%zu,%zu,%zu) is %s; float data must be finite", name,
+                           i % v->dims[0], i % nxy / v->dims[0], i / nxy,
+                           isnan(x) ? "NaN" : "infinite");
+        }
+        if (x < lo)
+            lo = x;
+        if (x > hi)
+            hi = x;
+    }
+    v->data_min = lo;
+    v->data_max = hi;
+    return VL_OK;
+}
+
+void vl_raw_volume_free(vl_raw_volume *v)
+{
+    if (!v)
+        return;
+    free(v->data);
+    memset(v, 0, sizeof *v);
+}
+
+int vl_volume_file_is_nrrd(const char *path, vl_err *err)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return vl_fail(err, VL_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    char magic[4];
+    size_t n = fread(magic, 1, sizeof magic, f);
+    int bad = ferror(f);
+    fclose(f);
+    if (bad)
+        return vl_fail(err, VL_ERR_IO, "%s: read failed", path);
+    return n == sizeof magic && memcmp(magic, "NRRD", 4) == 0;
+}
+
+static int vl_resolve(const char *file, const char *dir, char *out, size_t len, vl_err *err)
+{
+    int n;
+    if (file[0] == '/' || !dir || !dir[0])
+        n = snprintf(out, len, "%s", file);
+    else
+        n = snprintf(out, len, "%s/%s", dir, file);
+    if (n < 0 || (size_t)n >= len)
+        return vl_fail(err, VL_ERR_RANGE, "%s: path too long", file);
+    return VL_OK;
+}
+
+/* A raw file has nothing but the scene to describe it, so dims and type must be given. */
+static int vl_volume_raw_load(const vl_scene_volume *sv, const char *path, vl_raw_volume *out,
+                              vl_err *err)
+{
+    static const double unit[3] = {1, 1, 1};
+    const char *missing = !sv->has_dims ? "dims" : !sv->has_type ? "type" : NULL;
+    if (missing)
+        return vl_fail(err, VL_ERR_ARG,
+                       "%s: not a NRRD file, and the raw volume key '%s' is missing "
+                       "(a raw file needs dims and type)", path, missing);
+    return vl_rawfile_load(path, sv->dims, sv->type, sv->endian, sv->byte_skip,
+                           sv->has_spacing ? sv->spacing : unit, out, err);
+}
+
+/* A NRRD header says its own dims; a scene that also gives dims must agree with it. */
+static int vl_volume_nrrd_load(const vl_scene_volume *sv, const char *path, vl_raw_volume *out,
+                               vl_err *err)
+{
+    int rc = vl_nrrd_load(path, out, err);
+    if (rc < 0 || !sv->has_dims)
+        return rc;
+    if (memcmp(sv->dims, out->dims, sizeof out->dims) != 0) {
+        rc = vl_fail(err, VL_ERR_FORMAT,
+                     "%s: the header says %u x %u x %u but [volume] dims say %u x %u x %u",
+                     path, out->dims[0], out->dims[1], out->dims[2], sv->dims[0], sv->dims[1],
+                     sv->dims[2]);
+        vl_raw_volume_free(out);
+    }
+    return rc;
+}
+
+int vl_volume_file_load(const vl_scene_volume *sv, const char *scene_dir, vl_raw_volume *out,
+                        vl_err *err)
+{
+    char path[VL_PATH_MAX];
+    memset(out, 0, sizeof *out);
+    if (!sv->file[0])
+        return vl_fail(err, VL_ERR_ARG, "[volume] section names no file");
+    int rc = vl_resolve(sv->file, scene_dir, path, sizeof path, err);
+    if (rc < 0)
+        return rc;
+    rc = vl_volume_file_is_nrrd(path, err);
+    if (rc < 0)
+        return rc;
+    return rc ? vl_volume_nrrd_load(sv, path, out, err) : vl_volume_raw_load(sv, path, out, err);
+}
