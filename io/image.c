@@ -16,8 +16,9 @@
  * bytes than that times its file size is lying about its size; checked before allocating. */
 #define VL_DEFLATE_MAX_RATIO 1032u
 /* vl_image_compare counts a pixel as different when a channel is off by more than one
- * 8-bit step; the slack absorbs the float rounding of k/255 so equal 8-bit codes never count. */
-#define VL_DIFF_ONE_STEP (1.0 / 255.0 + 1e-9)
+ * 8-bit step. The slack absorbs the float rounding of k/255, so codes one step apart never
+ * count: (float)(128/255.) - (float)(127/255.) exceeds 1/255 by 3e-8, so 1e-9 is too little. */
+#define VL_DIFF_ONE_STEP (1.0 / 255.0 + 1e-6)
 /* Header tokens longer than this are garbage, not numbers. */
 #define VL_HEADER_TOKEN_MAX 64
 
