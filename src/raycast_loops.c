@@ -49,7 +49,7 @@ static inline void btf(vl_accum *acc, uint32_t alpha_q30, const uint32_t ca_q30[
 static inline void segment_opacity(const vl_tf_rho_entry *e, uint32_t len_q16,
                                    uint32_t *alpha_q30, uint32_t ca_q30[3])
 {
-    *alpha_q30 = vl_segment_alpha_q30(e->rho_q20, len_q16);
+    *alpha_q30 = vl_segment_alpha_q30(e->rho_q40, len_q16);
     for (int c = 0; c < 3; c++)
         ca_q30[c] = vl_mul_q30(e->c_q30[c], *alpha_q30);
 }

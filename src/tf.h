@@ -24,8 +24,9 @@ typedef struct {
 } vl_tf_step_entry;
 
 typedef struct {
-    uint32_t rho_q20;       /* extinction per voxel, VL_RHO_OPAQUE_Q20 for opacity 1 */
+    uint64_t rho_q40;       /* extinction per voxel, VL_RHO_OPAQUE_Q40 for opacity 1 */
     uint32_t c_q30[3];      /* colour */
+    uint32_t pad;
 } vl_tf_rho_entry;
 
 typedef struct {

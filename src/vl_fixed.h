@@ -11,7 +11,7 @@
  *         transmittance and accumulated colour (1.0 = VL_ONE_Q30; max 3.99)
  *   _q16  voxel values after the volume's value map (0..65535), lengths in voxels
  *   _q15  interpolation weights (0..32767 stands for [0, 1))
- *   _q20  extinction per voxel length
+ *   _q40  uint64, 40 fraction bits: extinction per voxel length (tiny ones stay exact)
  */
 #define VL_ONE_Q30 ((uint32_t)1 << 30)
 #define VL_ONE_Q16 ((uint32_t)1 << 16)
@@ -26,8 +26,10 @@
  * itself already carries 32 fraction bits, so the truncation bias is 2^-16 voxel). */
 #define VL_WEIGHT_SHIFT (32 - 15)
 
-/* Extinction that stands for "opaque in one step, whatever the step" (opacity 1). */
-#define VL_RHO_OPAQUE_Q20 UINT32_MAX
+/* Extinction that stands for "opaque in one step, whatever the step" (opacity 1);
+ * finite extinctions are capped below it at 2^23 per voxel. */
+#define VL_RHO_OPAQUE_Q40 UINT64_MAX
+#define VL_RHO_MAX_Q40 ((uint64_t)1 << 63)
 
 /* a*b in Q30, rounded to nearest. a, b <= 4.0 in Q30 never overflow 64 bits. */
 static inline uint32_t vl_mul_q30(uint32_t a, uint32_t b)
@@ -42,11 +44,11 @@ static inline int32_t vl_lerp_q15(int32_t a, int32_t b, int32_t w_q15)
     return a + (((b - a) * w_q15 + VL_ROUND_NEAREST_Q15) >> 15);
 }
 
-/* 1 - exp(-x) in Q30 for an optical depth x in Q24, integer only (used for the
+/* 1 - exp(-x) in Q30 for an optical depth x in Q30, integer only (used for the
  * partial segments at the ends of each ray). Accurate to a few Q30 LSB. */
-uint32_t vl_one_minus_exp_q30(uint64_t x_q24);
+uint32_t vl_one_minus_exp_q30(uint64_t x_q30);
 
-/* Opacity of a segment of length len_q16 (voxels) with extinction rho_q20. */
-uint32_t vl_segment_alpha_q30(uint32_t rho_q20, uint32_t len_q16);
+/* Opacity of a segment of length len_q16 (voxels, < 2^26) with extinction rho_q40. */
+uint32_t vl_segment_alpha_q30(uint64_t rho_q40, uint32_t len_q16);
 
 #endif

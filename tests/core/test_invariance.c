@@ -1,0 +1,97 @@
+/* The same scene gives the same bytes for every tile size, tile order and thread count. */
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+#include "vl_test.h"
+#include "render.h"
+
+#define W 97
+#define H 61
+
+typedef struct {
+    vl_renderer *r;
+    atomic_uint next;
+} job;
+
+static void *worker(void *arg)
+{
+    job *j = arg;
+    for (uint32_t t; (t = atomic_fetch_add(&j->next, 1)) < vl_renderer_tile_count(j->r);)
+        vl_renderer_render_tile(j->r, t);
+    return NULL;
+}
+
+/* Renders with `threads` threads taking tiles in turn; reverse = one thread, last tile first. */
+static void render(vl_renderer *r, const vl_scene *s, int threads, int reverse, vl_format f,
+                   uint8_t *out, float *fl)
+{
+    CHECK(vl_renderer_prepare(r, s) == 0);
+    if (reverse) {
+        for (uint32_t t = vl_renderer_tile_count(r); t-- > 0;)
+            vl_renderer_render_tile(r, t);
+    } else {
+        job j = {r, 0};
+        pthread_t tid[8];
+        for (int i = 0; i < threads; i++)
+            pthread_create(&tid[i], NULL, worker, &j);
+        for (int i = 0; i < threads; i++)
+            pthread_join(tid[i], NULL);
+    }
+    vl_renderer_read_pixels(r, f, out, W * vl_format_bytes_per_pixel(f));
+    vl_renderer_read_float(r, fl);
+}
+
+int main(void)
+{
+    const uint32_t dims[3] = {33, 21, 27};
+    const double spacing[3] = {1, 1.5, 0.75};
+    uint16_t *data = malloc(33 * 21 * 27 * sizeof *data);
+    for (uint32_t i = 0; i < 33 * 21 * 27; i++)
+        data[i] = (uint16_t)((i * 2654435761u) >> 20);
+    vl_volume *v = NULL;
+    CHECK(vl_volume_create(&v, dims, spacing, vl_value_map_for_range(VL_U16, 0, 4095)) == 0);
+    vl_volume_put_all(v, data, VL_U16);
+    vl_renderer *r = NULL;
+    CHECK(vl_renderer_create(&r, v, W, H) == 0);
+
+    vl_scene s;
+    vl_scene_defaults(&s);
+    s.render.width = W;
+    s.render.height = H;
+    s.render.dither = 1;
+    s.camera.projection = VL_PERSPECTIVE;
+    s.camera.azimuth_deg = 20;
+    s.camera.elevation_deg = 35;
+    s.transfer.n_points = 3;
+    s.transfer.points[0] = (vl_tf_point){500, 0, 0, 1, 0};
+    s.transfer.points[1] = (vl_tf_point){2000, 1, 0.3, 0, 0.1};
+    s.transfer.points[2] = (vl_tf_point){4095, 1, 1, 1, 0.6};
+
+    const vl_format formats[] = {VL_GREY8, VL_RGB888, VL_RGB565, VL_XRGB8888};
+    static uint8_t base[W * H * 4], img[W * H * 4];
+    static float base_f[W * H * 3], img_f[W * H * 3];
+    for (size_t fi = 0; fi < 4; fi++) {
+        vl_format f = formats[fi];
+        size_t bytes = (size_t)W * H * vl_format_bytes_per_pixel(f);
+        s.render.tile = 32;
+        render(r, &s, 1, 0, f, base, base_f);
+        const uint32_t tiles[] = {1, 7, 16, 64, 128};
+        for (size_t t = 0; t < 5; t++)
+            for (int threads = 1; threads <= 4; threads++) {
+                s.render.tile = tiles[t];
+                render(r, &s, threads, threads == 4, f, img, img_f);
+                CHECK(memcmp(base, img, bytes) == 0);
+                CHECK(memcmp(base_f, img_f, sizeof img_f) == 0);
+            }
+    }
+    /* the picture is not empty: the check above would pass for a blank frame */
+    int lit = 0;
+    for (size_t i = 0; i < (size_t)W * H * 3; i++)
+        lit += base_f[i] > 0.05f;
+    CHECK(lit > W * H / 4);
+    vl_renderer_destroy(r);
+    vl_volume_destroy(v);
+    free(data);
+    TEST_DONE();
+}
