@@ -78,6 +78,8 @@ static char *trim(char *s)
 static int split_ws(char *v, char **tok, int max)
 {
     int n = 0;
+    for (int i = 0; i < max; i++)
+        tok[i] = NULL;
     for (;;) {
         while (is_space(*v))
             v++;
@@ -165,7 +167,7 @@ static const drange R_TERMINATION = {0, 1, 0, 1, "in 0..1, 1 excluded"};
 static int get_double_in(const struct where *w, const char *label, const char *tok,
                          const drange *r, double *out)
 {
-    double v;
+    double v = 0;
     int rc = get_double(w, label, tok, &v);
     if (rc)
         return rc;
@@ -205,7 +207,7 @@ static int get_uint(const struct where *w, const char *label, const char *tok, u
 static int get_u32(const struct where *w, const char *tok, uint32_t lo, uint32_t hi,
                    const char *text, uint32_t *out)
 {
-    uint64_t v;
+    uint64_t v = 0;
     int rc = get_uint(w, "", tok, lo, hi, text, &v);
     if (rc == 0)
         *out = (uint32_t)v;
@@ -225,7 +227,7 @@ static int get_tokens(const struct where *w, char *value, char **tok, int n)
 static int get_enum(const struct where *w, char *value, const char *const *names, int n,
                     int *out)
 {
-    char *tok;
+    char *tok = NULL;
     int rc = get_tokens(w, value, &tok, 1);
     if (rc)
         return rc;
@@ -244,7 +246,7 @@ static int get_enum(const struct where *w, char *value, const char *const *names
 
 static int get_one_double(const struct where *w, char *value, const drange *r, double *out)
 {
-    char *tok;
+    char *tok = NULL;
     int rc = get_tokens(w, value, &tok, 1);
     return rc ? rc : get_double_in(w, "", tok, r, out);
 }
@@ -252,7 +254,7 @@ static int get_one_double(const struct where *w, char *value, const drange *r, d
 static int get_one_u32(const struct where *w, char *value, uint32_t lo, uint32_t hi,
                        const char *text, uint32_t *out)
 {
-    char *tok;
+    char *tok = NULL;
     int rc = get_tokens(w, value, &tok, 1);
     return rc ? rc : get_u32(w, tok, lo, hi, text, out);
 }
@@ -260,8 +262,8 @@ static int get_one_u32(const struct where *w, char *value, uint32_t lo, uint32_t
 /* Three doubles, each checked against r; written only when all three are good. */
 static int get_triple(const struct where *w, char *value, const drange *r, double out[3])
 {
-    char *tok[3];
-    double v[3];
+    char *tok[3] = {NULL, NULL, NULL};
+    double v[3] = {0, 0, 0};
     int rc = get_tokens(w, value, tok, 3);
     for (int i = 0; i < 3 && rc == 0; i++)
         rc = get_double_in(w, "", tok[i], r, &v[i]);
@@ -284,8 +286,8 @@ static int set_volume_file(vl_scene *s, char *value, const struct where *w)
 
 static int set_volume_dims(vl_scene *s, char *value, const struct where *w)
 {
-    char *tok[3];
-    uint32_t d[3];
+    char *tok[3] = {NULL, NULL, NULL};
+    uint32_t d[3] = {0, 0, 0};
     int rc = get_tokens(w, value, tok, 3);
     for (int i = 0; i < 3 && rc == 0; i++)
         rc = get_u32(w, tok[i], 1, VL_MAX_DIM, "in 1..16384", &d[i]);
@@ -299,9 +301,9 @@ static int set_volume_dims(vl_scene *s, char *value, const struct where *w)
 static int set_volume_type(vl_scene *s, char *value, const struct where *w)
 {
     /* NRRD spellings have several words ("unsigned short"): rejoin with single spaces. */
-    char *tok[4], joined[64] = "";
+    char *tok[4] = {NULL, NULL, NULL, NULL}, joined[64] = "";
     int n = split_ws(value, tok, 4);
-    vl_sample_type t;
+    vl_sample_type t = VL_U8;
     for (int i = 0; i < n && i < 4; i++) {
         strncat(joined, i ? " " : "", sizeof joined - strlen(joined) - 1);
         strncat(joined, tok[i], sizeof joined - strlen(joined) - 1);
@@ -318,7 +320,7 @@ static int set_volume_type(vl_scene *s, char *value, const struct where *w)
 static int set_volume_endian(vl_scene *s, char *value, const struct where *w)
 {
     static const char *const names[] = {"little", "big"};
-    int i, rc = get_enum(w, value, names, 2, &i);
+    int i = 0, rc = get_enum(w, value, names, 2, &i);
     if (rc == 0)
         s->volume.endian = i ? VL_ENDIAN_BIG : VL_ENDIAN_LITTLE;
     return rc;
@@ -334,8 +336,8 @@ static int set_volume_spacing(vl_scene *s, char *value, const struct where *w)
 
 static int set_volume_byte_skip(vl_scene *s, char *value, const struct where *w)
 {
-    char *tok;
-    uint64_t v;
+    char *tok = NULL;
+    uint64_t v = 0;
     int rc = get_tokens(w, value, &tok, 1);
     if (rc == 0)
         rc = get_uint(w, "", tok, 0, UINT64_MAX, "a non-negative 64-bit integer", &v);
@@ -355,8 +357,8 @@ static int set_transfer_unit(vl_scene *s, char *value, const struct where *w)
 static int parse_point(const struct where *w, char *text, const char *prefix, vl_tf_point *pt)
 {
     static const char *const labels[4] = {"R ", "G ", "B ", "opacity "};
-    char *tok[5], label[48];
-    double v[5];
+    char *tok[5] = {NULL, NULL, NULL, NULL, NULL}, label[48];
+    double v[5] = {0, 0, 0, 0, 0};
     int got = split_ws(text, tok, 5);
     if (got != 5)
         return fail(w, VL_ERR_FORMAT, "%sexpected 5 values (VALUE R G B OPACITY), got %d",
@@ -394,7 +396,7 @@ static int append_point(vl_scene_transfer *tf, const vl_tf_point *pt, const char
 
 static int set_transfer_point(vl_scene *s, char *value, const struct where *w)
 {
-    vl_tf_point pt;
+    vl_tf_point pt = {0, 0, 0, 0, 0};
     int rc = parse_point(w, value, "", &pt);
     return rc ? rc : append_point(&s->transfer, &pt, "", w);
 }
@@ -414,7 +416,7 @@ static int set_transfer_points(vl_scene *s, char *value, const struct where *w)
         if (semi)
             *semi = '\0';
         snprintf(prefix, sizeof prefix, "point %d: ", index++);
-        vl_tf_point pt;
+        vl_tf_point pt = {0, 0, 0, 0, 0};
         int rc = parse_point(w, item, prefix, &pt);
         if (rc == 0)
             rc = append_point(&tf, &pt, prefix, w);
@@ -433,7 +435,7 @@ static int set_transfer_points(vl_scene *s, char *value, const struct where *w)
 static int set_camera_projection(vl_scene *s, char *value, const struct where *w)
 {
     static const char *const names[] = {"orthographic", "perspective"};
-    int i, rc = get_enum(w, value, names, 2, &i);
+    int i = 0, rc = get_enum(w, value, names, 2, &i);
     if (rc == 0)
         s->camera.projection = i ? VL_PERSPECTIVE : VL_ORTHOGRAPHIC;
     return rc;
@@ -454,8 +456,8 @@ static int set_camera_elevation(vl_scene *s, char *value, const struct where *w)
 static int get_fit_or(const struct where *w, char *value, const drange *r, int *fit,
                       double *out)
 {
-    char *tok;
-    double v;
+    char *tok = NULL;
+    double v = 0;
     int rc = get_tokens(w, value, &tok, 1);
     if (rc)
         return rc;
@@ -508,7 +510,7 @@ static int set_render_step(vl_scene *s, char *value, const struct where *w)
 static int set_render_interpolation(vl_scene *s, char *value, const struct where *w)
 {
     static const char *const names[] = {"trilinear", "nearest"};
-    int i, rc = get_enum(w, value, names, 2, &i);
+    int i = 0, rc = get_enum(w, value, names, 2, &i);
     if (rc == 0)
         s->render.interpolation = i ? VL_NEAREST : VL_TRILINEAR;
     return rc;
@@ -517,7 +519,7 @@ static int set_render_interpolation(vl_scene *s, char *value, const struct where
 static int set_render_order(vl_scene *s, char *value, const struct where *w)
 {
     static const char *const names[] = {"front-to-back", "back-to-front"};
-    int i, rc = get_enum(w, value, names, 2, &i);
+    int i = 0, rc = get_enum(w, value, names, 2, &i);
     if (rc == 0)
         s->render.order = i ? VL_BACK_TO_FRONT : VL_FRONT_TO_BACK;
     return rc;
@@ -542,7 +544,7 @@ static int set_render_format(vl_scene *s, char *value, const struct where *w)
 {
     static const char *const names[] = {"grey8", "rgb888", "rgb565", "xrgb8888"};
     static const vl_format formats[] = {VL_GREY8, VL_RGB888, VL_RGB565, VL_XRGB8888};
-    int i, rc = get_enum(w, value, names, 4, &i);
+    int i = 0, rc = get_enum(w, value, names, 4, &i);
     if (rc == 0)
         s->render.format = formats[i];
     return rc;
@@ -551,7 +553,7 @@ static int set_render_format(vl_scene *s, char *value, const struct where *w)
 static int set_render_dither(vl_scene *s, char *value, const struct where *w)
 {
     static const char *const names[] = {"0", "1", "off", "on", "false", "true", "no", "yes"};
-    int i, rc = get_enum(w, value, names, 8, &i);
+    int i = 0, rc = get_enum(w, value, names, 8, &i);
     if (rc == 0)
         s->render.dither = i & 1;
     return rc;
