@@ -27,6 +27,12 @@ file(GLOB VL_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
 add_library(voxlum_core STATIC ${VL_CORE_SOURCES})
 target_include_directories(voxlum_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(voxlum_core PUBLIC m)
+# The files that hold the per-sample path are integer-only: on aarch64 they are built
+# without floating-point or SIMD registers, so any float that creeps in fails the build.
+set(VL_SAMPLE_PATH_SOURCES ${CMAKE_SOURCE_DIR}/src/raycast_loops.c ${CMAKE_SOURCE_DIR}/src/fixed.c)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64")
+  set_source_files_properties(${VL_SAMPLE_PATH_SOURCES} PROPERTIES COMPILE_OPTIONS -mgeneral-regs-only)
+endif()
 
 if(NOT VL_CORE_ONLY)
   find_package(ZLIB REQUIRED)

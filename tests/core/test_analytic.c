@@ -182,8 +182,11 @@ static void test_orders_agree(void)
     s.render.order = VL_BACK_TO_FRONT;
     render(v, &s);
     double worst = 0;
-    for (size_t i = 0; i < W * H * 3; i++)
-        worst = fmax(worst, fabs(ftb[i] - image[i]));
+    for (size_t i = 0; i < W * H * 3; i++) {
+        double d = fabs(ftb[i] - image[i]);
+        if (d > worst)
+            worst = d;
+    }
     printf("front-to-back vs back-to-front: max difference %.3g\n", worst);
     CHECK(worst < 1e-5);
     vl_volume_destroy(v);
