@@ -809,7 +809,7 @@ static int nrrd_gz_loop(nrrd_gunzip *g, nrrd_sink *s, const nrrd_source *src, vl
         int rc = nrrd_gz_fill(g, src, err);
         if (rc < 0)
             return rc;
-        int zrc;
+        int zrc = Z_OK;
         if ((rc = nrrd_gz_step(g, s, src, err, &zrc)) < 0)
             return rc;
         if (zrc == Z_STREAM_END) {
