@@ -1,0 +1,238 @@
+/* The file source: replays a volume file or reads a slice series, paced by a clock. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "file_source.h"
+#include "vl_volume.h"
+#include "vl_error.h"
+
+typedef enum { SRC_REPLAY, SRC_SERIES } src_kind;
+
+struct vl_file_source {
+    src_kind kind;
+    vl_file_source_config cfg;
+    vl_file_source_info info;
+    size_t slice_bytes;
+
+    vl_raw_volume raw;          /* replay */
+
+    char pattern[VL_PATH_MAX];  /* series */
+    int first;
+    vl_endian endian;
+    uint8_t *buf;               /* one slice, series only */
+
+    int started;
+    uint64_t t0_us;
+    uint64_t sent;              /* slices offered so far, over all loops */
+    vl_err last;
+};
+
+void vl_file_source_config_defaults(vl_file_source_config *c)
+{
+    c->rate_hz = 0;
+    c->loop = 0;
+}
+
+static int check_config(const vl_file_source_config *cfg, vl_err *err)
+{
+    if (!(cfg->rate_hz >= 0) || cfg->rate_hz > 1e6)
+        return vl_fail(err, VL_ERR_ARG, "file source: rate %g slices/s is out of range",
+                       cfg->rate_hz);
+    if (cfg->loop && cfg->rate_hz == 0)
+        return vl_fail(err, VL_ERR_ARG, "file source: looping needs a rate above 0");
+    return VL_OK;
+}
+
+int vl_file_source_open_volume(vl_file_source **out, const vl_scene_volume *sv,
+                               const vl_file_source_config *cfg, vl_err *err)
+{
+    *out = NULL;
+    int rc = check_config(cfg, err);
+    if (rc)
+        return rc;
+    vl_file_source *fs = calloc(1, sizeof *fs);
+    if (!fs)
+        return vl_fail(err, VL_ERR_NOMEM, "file source: out of memory");
+    rc = vl_volume_file_load(sv, NULL, &fs->raw, err);
+    if (rc) {
+        free(fs);
+        return rc;
+    }
+    fs->kind = SRC_REPLAY;
+    fs->cfg = *cfg;
+    memcpy(fs->info.dims, fs->raw.dims, sizeof fs->info.dims);
+    memcpy(fs->info.spacing, fs->raw.spacing, sizeof fs->info.spacing);
+    fs->info.type = fs->raw.type;
+    fs->info.data_min = fs->raw.data_min;
+    fs->info.data_max = fs->raw.data_max;
+    fs->slice_bytes = (size_t)fs->raw.dims[0] * fs->raw.dims[1] * vl_type_size(fs->raw.type);
+    *out = fs;
+    return VL_OK;
+}
+
+/* The pattern must hold exactly one integer conversion and nothing else printf reads. */
+static int check_pattern(const char *pattern, vl_err *err)
+{
+    int conversions = 0;
+    for (const char *p = pattern; *p; p++) {
+        if (*p != '%')
+            continue;
+        if (p[1] == '%') {
+            p++;
+            continue;
+        }
+        p++;
+        while (*p >= '0' && *p <= '9')
+            p++;
+        if (*p != 'd')
+            return vl_fail(err, VL_ERR_ARG, "%s: a series pattern takes one %%d (or %%0Nd)",
+                           pattern);
+        conversions++;
+    }
+    if (conversions != 1)
+        return vl_fail(err, VL_ERR_ARG, "%s: a series pattern takes exactly one %%d", pattern);
+    return VL_OK;
+}
+
+int vl_file_source_open_series(vl_file_source **out, const char *pattern, int first,
+                               uint32_t count, const uint32_t dims_xy[2],
+                               vl_sample_type type, vl_endian endian,
+                               const double spacing[3], const vl_file_source_config *cfg,
+                               vl_err *err)
+{
+    *out = NULL;
+    int rc = check_config(cfg, err);
+    if (rc)
+        return rc;
+    if ((rc = check_pattern(pattern, err)))
+        return rc;
+    if (strlen(pattern) >= VL_PATH_MAX - 16)
+        return vl_fail(err, VL_ERR_RANGE, "%s: path too long", pattern);
+    uint32_t dims[3] = {dims_xy[0], dims_xy[1], count};
+    uint64_t bytes;
+    if ((rc = vl_volume_check_dims(pattern, dims, type, &bytes, err)))
+        return rc;
+    vl_file_source *fs = calloc(1, sizeof *fs);
+    if (!fs)
+        return vl_fail(err, VL_ERR_NOMEM, "file source: out of memory");
+    fs->kind = SRC_SERIES;
+    fs->cfg = *cfg;
+    snprintf(fs->pattern, sizeof fs->pattern, "%s", pattern);
+    fs->first = first;
+    fs->endian = endian;
+    memcpy(fs->info.dims, dims, sizeof dims);
+    for (int i = 0; i < 3; i++)
+        fs->info.spacing[i] = spacing ? spacing[i] : 1.0;
+    fs->info.type = type;
+    vl_value_map m = vl_value_map_for_type(type);
+    fs->info.data_min = m.offset;
+    fs->info.data_max = m.offset + m.scale * 65535.0;
+    fs->slice_bytes = (size_t)dims[0] * dims[1] * vl_type_size(type);
+    fs->buf = malloc(fs->slice_bytes);
+    if (!fs->buf) {
+        free(fs);
+        return vl_fail(err, VL_ERR_NOMEM, "file source: out of memory");
+    }
+    *out = fs;
+    return VL_OK;
+}
+
+void vl_file_source_close(vl_file_source *fs)
+{
+    if (!fs)
+        return;
+    vl_raw_volume_free(&fs->raw);
+    free(fs->buf);
+    free(fs);
+}
+
+vl_file_source_info vl_file_source_get_info(const vl_file_source *fs) { return fs->info; }
+const char *vl_file_source_last_error(const vl_file_source *fs) { return fs->last.msg; }
+
+static int host_is_big_endian(void)
+{
+    const uint16_t probe = 1;
+    return *(const uint8_t *)&probe == 0;
+}
+
+/* Reads series file z into fs->buf; returns the byte count to offer (0 on failure, so
+ * the inbox counts the slice as the wrong size). */
+static size_t read_series_slice(vl_file_source *fs, uint32_t z)
+{
+    char path[VL_PATH_MAX + 32];
+    snprintf(path, sizeof path, fs->pattern, fs->first + (int)z);
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        vl_fail(&fs->last, VL_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+        return 0;
+    }
+    size_t n = fread(fs->buf, 1, fs->slice_bytes, f);
+    int extra = fgetc(f) != EOF;
+    fclose(f);
+    if (n != fs->slice_bytes || extra) {
+        vl_fail(&fs->last, VL_ERR_FORMAT, "%s: %s than one %u x %u slice (%zu bytes)", path,
+                extra ? "longer" : "shorter", fs->info.dims[0], fs->info.dims[1],
+                fs->slice_bytes);
+        return extra ? n + 1 : n;
+    }
+    size_t ts = vl_type_size(fs->info.type);
+    if (ts > 1 && (fs->endian == VL_ENDIAN_BIG) != host_is_big_endian())
+        for (size_t i = 0; i < n; i += ts)
+            for (size_t a = 0, b = ts - 1; a < b; a++, b--) {
+                uint8_t t = fs->buf[i + a];
+                fs->buf[i + a] = fs->buf[i + b];
+                fs->buf[i + b] = t;
+            }
+    return n;
+}
+
+/* Slices due by now_us, counted from the first pump. */
+static uint64_t due_by(const vl_file_source *fs, uint64_t now_us)
+{
+    uint64_t depth = fs->info.dims[2];
+    if (fs->cfg.rate_hz == 0)
+        return depth;
+    uint64_t due = (uint64_t)floor((double)(now_us - fs->t0_us) * fs->cfg.rate_hz / 1e6) + 1;
+    return fs->cfg.loop ? due : (due < depth ? due : depth);
+}
+
+int vl_file_source_pump(vl_file_source *fs, vl_slice_inbox *ib, uint64_t now_us)
+{
+    uint32_t depth = fs->info.dims[2];
+    if (!fs->started) {
+        fs->started = 1;
+        fs->t0_us = now_us;
+    }
+    if (!fs->cfg.loop && fs->sent >= depth)
+        return VL_ERR_NO_DATA;
+    uint64_t due = due_by(fs, now_us);
+    int offered = 0;
+    while (fs->sent < due) {
+        uint32_t z = (uint32_t)(fs->sent % depth);
+        const void *px;
+        size_t bytes;
+        if (fs->kind == SRC_REPLAY) {
+            px = (const uint8_t *)fs->raw.data + (size_t)z * fs->slice_bytes;
+            bytes = fs->slice_bytes;
+        } else {
+            bytes = read_series_slice(fs, z);
+            px = fs->buf;
+        }
+        vl_slice_inbox_put(ib, z, fs->sent, px, bytes, now_us);
+        fs->sent++;
+        offered++;
+    }
+    return offered;
+}
+
+uint64_t vl_file_source_wait_us(const vl_file_source *fs, uint64_t now_us)
+{
+    if (!fs->cfg.loop && fs->sent >= fs->info.dims[2])
+        return UINT64_MAX;
+    if (!fs->started || fs->cfg.rate_hz == 0)
+        return 0;
+    double next_us = (double)fs->sent / fs->cfg.rate_hz * 1e6 + (double)fs->t0_us;
+    return next_us <= (double)now_us ? 0 : (uint64_t)ceil(next_us - (double)now_us);
+}
