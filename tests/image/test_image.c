@@ -348,6 +348,30 @@ static void case_png(void)
               img.pixels[4] == 0 && img.pixels[7] == 0);
     vl_image_free(&img);
 
+    /* 2-bit grey with a transparent grey level: scaled to 0..1, transparency ignored. */
+    const uint8_t g2[1] = {0x1b};  /* 0 1 2 3 */
+    const png_color_16 tgrey = {0, 0, 0, 0, 2};
+    {
+        FILE *f = fopen(path_of("g2.png"), "wb");
+        png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
+        png_infop info = png_create_info_struct(png);
+        if (!f || !png || !info || setjmp(png_jmpbuf(png)))
+            exit(2);
+        png_init_io(png, f);
+        png_set_IHDR(png, info, 4, 1, 2, PNG_COLOR_TYPE_GRAY, 0, 0, 0);
+        png_set_tRNS(png, info, NULL, 0, &tgrey);
+        png_write_info(png, info);
+        png_write_row(png, g2);
+        png_write_end(png, NULL);
+        png_destroy_write_struct(&png, &info);
+        fclose(f);
+    }
+    img = load_ok(path_of("g2.png"), 4, 1, 1);
+    if (img.pixels)
+        CHECK(img.pixels[0] == 0 && img.pixels[1] == (float)(85 / 255.0) &&
+              img.pixels[2] == (float)(170 / 255.0) && img.pixels[3] == 1);
+    vl_image_free(&img);
+
     /* Palette with a transparent entry: the colour stays, the transparency goes. */
     const png_color pal[2] = {{255, 0, 0}, {0, 0, 51}};
     const uint8_t trns[1] = {0};
