@@ -893,6 +893,11 @@ static int nrrd_read_file(nrrd_header *h, const char *path, size_t want, nrrd_si
     }
     nrrd_source src = {f, path, (uint64_t)st.st_size};
     rc = nrrd_read_source(h, &src, want, s);
+    if (rc < 0) { /* the data file's problem, said on behalf of the header that names it */
+        char msg[sizeof h->err->msg];
+        memcpy(msg, h->err->msg, sizeof msg);
+        vl_fail(h->err, rc, "%s: %.*s", h->name, (int)(sizeof msg - strlen(h->name) - 3), msg);
+    }
 close_file:
     fclose(f);
     return rc;
