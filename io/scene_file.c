@@ -13,6 +13,9 @@
 #define SCENE_LINE_MAX 4096
 /* Scene files are hand-sized; anything larger is not a scene file. */
 #define SCENE_FILE_MAX (1u << 20)
+/* The range messages below spell these limits out. */
+_Static_assert(VL_MAX_DIM == 16384, "[volume] dims range text");
+_Static_assert(VL_TF_MAX_POINTS == 256, "documented point limit");
 /* How much of an offending value an error message echoes. */
 #define ECHO "%.64s"
 

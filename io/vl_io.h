@@ -48,7 +48,9 @@ int vl_scene_parse(const char *text, size_t len, const char *name, vl_scene *out
 int vl_scene_load(const char *path, vl_scene *out, vl_err *err);
 /* "section.key=value", as given to --set. */
 int vl_scene_override(vl_scene *s, const char *assignment, vl_err *err);
-/* Writes a scene back as text that vl_scene_parse reads to the same struct. */
+/* Writes a scene back as text that vl_scene_parse reads to the same struct. Returns the
+ * length written (no NUL), VL_ERR_RANGE if len is too small, the length it would write
+ * when buf is NULL and len 0; docs/scene-format.md is the reference for the format. */
 int vl_scene_format(const vl_scene *s, char *buf, size_t len);
 
 /* Images (io/image.c). Float images are linear RGB, rows top to bottom in memory. */
