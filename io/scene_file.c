@@ -562,6 +562,65 @@ static int set_render_dither(vl_scene *s, char *value, const struct where *w)
     return rc;
 }
 
+static int set_render_algorithm(vl_scene *s, char *value, const struct where *w)
+{
+    static const char *const names[] = {"raycast", "shells"};
+    int i = 0, rc = get_enum(w, value, names, 2, &i);
+    if (rc == 0)
+        s->render.algorithm = i ? VL_SHELLS : VL_RAYCAST;
+    return rc;
+}
+
+static int set_render_precision(vl_scene *s, char *value, const struct where *w)
+{
+    static const char *const names[] = {"fast", "balanced", "high"};
+    static const vl_precision presets[] = {VL_PRECISION_FAST, VL_PRECISION_BALANCED,
+                                           VL_PRECISION_HIGH};
+    int i = 0, rc = get_enum(w, value, names, 3, &i);
+    if (rc == 0)
+        s->render.precision = presets[i];
+    return rc;
+}
+
+static int get_switch(const struct where *w, char *value, int *out)
+{
+    static const char *const names[] = {"0", "1", "off", "on", "false", "true", "no", "yes"};
+    int i = 0, rc = get_enum(w, value, names, 8, &i);
+    if (rc == 0)
+        *out = i & 1;
+    return rc;
+}
+
+static int set_render_jitter(vl_scene *s, char *value, const struct where *w)
+{
+    return get_switch(w, value, &s->render.jitter);
+}
+
+static int set_render_preintegrated(vl_scene *s, char *value, const struct where *w)
+{
+    return get_switch(w, value, &s->render.preintegrated);
+}
+
+static int set_render_skip(vl_scene *s, char *value, const struct where *w)
+{
+    return get_switch(w, value, &s->render.skip_empty);
+}
+
+static int set_camera_roll(vl_scene *s, char *value, const struct where *w)
+{
+    return get_one_double(w, value, &R_ANY, &s->camera.roll_deg);
+}
+
+static int set_volume_slope(vl_scene *s, char *value, const struct where *w)
+{
+    return get_one_double(w, value, &R_POSITIVE, &s->volume.slope);
+}
+
+static int set_volume_intercept(vl_scene *s, char *value, const struct where *w)
+{
+    return get_one_double(w, value, &R_ANY, &s->volume.intercept);
+}
+
 static int set_render_background(vl_scene *s, char *value, const struct where *w)
 {
     return get_triple(w, value, &R_UNIT, s->render.background);
@@ -585,6 +644,8 @@ static const struct key_def {
     {SEC_VOLUME, "endian", set_volume_endian, 0},
     {SEC_VOLUME, "spacing", set_volume_spacing, 0},
     {SEC_VOLUME, "byte_skip", set_volume_byte_skip, 0},
+    {SEC_VOLUME, "slope", set_volume_slope, 0},
+    {SEC_VOLUME, "intercept", set_volume_intercept, 0},
     {SEC_TRANSFER, "unit", set_transfer_unit, 0},
     {SEC_TRANSFER, "point", set_transfer_point, KEY_REPEATABLE},
     {SEC_TRANSFER, "points", set_transfer_points, KEY_OVERRIDE_ONLY | KEY_EMPTY_OK},
@@ -594,6 +655,7 @@ static const struct key_def {
     {SEC_CAMERA, "distance", set_camera_distance, 0},
     {SEC_CAMERA, "fov", set_camera_fov, 0},
     {SEC_CAMERA, "pixel_size", set_camera_pixel_size, 0},
+    {SEC_CAMERA, "roll", set_camera_roll, 0},
     {SEC_RENDER, "width", set_render_width, 0},
     {SEC_RENDER, "height", set_render_height, 0},
     {SEC_RENDER, "step", set_render_step, 0},
@@ -605,6 +667,11 @@ static const struct key_def {
     {SEC_RENDER, "format", set_render_format, 0},
     {SEC_RENDER, "dither", set_render_dither, 0},
     {SEC_RENDER, "background", set_render_background, 0},
+    {SEC_RENDER, "algorithm", set_render_algorithm, 0},
+    {SEC_RENDER, "precision", set_render_precision, 0},
+    {SEC_RENDER, "jitter", set_render_jitter, 0},
+    {SEC_RENDER, "preintegrated", set_render_preintegrated, 0},
+    {SEC_RENDER, "skip", set_render_skip, 0},
 };
 #define N_KEYS ((int)(sizeof keys / sizeof keys[0]))
 
@@ -885,6 +952,7 @@ static void format_volume(struct writer *o, const vl_scene_volume *v)
     if (v->has_spacing)
         put(o, "spacing = %.17g %.17g %.17g\n", v->spacing[0], v->spacing[1], v->spacing[2]);
     put(o, "byte_skip = %" PRIu64 "\n", v->byte_skip);
+    put(o, "slope = %.17g\nintercept = %.17g\n", v->slope, v->intercept);
 }
 
 static void format_transfer(struct writer *o, const vl_scene_transfer *t)
@@ -911,6 +979,7 @@ static void format_camera(struct writer *o, const vl_scene_camera *c)
         put(o, "pixel_size = fit\n");
     else
         put(o, "pixel_size = %.17g\n", c->pixel_size_vox);
+    put(o, "roll = %.17g\n", c->roll_deg);
 }
 
 static void format_render(struct writer *o, const vl_scene_render *r)
@@ -927,6 +996,12 @@ static void format_render(struct writer *o, const vl_scene_render *r)
     put(o, "dither = %s\n", r->dither ? "on" : "off");
     put(o, "background = %.17g %.17g %.17g\n", r->background[0], r->background[1],
         r->background[2]);
+    static const char *const algorithms[] = {"raycast", "shells"};
+    static const char *const precisions[] = {"fast", "balanced", "high"};
+    put(o, "algorithm = %s\n", enum_name((int)r->algorithm, algorithms, 2));
+    put(o, "precision = %s\n", enum_name((int)r->precision, precisions, 3));
+    put(o, "jitter = %s\npreintegrated = %s\nskip = %s\n", r->jitter ? "on" : "off",
+        r->preintegrated ? "on" : "off", r->skip_empty ? "on" : "off");
 }
 
 int vl_scene_format(const vl_scene *s, char *buf, size_t len)

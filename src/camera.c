@@ -111,6 +111,19 @@ int vl_camera_setup(vl_camera *cam, const vl_scene_camera *sc, const uint32_t di
     cam->right[1] = 0;
     cam->right[2] = -sa;
     cross(cam->right, cam->forward, cam->up);
+    if (sc->roll_deg != 0) {
+        /* positive roll turns the camera counter-clockwise, so the picture turns clockwise */
+        double sr, cr, right[3], up[3];
+        sincos_deg(sc->roll_deg, &sr, &cr);
+        for (int i = 0; i < 3; i++) {
+            right[i] = cr * cam->right[i] + sr * cam->up[i];
+            up[i] = cr * cam->up[i] - sr * cam->right[i];
+        }
+        for (int i = 0; i < 3; i++) {
+            cam->right[i] = right[i];
+            cam->up[i] = up[i];
+        }
+    }
 
     uint32_t shorter = width < height ? width : height;
     if (sc->projection == VL_ORTHOGRAPHIC) {

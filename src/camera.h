@@ -10,7 +10,8 @@
  * At azimuth 0, elevation 0 the eye is on the +z side looking along -z, image x = +x,
  * image y = +y (row 0 is the top). Positive azimuth swings the eye about +y towards +x;
  * positive elevation raises it towards +y. The eye direction (from the centre) is
- * (sin az cos el, sin el, cos az cos el); image x stays horizontal.
+ * (sin az cos el, sin el, cos az cos el); image x stays horizontal unless roll turns the
+ * camera about the view direction (positive roll: the picture turns clockwise).
  *
  * Rays: orthographic rays start on the plane through the centre, perpendicular to the
  * view, and t may be negative; perspective rays start at the eye (t >= 0). In both, t is

@@ -7,6 +7,7 @@ void vl_scene_defaults(vl_scene *s)
     memset(s, 0, sizeof *s);
     s->volume.endian = VL_ENDIAN_LITTLE;
     s->volume.spacing[0] = s->volume.spacing[1] = s->volume.spacing[2] = 1.0;
+    s->volume.slope = 1.0;
 
     s->transfer.unit_vox = 1.0;
 
@@ -24,6 +25,9 @@ void vl_scene_defaults(vl_scene *s)
     s->render.tile = 32;
     s->render.threads = 0;
     s->render.format = VL_RGB888;
+    s->render.algorithm = VL_RAYCAST;
+    s->render.precision = VL_PRECISION_HIGH;
+    s->render.skip_empty = 1;
 }
 
 const char *vl_format_name(vl_format f)

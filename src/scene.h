@@ -11,6 +11,9 @@ typedef enum { VL_ORTHOGRAPHIC, VL_PERSPECTIVE } vl_projection;
 typedef enum { VL_TRILINEAR, VL_NEAREST } vl_interpolation;
 typedef enum { VL_FRONT_TO_BACK, VL_BACK_TO_FRONT } vl_order;
 typedef enum { VL_GREY8, VL_RGB888, VL_RGB565, VL_XRGB8888 } vl_format;
+typedef enum { VL_RAYCAST, VL_SHELLS } vl_algorithm;
+/* Fixed-point presets; their formats are documented in src/precision.h. */
+typedef enum { VL_PRECISION_FAST, VL_PRECISION_BALANCED, VL_PRECISION_HIGH } vl_precision;
 
 typedef struct {
     double value;    /* data units */
@@ -29,6 +32,8 @@ typedef struct {
     int has_spacing;
     double spacing[3];          /* physical units per voxel; default 1 1 1 */
     uint64_t byte_skip;         /* raw files: bytes before the data; default 0 */
+    /* data units = slope * stored value + intercept (CT rescale); default 1 and 0 */
+    double slope, intercept;
 } vl_scene_volume;
 
 typedef struct {
@@ -46,6 +51,7 @@ typedef struct {
     double fov_deg;             /* vertical, perspective; default 30 */
     int pixel_size_fit;         /* 1 (default): shorter image side spans the bounding sphere's diameter */
     double pixel_size_vox;      /* orthographic: voxels per pixel */
+    double roll_deg;            /* turns the image about the view direction; default 0 */
 } vl_scene_camera;
 
 typedef struct {
@@ -59,6 +65,11 @@ typedef struct {
     vl_format format;           /* default rgb888 */
     int dither;                 /* ordered dithering at output; default 0 */
     double background[3];       /* default 0 0 0 */
+    vl_algorithm algorithm;     /* default raycast */
+    vl_precision precision;     /* default high */
+    int jitter;                 /* interleaved 4x4 sample offsets against wood grain; default 0 */
+    int preintegrated;          /* pre-integrated transfer function; default 0 */
+    int skip_empty;             /* empty-space skipping by brick; default 1 */
 } vl_scene_render;
 
 typedef struct {
