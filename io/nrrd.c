@@ -1,4 +1,15 @@
 /* NRRD volumes: attached or detached header, raw or gzip data, one, LIST or numbered data files. */
+/*
+ * What is read: NRRD0001..NRRD0005; dimension 3, or 2 as one slice (z = 1); the eight sample
+ * types in every NRRD spelling (64-bit integers and "block" are refused); encodings raw and
+ * gzip/gz and ascii (hex and bzip2 are refused by name); endian, required for multi-byte types;
+ * spacings or axis-aligned space directions (the vector length becomes the spacing; a tilted
+ * axis is refused); byte skip (-1 for raw: data at the end), line skip; data attached after
+ * the blank line, or `data file:` as one file, LIST, or "fmt min max step [subdim]".
+ * space, space dimension, space origin, kinds, centers, units, labels and the other
+ * descriptive fields, comments and key:=value pairs are read and ignored. Unknown fields
+ * and repeated fields are errors: they usually mean the file is not what it seems.
+ */
 #include <ctype.h>
 #include <errno.h>
 #include <limits.h>
@@ -20,7 +31,7 @@
 #define NRRD_GZIP_GROW ((size_t)1 << 20)
 #define NRRD_IO_CHUNK 65536
 
-typedef enum { NRRD_RAW, NRRD_GZIP } nrrd_encoding;
+typedef enum { NRRD_RAW, NRRD_GZIP, NRRD_ASCII } nrrd_encoding;
 typedef enum { NRRD_ATTACHED, NRRD_SINGLE, NRRD_LIST, NRRD_PATTERN } nrrd_data_mode;
 
 typedef struct {
@@ -143,6 +154,13 @@ static int nrrd_parse_size(nrrd_header *h, const char *tok, uint32_t *out)
     return VL_OK;
 }
 
+/* Teem writes and reads enum values (type, encoding, endian) without regard to case. */
+static void nrrd_lower(char *s)
+{
+    for (; *s; s++)
+        *s = (char)tolower((unsigned char)*s);
+}
+
 /* ---- fields ----------------------------------------------------------------------- */
 
 static int f_type(nrrd_header *h, char *value)
@@ -151,6 +169,7 @@ static int f_type(nrrd_header *h, char *value)
         "long long", "longlong", "long long int", "signed long long", "signed long long int",
         "int64", "int64_t", "unsigned long long", "ulonglong", "unsigned long long int",
         "uint64", "uint64_t"};
+    nrrd_lower(value);
     if (vl_type_parse(value, &h->type) == 0) {
         h->have_type = 1;
         return VL_OK;
@@ -324,6 +343,7 @@ static int f_space_dimension(nrrd_header *h, char *value)
 
 static int f_endian(nrrd_header *h, char *value)
 {
+    nrrd_lower(value);
     if (!strcmp(value, "little"))
         h->endian = VL_ENDIAN_LITTLE;
     else if (!strcmp(value, "big"))
@@ -336,16 +356,19 @@ static int f_endian(nrrd_header *h, char *value)
 
 static int f_encoding(nrrd_header *h, char *value)
 {
-    static const char *const known[] = {"ascii", "text", "txt", "hex", "bzip2", "bz2"};
+    static const char *const known[] = {"hex", "bzip2", "bz2"};
+    nrrd_lower(value);
     if (!strcmp(value, "raw")) {
         h->encoding = NRRD_RAW;
     } else if (!strcmp(value, "gzip") || !strcmp(value, "gz")) {
         h->encoding = NRRD_GZIP;
+    } else if (!strcmp(value, "ascii") || !strcmp(value, "text") || !strcmp(value, "txt")) {
+        h->encoding = NRRD_ASCII;
     } else {
         for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
             if (!strcmp(value, known[i]))
                 return nrrd_fail(h, VL_ERR_UNSUPPORTED, "encoding: unsupported encoding '%s' "
-                                 "(voxlum reads raw and gzip; convert with unu save -e raw)",
+                                 "(voxlum reads raw, gzip and ascii; convert with unu save -e raw)",
                                  value);
         return nrrd_fail(h, VL_ERR_FORMAT, "encoding: unknown encoding '%s'", value);
     }
@@ -644,7 +667,7 @@ static int nrrd_check_required(nrrd_header *h)
                         : !h->have_sizes ? "sizes" : !h->have_encoding ? "encoding" : NULL;
     if (missing)
         return nrrd_fail(h, VL_ERR_FORMAT, "missing required field '%s'", missing);
-    if (vl_type_size(h->type) > 1 && !h->have_endian)
+    if (vl_type_size(h->type) > 1 && !h->have_endian && h->encoding != NRRD_ASCII)
         return nrrd_fail(h, VL_ERR_FORMAT, "missing field 'endian' (required for %zu-byte type "
                          "%s)", vl_type_size(h->type), vl_type_name(h->type));
     if (h->byte_skip == -1 && h->encoding != NRRD_RAW)
@@ -853,13 +876,93 @@ free_state:
     return rc;
 }
 
+/* ---- ascii ------------------------------------------------------------------------ */
+
+/* Next value of ascii data (separated by whitespace or commas); 0 at the end, -1 if too long. */
+static int nrrd_ascii_token(FILE *f, char *tok, size_t cap)
+{
+    int c;
+    size_t n = 0;
+    while ((c = getc(f)) != EOF && (isspace(c) || c == ','))
+        ;
+    while (c != EOF && !isspace(c) && c != ',') {
+        if (n + 1 >= cap)
+            return -1;
+        tok[n++] = (char)c;
+        c = getc(f);
+    }
+    tok[n] = '\0';
+    return n > 0;
+}
+
+/* One value into dst as the header's type, in host order; -1 if it is not a number of that
+ * type (an integer out of range is not silently wrapped). */
+static int nrrd_ascii_store(vl_sample_type t, const char *tok, uint8_t *dst)
+{
+    static const long long lo[] = {0, INT8_MIN, 0, INT16_MIN, 0, INT32_MIN};
+    static const long long hi[] = {UINT8_MAX, INT8_MAX, UINT16_MAX, INT16_MAX, UINT32_MAX, INT32_MAX};
+    char *end;
+    if (t == VL_F32 || t == VL_F64) {
+        double d = t == VL_F32 ? (double)strtof(tok, &end) : strtod(tok, &end);
+        if (end == tok || *end)
+            return -1;
+        if (t == VL_F32) {
+            float fv = (float)d;
+            memcpy(dst, &fv, sizeof fv);
+        } else {
+            memcpy(dst, &d, sizeof d);
+        }
+        return 0;
+    }
+    long long v;
+    if (nrrd_parse_ll(tok, &v) != 0 || v < lo[t] || v > hi[t])
+        return -1;
+    uint8_t u8 = (uint8_t)v;
+    uint16_t u16 = (uint16_t)v;
+    uint32_t u32 = (uint32_t)v;
+    size_t size = vl_type_size(t);
+    memcpy(dst, size == 1 ? (void *)&u8 : size == 2 ? (void *)&u16 : (void *)&u32, size);
+    return 0;
+}
+
+static int nrrd_read_ascii(nrrd_header *h, const nrrd_source *src, size_t want, nrrd_sink *s)
+{
+    char tok[128];
+    size_t tsize = vl_type_size(h->type), count = want / tsize;
+    if (h->byte_skip > 0 && fseeko(src->f, (off_t)h->byte_skip, SEEK_CUR) != 0)
+        return vl_fail(h->err, VL_ERR_IO, "%s: cannot seek: %s", src->name, strerror(errno));
+    for (size_t i = 0; i <= count; i++) {
+        int got = nrrd_ascii_token(src->f, tok, sizeof tok);
+        if (got < 0)
+            return vl_fail(h->err, VL_ERR_FORMAT, "%s: ascii value %zu is too long", src->name, i);
+        if (!got && i < count)
+            return vl_fail(h->err, VL_ERR_FORMAT, "%s: truncated: expected %zu ascii values, "
+                           "found %zu", src->name, count, i);
+        if (got && i == count)
+            return vl_fail(h->err, VL_ERR_FORMAT, "%s: more than the %zu ascii values the sizes "
+                           "imply", src->name, count);
+        if (!got)
+            break;
+        if (nrrd_sink_reserve(s, tsize) < 0)
+            return vl_fail(h->err, VL_ERR_NOMEM, "%s: out of memory", src->name);
+        if (nrrd_ascii_store(h->type, tok, s->buf + s->len) != 0)
+            return vl_fail(h->err, VL_ERR_FORMAT, "%s: ascii value %zu '%.40s' is not a %s",
+                           src->name, i, tok, vl_type_name(h->type));
+        s->len += tsize;
+    }
+    return VL_OK;
+}
+
 static int nrrd_read_source(nrrd_header *h, const nrrd_source *src, size_t want, nrrd_sink *s)
 {
     int rc = nrrd_skip_lines(h, src);
     if (rc < 0)
         return rc;
-    return h->encoding == NRRD_RAW ? nrrd_read_raw(h, src, want, s)
-                                   : nrrd_read_gzip(h, src, want, s);
+    switch (h->encoding) {
+    case NRRD_RAW: return nrrd_read_raw(h, src, want, s);
+    case NRRD_GZIP: return nrrd_read_gzip(h, src, want, s);
+    default: return nrrd_read_ascii(h, src, want, s);
+    }
 }
 
 static int nrrd_data_path(nrrd_header *h, size_t index, char *out, size_t len)
@@ -918,6 +1021,12 @@ static int nrrd_read_detached(nrrd_header *h, size_t n_files, nrrd_sink *s)
     return VL_OK;
 }
 
+static vl_endian nrrd_host_endian(void)
+{
+    const uint16_t probe = 1;
+    return *(const uint8_t *)&probe ? VL_ENDIAN_LITTLE : VL_ENDIAN_BIG;
+}
+
 /* ---- the whole file --------------------------------------------------------------- */
 
 static void nrrd_header_free(nrrd_header *h)
@@ -968,6 +1077,8 @@ static int nrrd_read_stream(nrrd_header *h, FILE *f, uint64_t size, vl_raw_volum
     memcpy(out->spacing, h->spacing, sizeof out->spacing);
     out->type = h->type;
     out->data = sink.buf;
+    if (h->encoding == NRRD_ASCII)
+        h->endian = nrrd_host_endian();
     return vl_volume_finish(h->name, out, h->endian, h->err);
 free_data:
     free(sink.buf);

@@ -71,6 +71,15 @@ static void test_data(void)
     uint8_t big[4096] = {0};
     n = gzip_bytes(big, sizeof big, gz, sizeof gz);
     mem_case("gzip bomb", gzh, gz, n, "longer than the 64 bytes");
+    /* Headers claiming 2 GiB over a few bytes of data: refused before any large allocation
+     * (raw: from the size; gzip: output memory grows only as data decompresses). */
+    const char *huge_raw = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 16384 16384 8\n"
+                           "encoding: raw\n\n";
+    mem_case("huge raw claim", huge_raw, data, 64, "expected 2147483648 bytes of data, found 64");
+    const char *huge_gz = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 16384 16384 8\n"
+                          "encoding: gzip\n\n";
+    n = gzip_bytes(data, 200, gz, sizeof gz);
+    mem_case("huge gzip claim", huge_gz, gz, n, "truncated: gzip data ends after 200 of 2147483648");
     float nan_data[8] = {1, 2, 3, NAN, 5, 6, 7, 8};
     mem_case("nan", "NRRD0004\ntype: float\ndimension: 3\nsizes: 2 2 2\nendian: little\n"
              "encoding: raw\n\n", nan_data, sizeof nan_data, "voxel (1,1,0) is NaN");
@@ -126,8 +135,13 @@ static void test_fields(void)
                 "missing required field 'type'");
     header_case("no encoding", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 4\n\n",
                 "missing required field 'encoding'");
-    CHECK(header_case("ascii", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: ascii\n\n",
-                      "unsupported encoding 'ascii'") == VL_ERR_UNSUPPORTED);
+    CHECK(header_case("hex", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: hex\n\n",
+                      "unsupported encoding 'hex'") == VL_ERR_UNSUPPORTED);
+    const char *ascii = "NRRD0004\ntype: short\ndimension: 3\nsizes: 2 2 1\nencoding: ascii\n\n";
+    mem_case("ascii short", ascii, "1 2 3", 5, "truncated: expected 4 ascii values, found 3");
+    mem_case("ascii long", ascii, "1 2 3 4 5\n", 10, "more than the 4 ascii values");
+    mem_case("ascii range", ascii, "1 2 40000 4", 11, "ascii value 2 '40000' is not a int16");
+    mem_case("ascii text", ascii, "1 2 x 4", 7, "ascii value 2 'x'");
     header_case("bzip2", "NRRD0004\ntype: uchar\nencoding: bzip2\n\n", "unsupported encoding 'bzip2'");
     header_case("bad encoding", "NRRD0004\ntype: uchar\nencoding: zip\n\n", "unknown encoding 'zip'");
     header_case("bad endian", "NRRD0004\nendian: middle\n\n", "endian: 'middle'");

@@ -1,5 +1,7 @@
-/* NRRD files written by Teem's unu, in every type, encoding, byte order and header kind,
+/* NRRD files written by Teem's unu, in every type, encoding (raw, gzip, ascii), byte order
+ * and header kind,
  * must load to exactly the values written. Usage: test_nrrd_unu UNU WORKDIR */
+#include <ctype.h>
 #include <math.h>
 #include <stdint.h>
 #include <sys/stat.h>
@@ -85,9 +87,19 @@ static void check_range(const vl_raw_volume *v, size_t n, const char *what)
     }
 }
 
-/* Loads path and compares with the reference samples, dims and spacing. */
-static void check_load(const char *path, vl_sample_type t, const void *ref, const uint32_t dims[3],
-                       const double sp[3])
+/* Same values within a relative tolerance: unu prints ascii floats with 8 digits, one short
+ * of what a float needs to round-trip, so those files cannot be compared bit for bit. */
+static int close_values(const vl_raw_volume *v, const float *ref, size_t n, double rel)
+{
+    for (size_t i = 0; i < n; i++)
+        if (fabs(vl_raw_volume_value(v, i) - ref[i]) > rel * fabs(ref[i]))
+            return 0;
+    return 1;
+}
+
+/* Loads path and compares with the reference samples (exactly when rel is 0), dims, spacing. */
+static void check_load_tol(const char *path, vl_sample_type t, const void *ref,
+                           const uint32_t dims[3], const double sp[3], double rel)
 {
     vl_raw_volume v;
     vl_err err = {{0}};
@@ -98,8 +110,11 @@ static void check_load(const char *path, vl_sample_type t, const void *ref, cons
         return;
     }
     size_t n = (size_t)dims[0] * dims[1] * dims[2];
-    int ok = v.type == t && !memcmp(v.dims, dims, sizeof v.dims)
-          && !memcmp(v.data, ref, n * vl_type_size(t));
+    int ok = v.type == t && !memcmp(v.dims, dims, sizeof v.dims);
+    if (rel > 0)
+        ok = ok && t == VL_F32 && close_values(&v, ref, n, rel);
+    else
+        ok = ok && !memcmp(v.data, ref, n * vl_type_size(t));
     for (int a = 0; a < 3; a++)
         ok = ok && fabs(v.spacing[a] - sp[a]) < 1e-12;
     if (!ok) {
@@ -112,6 +127,12 @@ static void check_load(const char *path, vl_sample_type t, const void *ref, cons
     vl_raw_volume_free(&v);
 }
 
+static void check_load(const char *path, vl_sample_type t, const void *ref, const uint32_t dims[3],
+                       const double sp[3])
+{
+    check_load_tol(path, t, ref, dims, sp, 0);
+}
+
 /* The header must really be what the case claims, or the test proves nothing. */
 static void check_header(const char *path, const char *enc, const char *endian, int detached,
                          size_t tsize)
@@ -121,10 +142,12 @@ static void check_header(const char *path, const char *enc, const char *endian, 
     if (!text)
         return;
     text[len - 1] = '\0';
+    for (size_t i = 0; i < len; i++) /* unu writes some values in capitals */
+        text[i] = (char)tolower((unsigned char)text[i]);
     snprintf(want, sizeof want, "encoding: %s", enc);
     CHECK(strstr(text, want) != NULL);
     snprintf(want, sizeof want, "endian: %s", endian);
-    CHECK(tsize == 1 || strstr(text, want) != NULL);
+    CHECK(tsize == 1 || !strcmp(enc, "ascii") || strstr(text, want) != NULL);
     CHECK(!detached == !strstr(text, "data file:"));
     free(text);
 }
@@ -143,18 +166,24 @@ static int test_type(int ti)
              "-en %s -o %s_base.nrrd", work, unu, tn, types[ti].unu_name, NX, NY, NZ, host_endian(), tn);
     if (run(cmd))
         return -1;
-    static const char *encs[] = {"raw", "gzip"}, *ends[] = {"little", "big"}, *exts[] = {"nrrd", "nhdr"};
+    static const char *encs[] = {"raw", "gzip", "ascii"}, *ends[] = {"little", "big"}, *exts[] = {"nrrd", "nhdr"};
     int cases = 0;
-    for (int e = 0; e < 2; e++)
+    for (int e = 0; e < 3; e++)
         for (int b = 0; b < 2; b++)
             for (int d = 0; d < 2; d++) {
+                /* unu swaps the samples before printing ascii "big-endian" data, so such
+                 * files hold other values; ascii has no byte order anyway. */
+                int ascii = e == 2;
+                if (ascii && b == 1)
+                    continue;
                 snprintf(cmd, sizeof cmd, "cd '%s' && '%s' save -f nrrd -e %s -en %s -i %s_base.nrrd "
                          "-o %s_%s_%s.%s", work, unu, encs[e], ends[b], tn, tn, encs[e], ends[b], exts[d]);
                 if (run(cmd))
                     continue;
                 snprintf(path, sizeof path, "%s/%s_%s_%s.%s", work, tn, encs[e], ends[b], exts[d]);
                 check_header(path, encs[e], ends[b], d, vl_type_size(types[ti].type));
-                check_load(path, types[ti].type, ref, dims, sp);
+                double rel = ascii && types[ti].type == VL_F32 ? 2e-7 : 0;
+                check_load_tol(path, types[ti].type, ref, dims, sp, rel);
                 cases++;
             }
     return cases;
@@ -274,6 +303,6 @@ int main(int argc, char **argv)
         cases += test_type(t);
     cases += test_2d() + test_space_directions() + test_skips() + test_multi_file();
     printf("%d unu-written files checked\n", cases);
-    CHECK(cases == 8 * 8 + 1 + 1 + 3 + 2);
+    CHECK(cases == 8 * (8 + 2) + 1 + 1 + 3 + 2);
     return io_report("test_nrrd_unu");
 }
