@@ -3,6 +3,10 @@
 /*
  * How the integral is solved (docs/reference.md has the measured figures).
  *
+ * Data: the volume's stored samples (vl_raw_volume_value) are mapped to data units by
+ * the scene's [volume] slope and intercept before classification; the map is linear, so
+ * it commutes with trilinear interpolation.
+ *
  * Units: the ray parameter t is physical; inside a piece we integrate over s, the
  * distance in voxels (t / vox_len), so the extinction rho = vl_tf_extinction(opacity,
  * unit_vox) is per s and the optical depth is the plain integral of rho ds.
@@ -65,6 +69,7 @@ struct vl_reference {
     vl_scene_transfer tf;
     vl_interpolation interpolation;
     double background[3];
+    double slope, intercept;            /* data units = slope * stored + intercept */
     vl_camera cam;
     double substep_vox;
     uint32_t threads;
@@ -402,7 +407,7 @@ static void trilinear_piece(ray_state *rs, const double u0[3], const double du[3
     for (int k = 0; k < 8; k++) {
         size_t x = k & 1 ? w[0].i1 : w[0].i0, y = k & 2 ? w[1].i1 : w[1].i0;
         size_t z = k & 4 ? w[2].i1 : w[2].i0;
-        v[k] = vl_raw_volume_value(vol, x + nx * y + nxy * z);
+        v[k] = r->intercept + r->slope * vl_raw_volume_value(vol, x + nx * y + nxy * z);
         if (v[k] < lo)
             lo = v[k];
         if (v[k] > hi)
@@ -478,7 +483,8 @@ static void nearest_piece(ray_state *rs, const double u0[3], const double du[3],
     rs->st->pieces++;
     size_t nx = vol->dims[0], nxy = nx * vol->dims[1];
     double rgba[4];
-    vl_tf_eval(&r->tf, vl_raw_volume_value(vol, idx[0] + nx * idx[1] + nxy * idx[2]), rgba);
+    double value = vl_raw_volume_value(vol, idx[0] + nx * idx[1] + nxy * idx[2]);
+    vl_tf_eval(&r->tf, r->intercept + r->slope * value, rgba);
     double c[3] = {clamp01(rgba[0]), clamp01(rgba[1]), clamp01(rgba[2])};
     double rho = vl_tf_extinction(rgba[3], r->tf.unit_vox);
     if (rho == 0) {
@@ -608,7 +614,8 @@ int vl_reference_create(vl_reference **out, const vl_scene *s, const vl_raw_volu
     }
     double substep = opts->substep_vox == 0 ? VL_REFERENCE_SUBSTEP_VOX : opts->substep_vox;
     const vl_scene_transfer *tf = &s->transfer;
-    if (!vol || !vol->data || !(substep > 0) || !(tf->unit_vox > 0) || tf->n_points < 0 ||
+    if (!vol || !vol->data || !(substep > 0) || !(tf->unit_vox > 0) ||
+        !(s->volume.slope > 0) || !isfinite(s->volume.intercept) || tf->n_points < 0 ||
         tf->n_points > VL_TF_MAX_POINTS)
         return VL_ERR_ARG;
     for (int i = 0; i < tf->n_points; i++)
@@ -627,6 +634,8 @@ int vl_reference_create(vl_reference **out, const vl_scene *s, const vl_raw_volu
     r->vol = vol;
     r->tf = *tf;
     r->interpolation = s->render.interpolation;
+    r->slope = s->volume.slope;
+    r->intercept = s->volume.intercept;
     for (int k = 0; k < 3; k++)
         r->background[k] = s->render.background[k];
     r->substep_vox = substep;

@@ -9,4 +9,13 @@ if(NOT VL_CORE_ONLY)
             threads errors)
     add_test(NAME reference.${t} COMMAND test_reference ${t})
   endforeach()
+  # The subcommand on the bundled scene; a wrong output name is an error (exit 1).
+  add_test(NAME reference.cli
+           COMMAND voxlum reference ${CMAKE_SOURCE_DIR}/scenes/headsq.scene
+                   -o ${CMAKE_BINARY_DIR}/reference_headsq.pfm
+                   --set render.width=64 --set render.height=48 --substep 0.5 --threads 2)
+  add_test(NAME reference.cli_help COMMAND voxlum reference --help)
+  add_test(NAME reference.cli_bad_output
+           COMMAND voxlum reference ${CMAKE_SOURCE_DIR}/scenes/headsq.scene -o out.png)
+  set_tests_properties(reference.cli_bad_output PROPERTIES WILL_FAIL TRUE)
 endif()

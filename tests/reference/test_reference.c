@@ -206,6 +206,15 @@ static void test_homogeneous(void)
     double cm[3] = {0.3, 0.3, 0.8};
     double e = check_homogeneous_image(&s, &f, cm, 0.2, 9.0);
     CHECK(e <= TOL_IMAGE, "ramp transfer function: error %g", e);
+    /* the scene's rescale: stored 0.25 is 2 * 0.25 - 0.3 = 0.2 data units */
+    s.volume.slope = 2;
+    s.volume.intercept = -0.3;
+    double cr[3] = {0.28, 0.32, 0.84};
+    e = check_homogeneous_image(&s, &f, cr, 0.16, 9.0);
+    CHECK(e <= TOL_IMAGE, "slope and intercept: error %g", e);
+    s.render.interpolation = VL_NEAREST;
+    e = check_homogeneous_image(&s, &f, cr, 0.16, 9.0);
+    CHECK(e <= TOL_IMAGE, "slope and intercept, nearest: error %g", e);
     free(f.data);
 }
 
@@ -428,6 +437,8 @@ static void test_brute(void)
         /* smooth rho: brute-force error O(h^2), h = 5e-6 voxel: 1e-8 is generous */
         {smooth, 5, 1.0, 1e-8},
         {smooth, 5, 0.25, 1e-8},
+        /* dense: opacity 0.95 per 0.05 voxel is rho = 60 per voxel */
+        {smooth, 5, 0.05, 1e-8},
         /* a step: the brute force is off by up to h * jump(rho) * T per crossing; an
          * opacity-1 end: its midpoint rule misses about 0.3 h of optical depth */
         {stepped, 5, 1.0, 2e-6},
@@ -590,6 +601,25 @@ static double render_diff(const vl_scene *s, const vl_raw_volume *v, double h1, 
     return d;
 }
 
+/* The same in double precision, pixel by pixel (the float image hides changes < 6e-8). */
+static double pixel_diff(const vl_scene *s, const vl_raw_volume *v, double h1, double h2)
+{
+    vl_reference *a = make_ref(s, v, h1), *b = make_ref(s, v, h2);
+    double m = 0;
+    for (uint32_t y = 0; y < s->render.height; y++)
+        for (uint32_t x = 0; x < s->render.width; x++) {
+            double ca[3], cb[3];
+            vl_reference_pixel(a, x, y, ca, NULL);
+            vl_reference_pixel(b, x, y, cb, NULL);
+            for (int k = 0; k < 3; k++)
+                if (fabs(ca[k] - cb[k]) > m)
+                    m = fabs(ca[k] - cb[k]);
+        }
+    vl_reference_destroy(a);
+    vl_reference_destroy(b);
+    return m;
+}
+
 /* Halving the substep must change the image by less than 1e-5 (the accuracy budget of a
  * ground truth for 8-bit and 16-bit error figures); we print the whole ladder. */
 static void test_convergence(void)
@@ -601,8 +631,11 @@ static void test_convergence(void)
         s.render.interpolation = trilinear ? VL_TRILINEAR : VL_NEAREST;
         for (double h = 2.0; h >= VL_REFERENCE_SUBSTEP_VOX / 2; h /= 2) {
             double ms, d = render_diff(&s, &v, h, h / 2, &ms);
-            printf("%s, substep %g -> %g voxel: max change %.3g (%.0f ms)\n",
-                   trilinear ? "trilinear" : "nearest", h, h / 2, d, ms);
+            double dd = pixel_diff(&s, &v, h, h / 2);
+            printf("%s, substep %g -> %g voxel: max change %.3g in the float image, %.3g in "
+                   "double (%.0f ms)\n", trilinear ? "trilinear" : "nearest", h, h / 2, d, dd, ms);
+            if (h <= VL_REFERENCE_SUBSTEP_VOX)
+                CHECK(dd < 1e-7, "substep %g: halving changes a pixel by %g", h, dd);
             if (h <= VL_REFERENCE_SUBSTEP_VOX)
                 CHECK(d < 1e-5, "substep %g: halving changes the image by %g", h, d);
         }
@@ -694,11 +727,15 @@ static int bench(const char *path)
         s.camera.azimuth_deg = persp ? 40 : 0;
         s.camera.elevation_deg = persp ? -20 : 90;
         double ms, d = render_diff(&s, &v, VL_REFERENCE_SUBSTEP_VOX, VL_REFERENCE_SUBSTEP_VOX / 2, &ms);
-        printf("headsq 256x256 %s: %.0f ms at substep %g; halving changes it by %.3g\n",
-               persp ? "perspective" : "orthographic", ms, VL_REFERENCE_SUBSTEP_VOX, d);
+        printf("headsq 256x256 %s: %.0f ms at substep %g; halving changes it by %.3g "
+               "(float image), %.3g (double)\n", persp ? "perspective" : "orthographic", ms,
+               VL_REFERENCE_SUBSTEP_VOX, d,
+               pixel_diff(&s, &v, VL_REFERENCE_SUBSTEP_VOX, VL_REFERENCE_SUBSTEP_VOX / 2));
         d = render_diff(&s, &v, 2 * VL_REFERENCE_SUBSTEP_VOX, VL_REFERENCE_SUBSTEP_VOX, &ms);
-        printf("  substep %g -> %g: %.3g (%.0f ms)\n", 2 * VL_REFERENCE_SUBSTEP_VOX,
-               VL_REFERENCE_SUBSTEP_VOX, d, ms);
+        printf("  substep %g -> %g: %.3g (float), %.3g (double) (%.0f ms at %g)\n",
+               2 * VL_REFERENCE_SUBSTEP_VOX, VL_REFERENCE_SUBSTEP_VOX, d,
+               pixel_diff(&s, &v, 2 * VL_REFERENCE_SUBSTEP_VOX, VL_REFERENCE_SUBSTEP_VOX), ms,
+               2 * VL_REFERENCE_SUBSTEP_VOX);
     }
     free(v.data);
     return failures != 0;
