@@ -206,6 +206,11 @@ static void test_homogeneous(void)
     double cm[3] = {0.3, 0.3, 0.8};
     double e = check_homogeneous_image(&s, &f, cm, 0.2, 9.0);
     CHECK(e <= TOL_IMAGE, "ramp transfer function: error %g", e);
+    /* one slice thick: the whole z extent is the clamped shell, path 3 voxels */
+    vl_raw_volume thin = make_volume(5, 4, 1, 1, 1, 3, VL_F32, field_const, &value);
+    e = check_homogeneous_image(&s, &thin, cm, 0.2, 3.0);
+    CHECK(e <= TOL_IMAGE, "one slice: error %g", e);
+    free(thin.data);
     /* the scene's rescale: stored 0.25 is 2 * 0.25 - 0.3 = 0.2 data units */
     s.volume.slope = 2;
     s.volume.intercept = -0.3;
