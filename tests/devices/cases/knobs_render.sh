@@ -21,7 +21,9 @@ cat > $D/k20_pad.hex <<'HEX'
 7f 75 10 95 02 81 06 95 01 75 08 05 01 09 38 15
 81 25 7f 81 06 c0 c0
 HEX
-gen_volume kvol 24 24 24 uint8
+# A random 24^3 uint8 volume (written here: guest-lib's gen_volume sizes uint8 as 2 bytes).
+dd if=/dev/urandom of=/tmp/kvol.raw bs=13824 count=1 2>/dev/null
+printf 'NRRD0004\ntype: uint8\ndimension: 3\nsizes: 24 24 24\nencoding: raw\ndata file: kvol.raw\n' > /tmp/kvol.nhdr
 scene() {   # scene AZIMUTH OPACITY_MID OPACITY_TOP
   printf '[volume]\nfile = /tmp/kvol.nhdr\n[transfer]\nunit = 1\npoint = 0 0 0 0 0\n'
   printf 'point = 128 1 0.5 0.25 %s\npoint = 255 1 1 1 %s\n' "$2" "$3"
@@ -50,5 +52,6 @@ check "parameters reached: azimuth 45, opacity x1.5, two TF rebuilds" \
 voxlum render $D/expected.scene -o $D/expected.ppm || fail "rendering the expected scene"
 voxlum render $D/start.scene -o $D/start.ppm || fail "rendering the start scene"
 check "the knob frame equals the expected scene's, byte for byte" cmp $D/knobs.ppm $D/expected.ppm
-check "and differs from the start" sh -c "! cmp -s $D/knobs.ppm $D/start.ppm"
+differs() { [ -s "$1" ] && [ -s "$2" ] && ! cmp -s "$1" "$2"; }
+check "and differs from the start" differs $D/knobs.ppm $D/start.ppm
 vl_result
