@@ -271,13 +271,15 @@ typedef struct {
     uint16_t knob_base;
 } vl_knob_hid_match;
 
+#define VL_BUTTON_AUTO 2
+
 typedef struct {
     char chip[VL_KNOB_NAME_MAX];  /* name (gpiochip0), path, number or label */
     int line_a, line_b, line_button;    /* -1: none */
     int steps;                    /* VL_QUAD_FULL_STEP or VL_QUAD_HALF_STEP */
     uint16_t knob;
     uint8_t invert;
-    uint8_t button_active_low;
+    uint8_t button_active_low;    /* 0, 1, or VL_BUTTON_AUTO: released is the level at start */
     uint32_t debounce_us;
 } vl_knob_encoder;
 

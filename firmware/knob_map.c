@@ -180,7 +180,7 @@ static vl_knob_encoder *encoder(vl_knob_config *c, unsigned idx)
         e->line_button = -1;
         e->steps = VL_QUAD_FULL_STEP;
         e->knob = (uint16_t)c->n_encoders;
-        e->button_active_low = 1;
+        e->button_active_low = VL_BUTTON_AUTO;
         e->debounce_us = 5000;
         c->n_encoders++;
     }
@@ -232,8 +232,10 @@ static int set_encoder(cfg_ctx *cx, vl_knob_encoder *e, const char *f, const cha
     } else if (!strcmp(f, "knob")) {
         if (parse_long(val, 0, 65535, &v)) return fail(cx, "knob: expected 0..65535");
         e->knob = (uint16_t)v;
+    } else if (!strcmp(f, "button_active_low") && !strcmp(val, "auto")) {
+        e->button_active_low = VL_BUTTON_AUTO;
     } else if (!strcmp(f, "invert") || !strcmp(f, "button_active_low")) {
-        if (parse_long(val, 0, 1, &v)) return fail(cx, "%s: expected 0 or 1", f);
+        if (parse_long(val, 0, 1, &v)) return fail(cx, "%s: expected 0 or 1%s", f, *f == 'b' ? " or auto" : "");
         if (*f == 'i') e->invert = (uint8_t)v; else e->button_active_low = (uint8_t)v;
     } else if (!strcmp(f, "debounce_ms")) {
         double ms;

@@ -18,6 +18,7 @@ typedef struct {
     struct gpiod_line_bulk bulk;
     vl_quad quad;
     vl_debounce debounce;
+    uint8_t released_level;     /* the button's level when not pressed */
     uint64_t button_edge_us;    /* kernel time of the button's last edge */
 } encoder;
 
@@ -73,6 +74,9 @@ static int open_encoder(encoder *e, const vl_knob_encoder *cfg, char *err, size_
     if (e->button) {
         int lv = gpiod_line_get_value(e->button);
         vl_debounce_init(&e->debounce, lv > 0, cfg->debounce_us);
+        /* Buttons are released when a program starts: auto takes that level as released. */
+        e->released_level = cfg->button_active_low == VL_BUTTON_AUTO ? lv > 0
+                          : cfg->button_active_low ? 1 : 0;
     }
     return VL_OK;
 fail_lines:
@@ -193,7 +197,7 @@ static int poll_encoder(vl_knobs_gpio *g, int idx, uint64_t now_us, vl_knob_even
         int lv = gpiod_line_get_value(e->button);
         if (lv >= 0) {
             int s = vl_debounce_settle(&e->debounce, (unsigned)lv);
-            int pressed = (s > 0) != (e->cfg.button_active_low != 0);
+            int pressed = (s > 0 ? 1 : 0) != e->released_level;
             if (s)
                 n = push(ev, n, max, e->button_edge_us, e->cfg.knob,
                          pressed ? VL_KNOB_PRESS : VL_KNOB_RELEASE, 0);

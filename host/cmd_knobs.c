@@ -30,7 +30,8 @@ static void usage(FILE *f)
     fprintf(f,
         "usage: voxlum knobs --list [--config FILE]\n"
         "       voxlum knobs --monitor [--hid any|VID:PID|usage:PAGE:ID]... [--gpio CHIP:A,B[,BUTTON]]...\n"
-        "                    [--half-step] [--debounce-ms MS] [--active-high] [--config FILE]\n"
+        "                    [--half-step] [--debounce-ms MS] [--active-high|--active-low]\n"
+        "                    [--config FILE]\n"
         "                    [--knob KEY=VALUE]... [--count N] [--timeout-ms T] [--trace]\n"
         "                    [--scene SCENE --render IMAGE [--set section.key=value]...]\n"
         "  --list       the HID devices (with the knobs the decoder finds) and GPIO chips present\n"
@@ -39,6 +40,8 @@ static void usage(FILE *f)
         "               lines starting with '#' are notices (attached, detached, ready)\n"
         "  --hid        take HID devices: any dial, one VID:PID (hex), or by usage (hex)\n"
         "  --gpio       a rotary encoder: chip name, path or label, line offsets of A, B, button\n"
+        "               (full-step unless --half-step; the button's level at start is taken as\n"
+        "               released unless --active-high or --active-low; debounce 5 ms)\n"
         "  --config     a board or knobs file; its [knobs] section (docs/knobs.md)\n"
         "  --knob       one [knobs] line, e.g. --knob knob.0=azimuth_deg\n"
         "  --count N    stop after N events; --timeout-ms T: stop after T ms (exit 3 if the\n"
@@ -284,7 +287,7 @@ int vl_cmd_knobs(int argc, char **argv)
 {
     static vl_knob_config cfg;
     char err[512];
-    int list = 0, monitor = 0, half = 0, active_high = 0;
+    int list = 0, monitor = 0, half = 0, active = -1;
     long debounce_ms = -1;
     char *sets[MAX_SETS];
     monitor_opts o = {&cfg, 0, 0, 0, NULL, NULL, sets, 0};
@@ -304,7 +307,9 @@ int vl_cmd_knobs(int argc, char **argv)
         } else if (!strcmp(a, "--half-step")) {
             half = 1;
         } else if (!strcmp(a, "--active-high")) {
-            active_high = 1;
+            active = 0;
+        } else if (!strcmp(a, "--active-low")) {
+            active = 1;
         } else if (!strcmp(a, "--set") && v) {
             i++;
         } else if (!strncmp(a, "--set=", 6)) {
@@ -372,8 +377,8 @@ int vl_cmd_knobs(int argc, char **argv)
     for (int i = 0; i < cfg.n_encoders; i++) {
         if (half)
             cfg.encoders[i].steps = VL_QUAD_HALF_STEP;
-        if (active_high)
-            cfg.encoders[i].button_active_low = 0;
+        if (active >= 0)
+            cfg.encoders[i].button_active_low = (uint8_t)active;
         if (debounce_ms >= 0)
             cfg.encoders[i].debounce_us = (uint32_t)debounce_ms * 1000;
     }

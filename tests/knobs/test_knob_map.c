@@ -108,6 +108,7 @@ static void test_parse(void)
     CHECK_EQ(cfg.encoders[1].knob, 1);
     CHECK_EQ(cfg.encoders[1].steps, VL_QUAD_FULL_STEP);
     CHECK_EQ(cfg.encoders[1].line_button, -1);
+    CHECK_EQ(cfg.encoders[1].button_active_low, VL_BUTTON_AUTO);
 
     /* Errors name the file and line. */
     static const struct { const char *text, *msg; } bad[] = {

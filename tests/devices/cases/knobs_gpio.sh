@@ -22,7 +22,7 @@ run() {   # run NAME SEQUENCE EXPECT [voxlum options...]
   name=$1 seq=$2 expect=$3; shift 3
   log "--- $name: expect $expect"
   vl_devtest_gpio_play --sim $SIM --a 0 --b 1 --button 2 --seq "$seq" --expect "$expect" -- \
-    voxlum knobs --monitor --trace --active-high "$@" > $D/$name.log 2>&1
+    voxlum knobs --monitor --trace "$@" > $D/$name.log 2>&1
   rc=$?
   grep -v '^  | knob=' $D/$name.log
   check "$name: $expect" [ $rc = 0 ]
@@ -51,6 +51,7 @@ encoder.0.button_active_low = 0
 CONF
 run half "$(rep '1 3 2 0' 8) $(rep '2 3 1 0' 3) 1 3 1 3 1" "turn=11 press=0 release=0" --config $D/board.conf
 # 5. The push button bounces on press and on release: one press, one release each time.
+#    (Its polarity: the level at start, low here, is "released".)
 run button "P1 P0 P1 P0 P1 w500 P0 P1 P0 P1 P0 w500 1 3 2 0 P1 w500 2 3 1 0 P0 w500" \
   "turn=0 press=2 release=2" $G_ARGS
 # For information only: free-running, one state every 2 ms (TCG timing decides).

@@ -5,8 +5,9 @@
  *          [--free-us US] --expect "turn=T press=P release=R" [--knob K] -- COMMAND...
  *   SIMDIR  /sys/devices/platform/gpio-sim.X/gpiochipN (has sim_gpioN/pull)
  *   SEQ     tokens separated by spaces (a file if it starts with '@'):
- *           0..3  drive the encoder to state A<<1|B (two lines differ: both are set at
- *                 once, as when an edge is missed)
+ *           0..3  drive the encoder to state A<<1|B (when both lines differ, they are
+ *                 set back to back, through the state in the direction of travel: the
+ *                 reader may miss that state, as when an edge is lost)
  *           P1/P0 drive the button line high/low; wMS waits MS milliseconds
  *   Lockstep (default): after each encoder state the player waits until the command has
  *   read the lines ("# levels encoder=0 a=.. b=.."), so the kernel sees every edge and the
@@ -178,15 +179,29 @@ int main(int argc, char **argv)
         printf("gpio_play: FAIL the command did not get ready\n");
         failures++;
     }
-    int state = 0, transitions = 0, lockstep_misses = 0;
+    static const int cycle[4] = {0, 1, 3, 2}, gray[4] = {0, 1, 3, 2};
+    int state = 0, transitions = 0, lockstep_misses = 0, last_dir = 0;
     long t0 = now_ms();
     for (char *tok = strtok(seq, " \t\r\n"); tok && !failures; tok = strtok(NULL, " \t\r\n")) {
         if (tok[0] >= '0' && tok[0] <= '3' && !tok[1]) {
             int next = tok[0] - '0', diff = state ^ next;
             if (!diff)
                 continue;
-            if (diff & 2) set_pull(line_a, next & 2);
-            if (diff & 1) set_pull(line_b, next & 1);
+            int step = (gray[next] - gray[state]) & 3;
+            if (step == 2) {
+                /* Both lines change: set first the one that leads through the state in
+                 * the direction of travel, as a fast turn does; the reader may see that
+                 * state or miss it, and either way the count is the same. */
+                int mid = cycle[(gray[state] + (last_dir < 0 ? 3 : 1)) & 3];
+                int first = (state ^ mid) & 2 ? line_a : line_b;
+                int second = first == line_a ? line_b : line_a;
+                set_pull(first, first == line_a ? next & 2 : next & 1);
+                set_pull(second, second == line_a ? next & 2 : next & 1);
+            } else {
+                last_dir = step == 1 ? 1 : -1;
+                if (diff & 2) set_pull(line_a, next & 2);
+                if (diff & 1) set_pull(line_b, next & 1);
+            }
             state = next;
             transitions++;
             if (free_us > 0) {
