@@ -119,6 +119,35 @@ static size_t front_order(const vl_acc_plot *p, size_t *idx)
     return n;
 }
 
+/* Places the labels of the front points (in time order) so that they do not overlap each
+ * other: above right, below right, above left or below left of the dot, the first free
+ * one. (x, y) is the label's baseline start; char_w the width of one character. */
+static void place_labels(const vl_acc_plot *p, const layout *L, const size_t *idx, size_t nf,
+                         double char_w, double *lx, double *ly)
+{
+    static const double dx[] = {8, 8, -8, -8}, dy[] = {-8, 16, -8, 16};
+    for (size_t k = 0; k < nf; k++) {
+        const vl_acc_point *q = &p->pts[idx[k]];
+        double x = px_x(L, q->time_ms), y = px_y(L, q->rmse);
+        double w = char_w * (double)strlen(q->label ? q->label : "");
+        int best = 0;
+        for (int c = 0; c < 4; c++) {
+            double x0 = dx[c] > 0 ? x + dx[c] : x + dx[c] - w, y0 = y + dy[c];
+            int clash = x0 < 0 || x0 + w > W;
+            for (size_t j = 0; j < k && !clash; j++) {
+                double wj = char_w * (double)strlen(p->pts[idx[j]].label ? p->pts[idx[j]].label : "");
+                clash = x0 < lx[j] + wj && lx[j] < x0 + w && fabs(y0 - ly[j]) < 11;
+            }
+            if (!clash) {
+                best = c;
+                break;
+            }
+        }
+        lx[k] = dx[best] > 0 ? x + dx[best] : x + dx[best] - w;
+        ly[k] = y + dy[best];
+    }
+}
+
 static const char *x_title = "median time per frame (ms, log scale)";
 static const char *y_title = "RMSE vs double-precision reference (linear RGB 0..1, log scale)";
 static const char *front_title = "Pareto front (by RMSE)";
@@ -232,14 +261,20 @@ int vl_acc_plot_svg(FILE *f, const vl_acc_plot *p)
             xml_text(f, q->label);
             fprintf(f, ": %.3g ms, RMSE %.3g</title></circle>\n", q->time_ms, q->rmse);
         }
+    double *lx = malloc((nf + 1) * 2 * sizeof *lx);
+    if (!lx) {
+        free(idx);
+        return -1;
+    }
+    place_labels(p, &L, idx, nf, 6, lx, lx + nf);
     fprintf(f, "<g font-size=\"10\" fill=\"#%06x\">\n", TEXT_RGB);
     for (size_t k = 0; k < nf; k++) {
-        const vl_acc_point *q = &p->pts[idx[k]];
-        fprintf(f, "<text x=\"%.1f\" y=\"%.1f\">", px_x(&L, q->time_ms) + 8, px_y(&L, q->rmse) - 7);
-        xml_text(f, q->label);
+        fprintf(f, "<text x=\"%.1f\" y=\"%.1f\">", lx[k], lx[nf + k]);
+        xml_text(f, p->pts[idx[k]].label);
         fprintf(f, "</text>\n");
     }
     fprintf(f, "</g>\n");
+    free(lx);
     free(idx);
     svg_legend(f, p, &L);
     fprintf(f, "</svg>\n");
@@ -419,9 +454,12 @@ int vl_acc_plot_png(const char *path, const vl_acc_plot *p, vl_err *err)
             disc(&c, x, y, pass ? 7 : 5, pass ? FRONT_RGB : 0xffffffu);
             disc(&c, x, y, pass ? 4.5 : 4, palette[(unsigned)q->group % VL_ACC_PLOT_MAX_GROUPS]);
         }
-    for (size_t k = 0; k < nf; k++) {
-        const vl_acc_point *q = &p->pts[idx[k]];
-        text(&c, (int)px_x(&L, q->time_ms) + 8, (int)px_y(&L, q->rmse) - 14, q->label, 1, 0, TEXT_RGB);
+    double *lx = malloc((nf + 1) * 2 * sizeof *lx);
+    if (lx) {
+        place_labels(p, &L, idx, nf, 6, lx, lx + nf);
+        for (size_t k = 0; k < nf; k++) /* text() takes the top-left corner */
+            text(&c, (int)lx[k], (int)lx[nf + k] - 7, p->pts[idx[k]].label, 1, 0, TEXT_RGB);
+        free(lx);
     }
     png_legend(&c, p, &L);
     int rc = vl_image_save_u8(path, c.px, W, H, 3, err);

@@ -146,8 +146,9 @@ static void add_one_factor(sweep *sw, int quick)
     }
 }
 
-/* Cheap settings that together might win: large steps rescued by jitter or
- * pre-integration, and the fast loop order with the cheap preset. */
+/* Cheap settings that together might win (large steps rescued by jitter or
+ * pre-integration, shells with the cheap preset, everything cheap at once), and the most
+ * accurate ones (fine steps without early termination). */
 static void add_combos(sweep *sw)
 {
     static const struct {
@@ -164,6 +165,8 @@ static void add_combos(sweep *sw)
         {-1, 0, 0, 1, 1, -1},
         {1, 0, 1, 1, 0, -1},
         {1, 0, 0, 0, 1, 0.01},
+        {0.25, 0, 0, 0, 0, 0},
+        {0.125, 0, 0, 0, 0, 0},
     };
     for (size_t i = 0; i < sizeof combos / sizeof combos[0]; i++) {
         vl_scene_render r = *sw->base;

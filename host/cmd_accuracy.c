@@ -24,6 +24,10 @@ typedef struct {
 
 typedef struct {
     vl_acc_setting set;
+    vl_scene scene;             /* the scene with this setting's render section */
+    vl_renderer *r;             /* kept from setup to the last timing round */
+    double *ms;                 /* the timed frames */
+    double first_ms;            /* the setup frame (untimed in the results) */
     int ok;
     double median_ms, min_ms, msamples_per_s;
     uint64_t samples;
@@ -167,39 +171,55 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-/* Times one setting and compares its image with the reference. 0, or a VL_ERR_ code. */
-static int measure(const vl_cli_scene *cs, const vl_image *ref, uint32_t threads, long frames,
-                   double *ms, float *rgb, row *rw)
+/* Creates the setting's renderer, renders one frame and compares it with the reference.
+ * 0, or a VL_ERR_ code. */
+static int setup(const vl_cli_scene *cs, const vl_image *ref, uint32_t threads, float *rgb,
+                 row *rw)
 {
-    vl_scene s = cs->scene;
-    s.render = rw->set.render;
-    vl_renderer *r = NULL;
-    int rc = vl_renderer_create(&r, cs->volume, s.render.width, s.render.height);
+    rw->scene = cs->scene;
+    rw->scene.render = rw->set.render;
+    const vl_scene *s = &rw->scene;
+    int rc = vl_renderer_create(&rw->r, cs->volume, s->render.width, s->render.height);
     if (!rc)
-        rc = vl_renderer_prepare(r, &s);
-    if (rc) {
-        vl_renderer_destroy(r);
+        rc = vl_renderer_prepare(rw->r, s);
+    if (rc)
         return rc;
-    }
-    vl_cli_render_frame(r, threads); /* warm-up: caches, tables, thread start */
-    for (long f = 0; f < frames; f++) {
-        double t0 = vl_cli_now_ms();
-        vl_renderer_prepare(r, &s);
-        rw->samples = vl_cli_render_frame(r, threads);
-        ms[f] = vl_cli_now_ms() - t0;
-    }
-    vl_renderer_read_float(r, rgb);
-    vl_renderer_destroy(r);
-    qsort(ms, (size_t)frames, sizeof *ms, cmp_double);
-    rw->min_ms = ms[0];
-    rw->median_ms = frames % 2 ? ms[frames / 2] : 0.5 * (ms[frames / 2 - 1] + ms[frames / 2]);
-    rw->msamples_per_s = rw->samples / (rw->median_ms * 1e3);
+    double t0 = vl_cli_now_ms();
+    rw->samples = vl_cli_render_frame(rw->r, threads);
+    rw->first_ms = vl_cli_now_ms() - t0;
+    vl_renderer_read_float(rw->r, rgb);
     vl_image img = {ref->width, ref->height, 3, rgb};
     vl_err err = {{0}};
     if (vl_image_compare(ref, &img, &rw->diff, &err))
         return VL_ERR_ARG;
     rw->ok = 1;
     return 0;
+}
+
+/* One timing round: every setting once, starting at a different one each round so that
+ * no setting always follows the same neighbour. Each gets an untimed warm-up frame
+ * right before its timed frame (prepare + render, as `voxlum bench` times them). */
+static void timing_round(row *rows, int n, int round, uint32_t threads)
+{
+    for (int k = 0; k < n; k++) {
+        row *w = &rows[(k + round) % n];
+        if (!w->ok)
+            continue;
+        vl_renderer_prepare(w->r, &w->scene);
+        vl_cli_render_frame(w->r, threads);
+        double t0 = vl_cli_now_ms();
+        vl_renderer_prepare(w->r, &w->scene);
+        w->samples = vl_cli_render_frame(w->r, threads);
+        w->ms[round] = vl_cli_now_ms() - t0;
+    }
+}
+
+static void summarise(row *w, long frames)
+{
+    qsort(w->ms, (size_t)frames, sizeof *w->ms, cmp_double);
+    w->min_ms = w->ms[0];
+    w->median_ms = frames % 2 ? w->ms[frames / 2] : 0.5 * (w->ms[frames / 2 - 1] + w->ms[frames / 2]);
+    w->msamples_per_s = w->samples / (w->median_ms * 1e3);
 }
 
 static const char *term_str(double t, char *buf, size_t len)
@@ -313,7 +333,7 @@ int vl_cmd_accuracy(int argc, char **argv)
     size_t px = (size_t)s->render.width * s->render.height * 3;
     vl_image ref = {s->render.width, s->render.height, 3, malloc(px * sizeof(float))};
     float *rgb = malloc(px * sizeof(float));
-    double *ms = malloc((size_t)o.frames * sizeof *ms);
+    double *ms = malloc((size_t)VL_ACC_MAX_SETTINGS * (size_t)o.frames * sizeof *ms);
     row *rows = calloc(VL_ACC_MAX_SETTINGS, sizeof *rows);
     vl_acc_setting *sets = calloc(VL_ACC_MAX_SETTINGS, sizeof *sets);
     if (!ref.pixels || !rgb || !ms || !rows || !sets) {
@@ -340,15 +360,28 @@ int vl_cmd_accuracy(int argc, char **argv)
     int failed = 0;
     for (int i = 0; i < n; i++) {
         rows[i].set = sets[i];
+        rows[i].ms = ms + (size_t)i * (size_t)o.frames;
         fprintf(stderr, "[%d/%d] %s ... ", i + 1, n, rows[i].set.label);
-        int e = measure(&cs, &ref, threads, o.frames, ms, rgb, &rows[i]);
+        int e = setup(&cs, &ref, threads, rgb, &rows[i]);
         if (e) {
             fprintf(stderr, "cannot be rendered: %s\n", vl_strerror(e));
             failed++;
         } else {
-            fprintf(stderr, "%.1f ms, rmse %.3g\n", rows[i].median_ms, rows[i].diff.rmse);
+            fprintf(stderr, "first frame %.1f ms, rmse %.3g\n", rows[i].first_ms, rows[i].diff.rmse);
         }
     }
+    for (long f = 0; f < o.frames; f++) {
+        double t0 = vl_cli_now_ms();
+        timing_round(rows, n, (int)f, threads);
+        fprintf(stderr, "[timing %ld/%ld] every setting once: %.0f ms\n", f + 1, o.frames,
+                vl_cli_now_ms() - t0);
+    }
+    for (int i = 0; i < n; i++)
+        if (rows[i].ok)
+            summarise(&rows[i], o.frames);
+    for (int i = 0; i < n; i++)
+        fprintf(stderr, "[%d/%d] %s ... %s%.1f ms\n", i + 1, n, rows[i].set.label,
+                rows[i].ok ? "" : "not rendered ", rows[i].ok ? rows[i].median_ms : 0.0);
 
     double time_ms[VL_ACC_MAX_SETTINGS], rmse[VL_ACC_MAX_SETTINGS];
     unsigned char front[VL_ACC_MAX_SETTINGS];
@@ -376,6 +409,8 @@ int vl_cmd_accuracy(int argc, char **argv)
         goto done;
     rc = 0;
 done:
+    for (int i = 0; rows && i < n; i++)
+        vl_renderer_destroy(rows[i].r);
     free(sets);
     free(rows);
     free(ms);
