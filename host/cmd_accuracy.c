@@ -42,10 +42,11 @@ static void usage(FILE *f)
             "                       [--threads T] [--quick] [--set section.key=value ...]\n"
             "  Renders SCENE's double-precision reference once, then sweeps render settings\n"
             "  (step x precision, one factor at a time, a few combinations; see docs/accuracy.md)\n"
-            "  and for each one reports the median and minimum time per frame over N frames\n"
-            "  after one warm-up (prepare + render, as `voxlum bench` times them), samples/s,\n"
-            "  and the error against the reference: RMSE, PSNR, maximum absolute error (x255)\n"
-            "  and the share of pixels off by more than 1/255.\n"
+            "  and for each one reports the median and minimum time per frame (prepare +\n"
+            "  render, as `voxlum bench` times them) over N rounds that visit every setting\n"
+            "  once, each timed frame right after an untimed warm-up frame; samples/s; and the\n"
+            "  error against the reference: RMSE, PSNR, maximum absolute error (x255) and the\n"
+            "  share of pixels off by more than 1/255.\n"
             "  '*' marks the Pareto front by RMSE: no other setting is at least as fast and at\n"
             "  least as accurate and better in one of the two.\n"
             "  --csv FILE      one row per setting\n"
@@ -393,8 +394,8 @@ int vl_cmd_accuracy(int argc, char **argv)
     for (int i = 0; i < n; i++)
         rows[i].front = front[i];
 
-    printf("scene %s  %ux%u  threads %u  frames %ld (median and min of the timed frames, "
-           "after 1 warm-up)\n", o.scene_path, s->render.width, s->render.height, threads,
+    printf("scene %s  %ux%u  threads %u  frames %ld (median and min over interleaved "
+           "rounds, each frame after a warm-up frame)\n", o.scene_path, s->render.width, s->render.height, threads,
            o.frames);
     printf("reference: double precision, substep %g voxel, %.0f ms\n", ropts.substep_vox, ref_ms);
     print_table(stdout, rows, n);
