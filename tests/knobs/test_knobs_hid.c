@@ -378,6 +378,38 @@ static void test_sample_file(void)
     CHECK_EQ(sum, 0);
 }
 
+/* Random and mutated descriptors and reports: never a crash, never a read past the end
+ * (run under -DVL_SANITIZE=ON to see the latter). */
+static void test_garbage(void)
+{
+    static uint8_t buf[4096], rep[64];
+    size_t n = load("huion_keydial_k20_pad_256c_0069", buf, sizeof buf);
+    uint32_t s = 777;
+    vl_knob_event ev[32];
+    for (int it = 0; it < 20000; it++) {
+        uint8_t d[256];
+        size_t len = 1 + (s >> 8) % sizeof d;
+        for (size_t i = 0; i < len; i++) {
+            s = s * 1103515245u + 12345u;
+            d[i] = it & 1 ? (uint8_t)(s >> 16) : (i < n ? buf[i] : 0);
+        }
+        if (!(it & 1))      /* a real descriptor with a few bytes changed */
+            for (int k = 0; k < 3; k++) {
+                s = s * 1103515245u + 12345u;
+                d[(s >> 16) % len] = (uint8_t)(s >> 8);
+            }
+        vl_hid_dev_init(&dev, 0x256c, (uint16_t)(it % 3 ? 0x0069 : 0x0060), d, len);
+        for (int r = 0; r < 4; r++) {
+            size_t rl = (s >> 4) % sizeof rep;
+            for (size_t i = 0; i < rl; i++) {
+                s = s * 1103515245u + 12345u;
+                rep[i] = (uint8_t)(s >> 16);
+            }
+            CHECK(vl_hid_dev_decode(&dev, rep, rl, 0, 0, ev, 32) <= 32);
+        }
+    }
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1)
@@ -389,5 +421,6 @@ int main(int argc, char **argv)
     test_layouts();
     test_synthetic();
     test_sample_file();
+    test_garbage();
     return check_done("test_knobs_hid");
 }

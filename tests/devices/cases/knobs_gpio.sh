@@ -58,6 +58,11 @@ run button "P1 P0 P1 P0 P1 w500 P0 P1 P0 P1 P0 w500 1 3 2 0 P1 w500 2 3 1 0 P0 w
 vl_devtest_gpio_play --sim $SIM --a 0 --b 1 --seq "$(rep '1 3 2 0' 25)" --free-us 2000 \
   --expect "turn=25 press=0 release=0" -- voxlum knobs --monitor --gpio vl-knobs:0,1 > $D/free.log 2>&1
 log "[info, not gating] $(grep 'transitions' $D/free.log)"
+for gap in 1000 300; do
+  vl_devtest_gpio_play --sim $SIM --a 0 --b 1 --seq "$(rep '1 0 1 0 1 3 1 3 2 3 2 0 2 0' 20)" --free-us $gap \
+    --expect "turn=20 press=0 release=0" -- voxlum knobs --monitor --gpio vl-knobs:0,1 > $D/freeb.log 2>&1
+  log "[info, not gating] bounce, free-running $gap us: $(grep 'transitions' $D/freeb.log)"
+done
 
 echo 0 > $G/live; rmdir $G/bank0 $G
 vl_result
