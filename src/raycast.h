@@ -1,4 +1,4 @@
-/* Internal: one ray in fixed point, and the specialised sample loops that composite it. */
+/* Internal: one ray in fixed point, and the specialised loops that composite rays. */
 #ifndef VL_RAYCAST_H
 #define VL_RAYCAST_H
 
@@ -7,15 +7,17 @@
 #include "volume.h"
 
 /*
- * A ray's samples sit at t = k * step from the camera's reference (eye or centre plane).
- * Interior samples own a full step; the pieces of the ray before the first and after the
- * last interior segment are partial segments, sampled at their own midpoints and given
- * their true length.
+ * A ray's samples sit at t = (k + jitter) * step from the camera's reference (eye or
+ * centre plane). Interior samples own a full step; the pieces of the ray before the first
+ * and after the last interior segment are partial segments, sampled at their own
+ * midpoints and given their true length. Pre-integrated loops sample the interior
+ * segments' ends instead (n + 1 samples, half a step before and after each centre).
  */
 typedef struct {
     int64_t pos_q32[3];         /* front-most interior sample, padded voxel-index coordinates */
     int64_t step_q32[3];        /* one step away from the eye */
     uint32_t n;                 /* interior samples */
+    int64_t k0;                 /* shell index of the first interior sample */
     int64_t end_pos_q32[2][3];  /* midpoints of the partial segments: [0] front, [1] back */
     uint32_t end_len_q16[2];    /* their lengths in voxels; 0 = none */
 } vl_ray_fx;
@@ -28,16 +30,41 @@ typedef struct {
 typedef struct {
     vl_voxels vox;
     const vl_tf_table *tf;
+    const vl_tf_step_entry *preint; /* VL_PREINT_SIZE^2, when pre-integrating */
+    const uint8_t *brick_empty;     /* 1 where no sample inside the brick can be visible */
+    size_t brick_stride_y, brick_stride_z;
     uint32_t t_stop_q30;        /* front-to-back stops once transmittance is at or below this */
     uint32_t background_q30[3];
 } vl_loop_ctx;
 
+/* Where the shells compositor keeps a pixel between shells. */
+typedef struct {
+    int64_t p_q32[3];
+    uint32_t left;              /* interior samples still to take */
+    uint32_t front;             /* pre-integration: the value at the segment's front */
+    uint32_t t, c[3];           /* in the preset's format */
+} vl_shell_pixel;
+
 /* Composites one ray into acc (background included). Returns the samples taken. */
 typedef uint32_t (*vl_ray_loop)(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_accum *acc);
+/* Composites n rays shell by shell (same samples, same order per pixel, so the same
+ * bits as the ray loop); st is scratch for n pixels. Returns the samples taken. */
+typedef uint64_t (*vl_shell_loop)(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
+                                  vl_shell_pixel *st, vl_accum *acc);
 
-typedef enum { VL_LOOP_FTB_TRILINEAR, VL_LOOP_FTB_NEAREST, VL_LOOP_BTF_TRILINEAR,
-               VL_LOOP_BTF_NEAREST, VL_LOOP_COUNT } vl_loop_kind;
+typedef enum { VL_SAMPLE_TRILINEAR, VL_SAMPLE_TRILINEAR_Q8, VL_SAMPLE_NEAREST } vl_sampler;
+typedef enum { VL_COMPOSITE_Q30, VL_COMPOSITE_Q15, VL_COMPOSITE_Q15_FAST,
+               VL_COMPOSITE_PREINT } vl_compositor;
 
+typedef struct {
+    int back_to_front;
+    vl_sampler sampler;
+    vl_compositor compositor;
+} vl_loop_kind;
+
+/* The specialised loops; NULL for a combination that does not exist (shells are
+ * front to back only). */
 vl_ray_loop vl_raycast_loop(vl_loop_kind kind);
+vl_shell_loop vl_shells_loop(vl_loop_kind kind);
 
 #endif

@@ -1,136 +1,395 @@
-/* The sample loops: integer only (built with -mgeneral-regs-only for aarch64 to prove it). */
+/* The sample loops: integer only (built with -mgeneral-regs-only for aarch64 to prove it).
+ * Each loop is one generic function specialised at compile time by constant arguments,
+ * so the per-sample path has no branch on a scene option. */
 #include "raycast.h"
+#include "precision.h"
 #include "vl_fixed.h"
 
-static inline uint32_t sample_trilinear(const vl_voxels *v, const int64_t p[3])
+#define ALWAYS_INLINE static inline __attribute__((always_inline))
+
+/* ---- sampling ---------------------------------------------------------------------- */
+
+ALWAYS_INLINE int32_t lerp_q8(int32_t a, int32_t b, int32_t w_q8)
 {
+    return a + (((b - a) * w_q8 + 128) >> 8);
+}
+
+ALWAYS_INLINE uint32_t sample(const vl_voxels *v, const int64_t p[3], vl_sampler s)
+{
+    if (s == VL_SAMPLE_NEAREST) {
+        size_t ix = (size_t)((p[0] + VL_ROUND_NEAREST_Q32) >> 32);
+        size_t iy = (size_t)((p[1] + VL_ROUND_NEAREST_Q32) >> 32);
+        size_t iz = (size_t)((p[2] + VL_ROUND_NEAREST_Q32) >> 32);
+        return v->q16[ix + iy * v->stride_y + iz * v->stride_z];
+    }
     size_t ix = (size_t)(p[0] >> 32), iy = (size_t)(p[1] >> 32), iz = (size_t)(p[2] >> 32);
-    int32_t wx = (int32_t)((uint64_t)p[0] >> VL_WEIGHT_SHIFT) & 0x7fff;
-    int32_t wy = (int32_t)((uint64_t)p[1] >> VL_WEIGHT_SHIFT) & 0x7fff;
-    int32_t wz = (int32_t)((uint64_t)p[2] >> VL_WEIGHT_SHIFT) & 0x7fff;
     const uint16_t *a = v->q16 + ix + iy * v->stride_y + iz * v->stride_z;
     const uint16_t *b = a + v->stride_z;
     size_t sy = v->stride_y;
+    if (s == VL_SAMPLE_TRILINEAR_Q8) {
+        int32_t wx = (int32_t)((uint64_t)p[0] >> 24) & 0xff;
+        int32_t wy = (int32_t)((uint64_t)p[1] >> 24) & 0xff;
+        int32_t wz = (int32_t)((uint64_t)p[2] >> 24) & 0xff;
+        int32_t a0 = lerp_q8(a[0], a[1], wx), a1 = lerp_q8(a[sy], a[sy + 1], wx);
+        int32_t b0 = lerp_q8(b[0], b[1], wx), b1 = lerp_q8(b[sy], b[sy + 1], wx);
+        return (uint32_t)lerp_q8(lerp_q8(a0, a1, wy), lerp_q8(b0, b1, wy), wz);
+    }
+    int32_t wx = (int32_t)((uint64_t)p[0] >> VL_WEIGHT_SHIFT) & 0x7fff;
+    int32_t wy = (int32_t)((uint64_t)p[1] >> VL_WEIGHT_SHIFT) & 0x7fff;
+    int32_t wz = (int32_t)((uint64_t)p[2] >> VL_WEIGHT_SHIFT) & 0x7fff;
     int32_t a0 = vl_lerp_q15(a[0], a[1], wx), a1 = vl_lerp_q15(a[sy], a[sy + 1], wx);
     int32_t b0 = vl_lerp_q15(b[0], b[1], wx), b1 = vl_lerp_q15(b[sy], b[sy + 1], wx);
     return (uint32_t)vl_lerp_q15(vl_lerp_q15(a0, a1, wy), vl_lerp_q15(b0, b1, wy), wz);
 }
 
-static inline uint32_t sample_nearest(const vl_voxels *v, const int64_t p[3])
+/* Whether the sample at p lies in a brick where nothing is visible (exactly: every value
+ * there maps to opacity 0 and colour 0, so compositing it would change nothing). */
+ALWAYS_INLINE int in_empty_brick(const vl_loop_ctx *ctx, const int64_t p[3])
 {
-    size_t ix = (size_t)((p[0] + VL_ROUND_NEAREST_Q32) >> 32);
-    size_t iy = (size_t)((p[1] + VL_ROUND_NEAREST_Q32) >> 32);
-    size_t iz = (size_t)((p[2] + VL_ROUND_NEAREST_Q32) >> 32);
-    return v->q16[ix + iy * v->stride_y + iz * v->stride_z];
+    size_t b = (size_t)(p[0] >> (32 + VL_BRICK_SHIFT)) +
+               (size_t)(p[1] >> (32 + VL_BRICK_SHIFT)) * ctx->brick_stride_y +
+               (size_t)(p[2] >> (32 + VL_BRICK_SHIFT)) * ctx->brick_stride_z;
+    return ctx->brick_empty[b];
 }
 
-static inline uint32_t tf_index(uint32_t q16)
+/* ---- compositing, in the preset's format ---------------------------------------------- */
+
+typedef struct {
+    uint32_t t, c[3];
+} state;
+
+ALWAYS_INLINE uint32_t one(vl_compositor m)
 {
-    return (q16 + VL_TF_ROUND) >> VL_TF_SHIFT;
+    return m == VL_COMPOSITE_Q15 || m == VL_COMPOSITE_Q15_FAST ? VL_ONE_Q15U : VL_ONE_Q30;
 }
 
-/* Front to back: C += T a c; T *= 1 - a. */
-static inline void ftb(vl_accum *acc, uint32_t alpha_q30, const uint32_t ca_q30[3])
+ALWAYS_INLINE uint32_t mul(uint32_t a, uint32_t b, vl_compositor m)
 {
+    if (m == VL_COMPOSITE_Q15 || m == VL_COMPOSITE_Q15_FAST)
+        return (a * b + VL_ROUND_NEAREST_Q15U) >> 15; /* a, b <= 2^16: fits 32 bits */
+    return vl_mul_q30(a, b);
+}
+
+/* Front to back: C += T a c; T *= 1 - a. Back to front: B = a c + (1 - a) B. */
+ALWAYS_INLINE void blend(state *s, uint32_t alpha, const uint32_t ca[3], int btf,
+                         vl_compositor m)
+{
+    uint32_t keep = one(m) - alpha;
     for (int c = 0; c < 3; c++)
-        acc->c_q30[c] += vl_mul_q30(acc->t_q30, ca_q30[c]);
-    acc->t_q30 = vl_mul_q30(acc->t_q30, VL_ONE_Q30 - alpha_q30);
+        s->c[c] = btf ? mul(s->c[c], keep, m) + ca[c] : s->c[c] + mul(s->t, ca[c], m);
+    s->t = mul(s->t, keep, m);
 }
 
-/* Back to front, as the lecture gives it: B = a c + (1 - a) B. */
-static inline void btf(vl_accum *acc, uint32_t alpha_q30, const uint32_t ca_q30[3])
+/* An interior sample of value q16: one table lookup. */
+ALWAYS_INLINE void interior(const vl_loop_ctx *ctx, state *s, uint32_t q16, int btf,
+                            vl_compositor m)
 {
-    for (int c = 0; c < 3; c++)
-        acc->c_q30[c] = vl_mul_q30(acc->c_q30[c], VL_ONE_Q30 - alpha_q30) + ca_q30[c];
-    acc->t_q30 = vl_mul_q30(acc->t_q30, VL_ONE_Q30 - alpha_q30);
+    const vl_tf_table *tf = ctx->tf;
+    if (m == VL_COMPOSITE_Q30 || m == VL_COMPOSITE_PREINT) {
+        const vl_tf_step_entry *e = &tf->step[(q16 + VL_TF_ROUND) >> VL_TF_SHIFT];
+        blend(s, e->alpha_q30, e->ca_q30, btf, m);
+        return;
+    }
+    const vl_tf_step16_entry *e =
+        m == VL_COMPOSITE_Q15 ? &tf->step16[(q16 + VL_TF_ROUND) >> VL_TF_SHIFT]
+                              : &tf->fast16[(q16 + (1u << (VL_FAST_TF_SHIFT - 1))) >> VL_FAST_TF_SHIFT];
+    uint32_t ca[3] = {e->ca_q15[0], e->ca_q15[1], e->ca_q15[2]};
+    blend(s, e->alpha_q15, ca, btf, m);
 }
 
-/* A partial segment: its opacity from the extinction and its true length. */
-static inline void segment_opacity(const vl_tf_rho_entry *e, uint32_t len_q16,
-                                   uint32_t *alpha_q30, uint32_t ca_q30[3])
+/* A pre-integrated segment from value front to value back. */
+ALWAYS_INLINE void segment(const vl_loop_ctx *ctx, state *s, uint32_t front, uint32_t back,
+                           int btf)
 {
-    *alpha_q30 = vl_segment_alpha_q30(e->rho_q40, len_q16);
-    for (int c = 0; c < 3; c++)
-        ca_q30[c] = vl_mul_q30(e->c_q30[c], *alpha_q30);
+    const vl_tf_step_entry *e =
+        &ctx->preint[(front >> (16 - VL_PREINT_BITS)) * VL_PREINT_SIZE + (back >> (16 - VL_PREINT_BITS))];
+    blend(s, e->alpha_q30, e->ca_q30, btf, VL_COMPOSITE_PREINT);
 }
 
-#define DEFINE_LOOPS(SAMPLE, NAME)                                                          \
-    static uint32_t ftb_##NAME(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_accum *acc) \
-    {                                                                                       \
-        const vl_voxels *vox = &ctx->vox;                                                   \
-        const vl_tf_table *tf = ctx->tf;                                                    \
-        uint32_t taken = 0, alpha, ca[3];                                                   \
-        acc->c_q30[0] = acc->c_q30[1] = acc->c_q30[2] = 0;                                  \
-        acc->t_q30 = VL_ONE_Q30;                                                            \
-        if (ray->end_len_q16[0]) {                                                          \
-            segment_opacity(&tf->rho[tf_index(SAMPLE(vox, ray->end_pos_q32[0]))],           \
-                            ray->end_len_q16[0], &alpha, ca);                               \
-            ftb(acc, alpha, ca);                                                            \
-            taken++;                                                                        \
-        }                                                                                   \
-        int64_t p[3] = {ray->pos_q32[0], ray->pos_q32[1], ray->pos_q32[2]};                 \
-        for (uint32_t i = 0; i < ray->n && acc->t_q30 > ctx->t_stop_q30; i++) {             \
-            const vl_tf_step_entry *e = &tf->step[tf_index(SAMPLE(vox, p))];                \
-            ftb(acc, e->alpha_q30, e->ca_q30);                                              \
-            p[0] += ray->step_q32[0];                                                       \
-            p[1] += ray->step_q32[1];                                                       \
-            p[2] += ray->step_q32[2];                                                       \
-            taken++;                                                                        \
-        }                                                                                   \
-        if (ray->end_len_q16[1] && acc->t_q30 > ctx->t_stop_q30) {                          \
-            segment_opacity(&tf->rho[tf_index(SAMPLE(vox, ray->end_pos_q32[1]))],           \
-                            ray->end_len_q16[1], &alpha, ca);                               \
-            ftb(acc, alpha, ca);                                                            \
-            taken++;                                                                        \
-        }                                                                                   \
-        for (int c = 0; c < 3; c++)                                                         \
-            acc->c_q30[c] += vl_mul_q30(acc->t_q30, ctx->background_q30[c]);                \
-        return taken;                                                                       \
-    }                                                                                       \
-    static uint32_t btf_##NAME(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_accum *acc) \
-    {                                                                                       \
-        const vl_voxels *vox = &ctx->vox;                                                   \
-        const vl_tf_table *tf = ctx->tf;                                                    \
-        uint32_t taken = 0, alpha, ca[3];                                                   \
-        for (int c = 0; c < 3; c++)                                                         \
-            acc->c_q30[c] = ctx->background_q30[c];                                         \
-        acc->t_q30 = VL_ONE_Q30;                                                            \
-        if (ray->end_len_q16[1]) {                                                          \
-            segment_opacity(&tf->rho[tf_index(SAMPLE(vox, ray->end_pos_q32[1]))],           \
-                            ray->end_len_q16[1], &alpha, ca);                               \
-            btf(acc, alpha, ca);                                                            \
-            taken++;                                                                        \
-        }                                                                                   \
-        int64_t p[3];                                                                       \
-        for (int a = 0; a < 3; a++)                                                         \
-            p[a] = ray->pos_q32[a] + (int64_t)ray->n * ray->step_q32[a];                    \
-        for (uint32_t i = 0; i < ray->n; i++) {                                             \
-            p[0] -= ray->step_q32[0];                                                       \
-            p[1] -= ray->step_q32[1];                                                       \
-            p[2] -= ray->step_q32[2];                                                       \
-            const vl_tf_step_entry *e = &tf->step[tf_index(SAMPLE(vox, p))];                \
-            btf(acc, e->alpha_q30, e->ca_q30);                                              \
-            taken++;                                                                        \
-        }                                                                                   \
-        if (ray->end_len_q16[0]) {                                                          \
-            segment_opacity(&tf->rho[tf_index(SAMPLE(vox, ray->end_pos_q32[0]))],           \
-                            ray->end_len_q16[0], &alpha, ca);                               \
-            btf(acc, alpha, ca);                                                            \
-            taken++;                                                                        \
-        }                                                                                   \
-        return taken;                                                                       \
+/* A partial segment: opacity from the extinction and the true length. */
+ALWAYS_INLINE void partial(const vl_loop_ctx *ctx, state *s, uint32_t q16, uint32_t len_q16,
+                           int btf, vl_compositor m)
+{
+    const vl_tf_rho_entry *e = &ctx->tf->rho[(q16 + VL_TF_ROUND) >> VL_TF_SHIFT];
+    uint32_t alpha = vl_segment_alpha_q30(e->rho_q40, len_q16), ca[3];
+    for (int c = 0; c < 3; c++)
+        ca[c] = vl_mul_q30(e->c_q30[c], alpha);
+    if (one(m) == VL_ONE_Q15U) {
+        alpha = (alpha + VL_ROUND_NEAREST_Q15U) >> 15;
+        for (int c = 0; c < 3; c++)
+            ca[c] = (ca[c] + VL_ROUND_NEAREST_Q15U) >> 15;
+    }
+    blend(s, alpha, ca, btf, m);
+}
+
+ALWAYS_INLINE void start(const vl_loop_ctx *ctx, state *s, int btf, vl_compositor m)
+{
+    s->t = one(m);
+    for (int c = 0; c < 3; c++) {
+        uint32_t bg = ctx->background_q30[c];
+        s->c[c] = !btf ? 0 : one(m) == VL_ONE_Q15U ? (bg + VL_ROUND_NEAREST_Q15U) >> 15 : bg;
+    }
+}
+
+/* To the framebuffer's Q30, with the background behind a front-to-back ray. */
+ALWAYS_INLINE void finish(const vl_loop_ctx *ctx, const state *s, vl_accum *acc, int btf,
+                          vl_compositor m)
+{
+    int shift = one(m) == VL_ONE_Q15U ? 15 : 0;
+    acc->t_q30 = s->t << shift;
+    for (int c = 0; c < 3; c++) {
+        acc->c_q30[c] = s->c[c] << shift;
+        if (!btf)
+            acc->c_q30[c] += vl_mul_q30(acc->t_q30, ctx->background_q30[c]);
+    }
+}
+
+ALWAYS_INLINE uint32_t t_stop(const vl_loop_ctx *ctx, vl_compositor m)
+{
+    return one(m) == VL_ONE_Q15U ? ctx->t_stop_q30 >> 15 : ctx->t_stop_q30;
+}
+
+ALWAYS_INLINE void advance(int64_t p[3], const int64_t d[3])
+{
+    p[0] += d[0];
+    p[1] += d[1];
+    p[2] += d[2];
+}
+
+ALWAYS_INLINE void retreat(int64_t p[3], const int64_t d[3])
+{
+    p[0] -= d[0];
+    p[1] -= d[1];
+    p[2] -= d[2];
+}
+
+/* ---- one ray at a time -------------------------------------------------------------- */
+
+ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_accum *acc,
+                               vl_sampler sm, vl_compositor m)
+{
+    state s;
+    uint32_t taken = 0, stop = t_stop(ctx, m);
+    start(ctx, &s, 0, m);
+    if (ray->end_len_q16[0]) {
+        partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], 0, m);
+        taken++;
+    }
+    int64_t p[3] = {ray->pos_q32[0], ray->pos_q32[1], ray->pos_q32[2]};
+    if (m == VL_COMPOSITE_PREINT) {
+        for (int a = 0; a < 3; a++)
+            p[a] -= ray->step_q32[a] / 2;
+        uint32_t front = ray->n ? sample(&ctx->vox, p, sm) : 0;
+        for (uint32_t i = 0; i < ray->n && s.t > stop; i++) {
+            advance(p, ray->step_q32);
+            uint32_t back = sample(&ctx->vox, p, sm);
+            segment(ctx, &s, front, back, 0);
+            front = back;
+            taken++;
+        }
+    } else {
+        for (uint32_t i = 0; i < ray->n && s.t > stop; i++, advance(p, ray->step_q32)) {
+            if (in_empty_brick(ctx, p))
+                continue;
+            interior(ctx, &s, sample(&ctx->vox, p, sm), 0, m);
+            taken++;
+        }
+    }
+    if (ray->end_len_q16[1] && s.t > stop) {
+        partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], 0, m);
+        taken++;
+    }
+    finish(ctx, &s, acc, 0, m);
+    return taken;
+}
+
+ALWAYS_INLINE uint32_t ray_btf(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_accum *acc,
+                               vl_sampler sm, vl_compositor m)
+{
+    state s;
+    uint32_t taken = 0;
+    start(ctx, &s, 1, m);
+    if (ray->end_len_q16[1]) {
+        partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], 1, m);
+        taken++;
+    }
+    int64_t p[3];
+    for (int a = 0; a < 3; a++)
+        p[a] = ray->pos_q32[a] + (int64_t)ray->n * ray->step_q32[a];
+    if (m == VL_COMPOSITE_PREINT) {
+        for (int a = 0; a < 3; a++)
+            p[a] -= ray->step_q32[a] / 2;
+        uint32_t back = ray->n ? sample(&ctx->vox, p, sm) : 0;
+        for (uint32_t i = 0; i < ray->n; i++) {
+            retreat(p, ray->step_q32);
+            uint32_t front = sample(&ctx->vox, p, sm);
+            segment(ctx, &s, front, back, 1);
+            back = front;
+            taken++;
+        }
+    } else {
+        for (uint32_t i = 0; i < ray->n; i++) {
+            retreat(p, ray->step_q32);
+            if (in_empty_brick(ctx, p))
+                continue;
+            interior(ctx, &s, sample(&ctx->vox, p, sm), 1, m);
+            taken++;
+        }
+    }
+    if (ray->end_len_q16[0]) {
+        partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], 1, m);
+        taken++;
+    }
+    finish(ctx, &s, acc, 1, m);
+    return taken;
+}
+
+/* ---- shell by shell ----------------------------------------------------------------- */
+
+/* Sorts pixel indices by the shell their ray enters at (Shell's method: small, in place,
+ * deterministic; ties keep any order, since pixels do not depend on each other). */
+static void sort_by_k0(uint32_t *idx, uint32_t n, const vl_ray_fx *rays)
+{
+    static const uint32_t gaps[] = {701, 301, 132, 57, 23, 10, 4, 1};
+    for (int g = 0; g < 8; g++)
+        for (uint32_t i = gaps[g]; i < n; i++) {
+            uint32_t v = idx[i], j = i;
+            for (; j >= gaps[g] && rays[idx[j - gaps[g]]].k0 > rays[v].k0; j -= gaps[g])
+                idx[j] = idx[j - gaps[g]];
+            idx[j] = v;
+        }
+}
+
+/*
+ * The k-th samples of all rays lie on one sphere around the eye (a plane, orthographic):
+ * the loop runs over shells, and within a shell over the pixels whose rays have a sample
+ * there. Each pixel sees its samples in the same order and through the same arithmetic as
+ * in ray_ftb, so the image is bit for bit the ray caster's. The tile stops as soon as no
+ * pixel is left that is not opaque or finished.
+ */
+ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
+                                  vl_shell_pixel *st, vl_accum *acc, vl_sampler sm,
+                                  vl_compositor m)
+{
+    uint64_t taken = 0;
+    uint32_t stop = t_stop(ctx, m);
+    /* acc is free until the end: it holds the pixels in the order their first shell
+     * comes, and the list of pixels taking samples now (16 bytes per pixel, 8 used) */
+    uint32_t *order = (uint32_t *)(void *)acc, *active = order + n, n_order = 0, n_active = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        state s;
+        const vl_ray_fx *ray = &rays[i];
+        start(ctx, &s, 0, m);
+        if (ray->end_len_q16[0]) {
+            partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], 0, m);
+            taken++;
+        }
+        st[i].t = s.t;
+        for (int c = 0; c < 3; c++)
+            st[i].c[c] = s.c[c];
+        for (int a = 0; a < 3; a++)
+            st[i].p_q32[a] = ray->pos_q32[a];
+        st[i].left = s.t > stop ? ray->n : 0;
+        if (st[i].left) {
+            if (m == VL_COMPOSITE_PREINT) {
+                for (int a = 0; a < 3; a++)
+                    st[i].p_q32[a] -= ray->step_q32[a] / 2;
+                st[i].front = sample(&ctx->vox, st[i].p_q32, sm);
+            }
+            order[n_order++] = i;
+        }
+    }
+    sort_by_k0(order, n_order, rays);
+    uint32_t next = 0;
+    int64_t k = n_order ? rays[order[0]].k0 : 0;
+    while (next < n_order || n_active) {
+        if (!n_active)
+            k = rays[order[next]].k0; /* nothing in between: go straight to the next entry */
+        while (next < n_order && rays[order[next]].k0 == k)
+            active[n_active++] = order[next++];
+        for (uint32_t j = 0; j < n_active; j++) {
+            uint32_t i = active[j];
+            vl_shell_pixel *px = &st[i];
+            state s = {px->t, {px->c[0], px->c[1], px->c[2]}};
+            if (m == VL_COMPOSITE_PREINT) {
+                advance(px->p_q32, rays[i].step_q32);
+                uint32_t back = sample(&ctx->vox, px->p_q32, sm);
+                segment(ctx, &s, px->front, back, 0);
+                px->front = back;
+                taken++;
+            } else {
+                if (!in_empty_brick(ctx, px->p_q32)) {
+                    interior(ctx, &s, sample(&ctx->vox, px->p_q32, sm), 0, m);
+                    taken++;
+                }
+                advance(px->p_q32, rays[i].step_q32);
+            }
+            px->t = s.t;
+            for (int c = 0; c < 3; c++)
+                px->c[c] = s.c[c];
+            if (--px->left == 0 || s.t <= stop) {
+                px->left = 0;
+                active[j--] = active[--n_active];
+            }
+        }
+        k++;
+    }
+    for (uint32_t i = 0; i < n; i++) {
+        const vl_ray_fx *ray = &rays[i];
+        state s = {st[i].t, {st[i].c[0], st[i].c[1], st[i].c[2]}};
+        if (ray->end_len_q16[1] && s.t > stop) {
+            partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], 0, m);
+            taken++;
+        }
+        finish(ctx, &s, &acc[i], 0, m);
+    }
+    return taken;
+}
+
+/* ---- the specialisations ------------------------------------------------------------ */
+
+#define RAY_LOOPS(SM, SMNAME, M, MNAME)                                                     \
+    static uint32_t ftb_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,        \
+                                           vl_accum *a)                                      \
+    {                                                                                        \
+        return ray_ftb(c, r, a, SM, M);                                                      \
+    }                                                                                        \
+    static uint32_t btf_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,        \
+                                           vl_accum *a)                                      \
+    {                                                                                        \
+        return ray_btf(c, r, a, SM, M);                                                      \
+    }                                                                                        \
+    static uint64_t shells_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,     \
+                                              uint32_t n, vl_shell_pixel *st, vl_accum *a)   \
+    {                                                                                        \
+        return shells_ftb(c, r, n, st, a, SM, M);                                            \
     }
 
-DEFINE_LOOPS(sample_trilinear, trilinear)
-DEFINE_LOOPS(sample_nearest, nearest)
+#define FOR_COMPOSITORS(SM, SMNAME)                      \
+    RAY_LOOPS(SM, SMNAME, VL_COMPOSITE_Q30, q30)         \
+    RAY_LOOPS(SM, SMNAME, VL_COMPOSITE_Q15, q15)         \
+    RAY_LOOPS(SM, SMNAME, VL_COMPOSITE_Q15_FAST, q15fast) \
+    RAY_LOOPS(SM, SMNAME, VL_COMPOSITE_PREINT, preint)
 
-vl_ray_loop vl_raycast_loop(vl_loop_kind kind)
+FOR_COMPOSITORS(VL_SAMPLE_TRILINEAR, tri)
+FOR_COMPOSITORS(VL_SAMPLE_TRILINEAR_Q8, tri8)
+FOR_COMPOSITORS(VL_SAMPLE_NEAREST, near)
+
+#define ROW(DIR, SMNAME) {DIR##_##SMNAME##_q30, DIR##_##SMNAME##_q15, DIR##_##SMNAME##_q15fast, DIR##_##SMNAME##_preint}
+
+vl_ray_loop vl_raycast_loop(vl_loop_kind k)
 {
-    static const vl_ray_loop loops[VL_LOOP_COUNT] = {
-        [VL_LOOP_FTB_TRILINEAR] = ftb_trilinear,
-        [VL_LOOP_FTB_NEAREST] = ftb_nearest,
-        [VL_LOOP_BTF_TRILINEAR] = btf_trilinear,
-        [VL_LOOP_BTF_NEAREST] = btf_nearest,
-    };
-    return (unsigned)kind < VL_LOOP_COUNT ? loops[kind] : 0;
+    static const vl_ray_loop ftb[3][4] = {ROW(ftb, tri), ROW(ftb, tri8), ROW(ftb, near)};
+    static const vl_ray_loop btf[3][4] = {ROW(btf, tri), ROW(btf, tri8), ROW(btf, near)};
+    if ((unsigned)k.sampler > 2 || (unsigned)k.compositor > 3)
+        return NULL;
+    return k.back_to_front ? btf[k.sampler][k.compositor] : ftb[k.sampler][k.compositor];
+}
+
+vl_shell_loop vl_shells_loop(vl_loop_kind k)
+{
+    static const vl_shell_loop shells[3][4] = {ROW(shells, tri), ROW(shells, tri8), ROW(shells, near)};
+    if (k.back_to_front || (unsigned)k.sampler > 2 || (unsigned)k.compositor > 3)
+        return NULL;
+    return shells[k.sampler][k.compositor];
 }

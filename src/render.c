@@ -17,6 +17,13 @@ struct vl_renderer {
     vl_tf_table *tf;
     int tf_valid;               /* tf holds the table for tf_source at tf->step_vox */
     vl_scene_transfer tf_source;
+    vl_tf_step_entry *preint;   /* VL_PREINT_SIZE^2 */
+    int preint_valid;           /* preint holds the table for tf_source at preint_step */
+    double preint_step;
+    uint8_t *brick_empty;
+    uint32_t *visible_prefix;   /* running count of visible table entries */
+    vl_ray_fx *rays;            /* shells: every pixel's ray, laid out like accum */
+    vl_shell_pixel *shell_state;
 
     vl_camera cam;
     vl_scene_render rs;
@@ -24,6 +31,7 @@ struct vl_renderer {
     double step_phys;
     vl_loop_ctx ctx;
     vl_ray_loop loop;
+    vl_shell_loop shells;       /* non-NULL when the scene asks for shells */
 };
 
 int vl_renderer_create(vl_renderer **out, const vl_volume *vol, uint32_t max_width,
@@ -40,12 +48,28 @@ int vl_renderer_create(vl_renderer **out, const vl_volume *vol, uint32_t max_wid
     r->tf = vl_calloc(1, sizeof *r->tf);
     if (!r->tf)
         goto fail_accum;
+    size_t pixels = (size_t)max_width * max_height;
+    vl_bricks b = vl_volume_bricks(vol);
+    r->preint = vl_calloc((size_t)VL_PREINT_SIZE * VL_PREINT_SIZE, sizeof *r->preint);
+    r->brick_empty = vl_calloc((size_t)b.n[0] * b.n[1] * b.n[2], 1);
+    r->visible_prefix = vl_calloc(VL_TF_ENTRIES + 1, sizeof *r->visible_prefix);
+    r->rays = vl_calloc(pixels, sizeof *r->rays);
+    r->shell_state = vl_calloc(pixels, sizeof *r->shell_state);
+    if (!r->preint || !r->brick_empty || !r->visible_prefix || !r->rays || !r->shell_state)
+        goto fail_tables;
     r->vol = vol;
     r->max_width = max_width;
     r->max_height = max_height;
     *out = r;
     return VL_OK;
 
+fail_tables:
+    vl_free(r->shell_state);
+    vl_free(r->rays);
+    vl_free(r->visible_prefix);
+    vl_free(r->brick_empty);
+    vl_free(r->preint);
+    vl_free(r->tf);
 fail_accum:
     vl_free(r->accum);
 fail_renderer:
@@ -58,6 +82,11 @@ void vl_renderer_destroy(vl_renderer *r)
 {
     if (!r)
         return;
+    vl_free(r->shell_state);
+    vl_free(r->rays);
+    vl_free(r->visible_prefix);
+    vl_free(r->brick_empty);
+    vl_free(r->preint);
     vl_free(r->tf);
     vl_free(r->accum);
     vl_free(r);
@@ -73,6 +102,50 @@ static uint32_t unit_to_q30(double x)
 {
     x = x < 0 ? 0 : x > 1 ? 1 : x;
     return (uint32_t)(x * VL_ONE_Q30 + 0.5);
+}
+
+/* Whether a table entry can change a pixel: any opacity or colour at all. */
+static int visible_entry(const vl_tf_table *t, uint32_t i, vl_compositor m)
+{
+    if (m == VL_COMPOSITE_Q15_FAST) {
+        const vl_tf_step16_entry *e = &t->fast16[i];
+        return e->alpha_q15 || e->ca_q15[0] || e->ca_q15[1] || e->ca_q15[2];
+    }
+    if (m == VL_COMPOSITE_Q15) {
+        const vl_tf_step16_entry *e = &t->step16[i];
+        return e->alpha_q15 || e->ca_q15[0] || e->ca_q15[1] || e->ca_q15[2];
+    }
+    const vl_tf_step_entry *e = &t->step[i];
+    return e->alpha_q30 || e->ca_q30[0] || e->ca_q30[1] || e->ca_q30[2];
+}
+
+/*
+ * A brick is empty when every table entry its value range can reach is invisible: then
+ * skipping its samples gives exactly the pixels that sampling them would. Recomputed every
+ * frame (a few thousand bricks), so slices written since the last frame are covered.
+ * Pre-integrated segments span two samples, so they never skip.
+ */
+static void mark_empty_bricks(vl_renderer *r, vl_compositor m, int enabled)
+{
+    vl_bricks b = vl_volume_bricks(r->vol);
+    size_t n = (size_t)b.n[0] * b.n[1] * b.n[2];
+    r->ctx.brick_empty = r->brick_empty;
+    r->ctx.brick_stride_y = b.n[0];
+    r->ctx.brick_stride_z = (size_t)b.n[0] * b.n[1];
+    if (!enabled || m == VL_COMPOSITE_PREINT) {
+        memset(r->brick_empty, 0, n);
+        return;
+    }
+    uint32_t entries = m == VL_COMPOSITE_Q15_FAST ? VL_FAST_TF_ENTRIES : VL_TF_ENTRIES;
+    uint32_t shift = m == VL_COMPOSITE_Q15_FAST ? VL_FAST_TF_SHIFT : VL_TF_SHIFT;
+    r->visible_prefix[0] = 0;
+    for (uint32_t i = 0; i < entries; i++)
+        r->visible_prefix[i + 1] = r->visible_prefix[i] + (uint32_t)visible_entry(r->tf, i, m);
+    uint32_t round = 1u << (shift - 1);
+    for (size_t i = 0; i < n; i++) {
+        uint32_t lo = (b.min_q16[i] + round) >> shift, hi = (b.max_q16[i] + round) >> shift;
+        r->brick_empty[i] = r->visible_prefix[hi + 1] == r->visible_prefix[lo];
+    }
 }
 
 int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
@@ -93,24 +166,41 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
     r->tiles_y = (rs->height + rs->tile - 1) / rs->tile;
     r->step_phys = rs->step_vox * r->cam.vox_len;
 
-    if (!r->tf_valid || r->tf->step_vox != rs->step_vox ||
-        !same_transfer(&r->tf_source, &s->transfer)) {
+    int tf_changed = !r->tf_valid || !same_transfer(&r->tf_source, &s->transfer);
+    if (tf_changed || r->tf->step_vox != rs->step_vox) {
         vl_tf_table_build(r->tf, &s->transfer, vl_volume_map(r->vol), rs->step_vox);
         r->tf_source = s->transfer;
         r->tf_valid = 1;
+        if (tf_changed)
+            r->preint_valid = 0;
     }
+    if (rs->preintegrated && (!r->preint_valid || r->preint_step != rs->step_vox)) {
+        vl_tf_preint_build(r->preint, &s->transfer, vl_volume_map(r->vol), rs->step_vox);
+        r->preint_step = rs->step_vox;
+        r->preint_valid = 1;
+    }
+
+    vl_loop_kind kind;
+    kind.back_to_front = rs->order == VL_BACK_TO_FRONT;
+    kind.sampler = rs->interpolation == VL_NEAREST ? VL_SAMPLE_NEAREST
+                   : rs->precision == VL_PRECISION_FAST ? VL_SAMPLE_TRILINEAR_Q8
+                                                         : VL_SAMPLE_TRILINEAR;
+    kind.compositor = rs->preintegrated ? VL_COMPOSITE_PREINT
+                      : rs->precision == VL_PRECISION_FAST ? VL_COMPOSITE_Q15_FAST
+                      : rs->precision == VL_PRECISION_BALANCED ? VL_COMPOSITE_Q15
+                                                               : VL_COMPOSITE_Q30;
+    r->loop = vl_raycast_loop(kind);
+    r->shells = rs->algorithm == VL_SHELLS ? vl_shells_loop(kind) : NULL;
+    if (!r->loop || (rs->algorithm == VL_SHELLS && !r->shells))
+        return VL_ERR_UNSUPPORTED; /* shells composite front to back only */
 
     r->ctx.vox = vl_volume_voxels(r->vol);
     r->ctx.tf = r->tf;
+    r->ctx.preint = r->preint;
     r->ctx.t_stop_q30 = (uint32_t)(rs->termination * VL_ONE_Q30);
     for (int c = 0; c < 3; c++)
         r->ctx.background_q30[c] = unit_to_q30(rs->background[c]);
-    vl_loop_kind kind = rs->order == VL_FRONT_TO_BACK
-                            ? (rs->interpolation == VL_NEAREST ? VL_LOOP_FTB_NEAREST
-                                                               : VL_LOOP_FTB_TRILINEAR)
-                            : (rs->interpolation == VL_NEAREST ? VL_LOOP_BTF_NEAREST
-                                                               : VL_LOOP_BTF_TRILINEAR);
-    r->loop = vl_raycast_loop(kind);
+    mark_empty_bricks(r, kind.compositor, rs->skip_empty);
     return VL_OK;
 }
 
@@ -161,6 +251,13 @@ static uint32_t len_to_q16(double len_phys, double vox_len)
     return q < 1 ? 0 : q > 4294967295.0 ? 0xffffffffu : (uint32_t)q;
 }
 
+/* Interleaved sampling: a fixed 4x4 pattern of offsets (in steps) against wood grain. */
+static double jitter_offset(uint32_t px, uint32_t py)
+{
+    static const uint8_t order[4][4] = {{0, 8, 2, 10}, {12, 4, 14, 6}, {3, 11, 1, 9}, {15, 7, 13, 5}};
+    return (order[py & 3][px & 3] + 0.5) / 16.0;
+}
+
 /* Splits pixel (px, py)'s ray into partial and interior segments. 0 if it misses. */
 static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *ray)
 {
@@ -169,20 +266,22 @@ static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *
     memset(ray, 0, sizeof *ray);
     if (!vl_box_clip(r->cam.box, o, d, r->cam.t_min, &t_in, &t_out))
         return 0;
-    double h = r->step_phys;
-    /* interior samples k own [(k - 1/2) h, (k + 1/2) h] entirely inside [t_in, t_out] */
-    double ka = ceil(t_in / h + 0.5), kb = floor(t_out / h - 0.5);
+    double h = r->step_phys, j = r->rs.jitter ? jitter_offset(px, py) : 0.0;
+    /* interior samples k sit at (k + j) h and own [(k + j - 1/2) h, (k + j + 1/2) h],
+     * entirely inside [t_in, t_out] */
+    double ka = ceil(t_in / h - j + 0.5), kb = floor(t_out / h - j - 0.5);
     double front_end, back_start;
     if (kb >= ka) {
-        front_end = (ka - 0.5) * h;
-        back_start = (kb + 0.5) * h;
+        front_end = (ka + j - 0.5) * h;
+        back_start = (kb + j + 0.5) * h;
         ray->n = (uint32_t)(kb - ka + 1);
-        to_index_q32(r, o, d, ka * h, ray->pos_q32);
+        ray->k0 = (int64_t)ka;
+        to_index_q32(r, o, d, (ka + j) * h, ray->pos_q32);
         const double *sp = vl_volume_spacing(r->vol);
         for (int a = 0; a < 3; a++)
             ray->step_q32[a] = to_q32(h * d[a] / sp[a]);
     } else if (kb == ka - 1) {
-        front_end = back_start = (ka - 0.5) * h; /* one cell boundary inside */
+        front_end = back_start = (ka + j - 0.5) * h; /* one cell boundary inside */
     } else {
         front_end = back_start = t_out;          /* the whole ray within one cell */
     }
@@ -204,9 +303,23 @@ static void background_pixel(const vl_renderer *r, vl_accum *acc)
     acc->t_q30 = VL_ONE_Q30;
 }
 
+static uint64_t render_tile_shells(vl_renderer *r, const vl_area *a)
+{
+    vl_accum *acc = tile_accum(r, a);
+    size_t offset = (size_t)(acc - r->accum), n = (size_t)a->width * a->height;
+    vl_ray_fx *rays = r->rays + offset;
+    for (uint32_t y = 0, i = 0; y < a->height; y++)
+        for (uint32_t x = 0; x < a->width; x++, i++)
+            if (!setup_ray(r, a->x + x, a->y + y, &rays[i]))
+                memset(&rays[i], 0, sizeof rays[i]); /* a miss: no samples, background */
+    return r->shells(&r->ctx, rays, (uint32_t)n, r->shell_state + offset, acc);
+}
+
 uint64_t vl_renderer_render_tile(vl_renderer *r, uint32_t tile)
 {
     vl_area a = vl_renderer_tile_area(r, tile);
+    if (r->shells)
+        return render_tile_shells(r, &a);
     vl_accum *acc = tile_accum(r, &a);
     uint64_t taken = 0;
     vl_ray_fx ray;

@@ -49,15 +49,48 @@ static uint32_t to_q30(double x)
     return (uint32_t)(x * VL_ONE_Q30 + 0.5);
 }
 
+/* Q15 with a floor of one LSB for anything that is not exactly zero (faint tissue stays). */
+static uint16_t to_q15(double x)
+{
+    if (!(x > 0))
+        return 0;
+    if (x >= 1)
+        return (uint16_t)VL_ONE_Q15U;
+    uint32_t q = (uint32_t)(x * VL_ONE_Q15U + 0.5);
+    return (uint16_t)(q ? q : 1);
+}
+
+static void step16_entry(vl_tf_step16_entry *e, const double rgba[4], double alpha)
+{
+    e->alpha_q15 = to_q15(alpha);
+    for (int c = 0; c < 3; c++) {
+        double col = rgba[c] < 0 ? 0 : rgba[c] > 1 ? 1 : rgba[c];
+        e->ca_q15[c] = to_q15(col * alpha);
+    }
+}
+
+/* Opacity of one step of a material with opacity `opacity` per unit distance. */
+static double step_alpha(double opacity, double unit_vox, double step_vox)
+{
+    double rho = vl_tf_extinction(opacity, unit_vox);
+    return isinf(rho) ? 1.0 : -expm1(-rho * step_vox);
+}
+
 void vl_tf_table_build(vl_tf_table *t, const vl_scene_transfer *tf, vl_value_map map,
                        double step_vox)
 {
+    for (uint32_t i = 0; i < VL_FAST_TF_ENTRIES; i++) {
+        double rgba[4];
+        vl_tf_eval(tf, map.offset + map.scale * (double)(i << VL_FAST_TF_SHIFT), rgba);
+        step16_entry(&t->fast16[i], rgba, step_alpha(rgba[3], tf->unit_vox, step_vox));
+    }
     for (uint32_t i = 0; i < VL_TF_ENTRIES; i++) {
         double q = (double)(i << VL_TF_SHIFT);
         double rgba[4];
         vl_tf_eval(tf, map.offset + map.scale * q, rgba);
         double rho = vl_tf_extinction(rgba[3], tf->unit_vox);
         double alpha = isinf(rho) ? 1.0 : -expm1(-rho * step_vox);
+        step16_entry(&t->step16[i], rgba, alpha);
         vl_tf_step_entry *s = &t->step[i];
         vl_tf_rho_entry *r = &t->rho[i];
         s->alpha_q30 = to_q30(alpha);
@@ -73,4 +106,47 @@ void vl_tf_table_build(vl_tf_table *t, const vl_scene_transfer *tf, vl_value_map
         r->pad = 0;
     }
     t->step_vox = step_vox;
+}
+
+/*
+ * Each entry integrates the brightness equation over one step whose value runs linearly
+ * from the front value to the back value, by 32 midpoint sub-segments with exact
+ * exponentials: the sub-segment error is far below the Q30 rounding of the result for
+ * the piecewise-linear functions the table holds.
+ */
+#define PREINT_SUBSTEPS 32
+
+void vl_tf_preint_build(vl_tf_step_entry *pre, const vl_scene_transfer *tf, vl_value_map map,
+                        double step_vox)
+{
+    /* extinction and colour at the sub-bin values the integration visits */
+    enum { FINE = VL_PREINT_SIZE * PREINT_SUBSTEPS };
+    static double rho[FINE + 1], col[FINE + 1][3];
+    double q_per_fine = 65536.0 / FINE;
+    for (uint32_t i = 0; i <= FINE; i++) {
+        double rgba[4];
+        vl_tf_eval(tf, map.offset + map.scale * (i * q_per_fine), rgba);
+        rho[i] = vl_tf_extinction(rgba[3], tf->unit_vox);
+        for (int c = 0; c < 3; c++)
+            col[i][c] = rgba[c] < 0 ? 0 : rgba[c] > 1 ? 1 : rgba[c];
+    }
+    double h = step_vox / PREINT_SUBSTEPS;
+    for (uint32_t f = 0; f < VL_PREINT_SIZE; f++)
+        for (uint32_t b = 0; b < VL_PREINT_SIZE; b++) {
+            /* bin centres, in fine units */
+            double v0 = (f + 0.5) * PREINT_SUBSTEPS, v1 = (b + 0.5) * PREINT_SUBSTEPS;
+            double trans = 1, ca[3] = {0, 0, 0};
+            for (int m = 0; m < PREINT_SUBSTEPS && trans > 0; m++) {
+                double v = v0 + (v1 - v0) * (m + 0.5) / PREINT_SUBSTEPS;
+                uint32_t i = (uint32_t)(v + 0.5);
+                double a = isinf(rho[i]) ? 1.0 : -expm1(-rho[i] * h);
+                for (int c = 0; c < 3; c++)
+                    ca[c] += trans * a * col[i][c];
+                trans *= 1 - a;
+            }
+            vl_tf_step_entry *e = &pre[f * VL_PREINT_SIZE + b];
+            e->alpha_q30 = to_q30(1 - trans);
+            for (int c = 0; c < 3; c++)
+                e->ca_q30[c] = to_q30(ca[c]);
+        }
 }

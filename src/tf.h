@@ -5,6 +5,7 @@
 #include <stdint.h>
 #include "scene.h"
 #include "volume.h"
+#include "precision.h"
 
 /* Colour and opacity per unit distance at a value (linear between points, constant beyond). */
 void vl_tf_eval(const vl_scene_transfer *tf, double value, double rgba[4]);
@@ -30,10 +31,26 @@ typedef struct {
 } vl_tf_rho_entry;
 
 typedef struct {
+    uint16_t alpha_q15;     /* the Q15 presets' opacity of one full step */
+    uint16_t ca_q15[3];
+} vl_tf_step16_entry;
+
+/* Pre-integrated segments (Engel, Kraus and Ertl 2001): opacity and colour of a full step
+ * whose value runs linearly from front to back, indexed [front >> 8][back >> 8]. */
+#define VL_PREINT_BITS 8
+#define VL_PREINT_SIZE (1u << VL_PREINT_BITS)
+
+typedef struct {
     vl_tf_step_entry step[VL_TF_ENTRIES];
+    vl_tf_step16_entry step16[VL_TF_ENTRIES];
+    vl_tf_step16_entry fast16[VL_FAST_TF_ENTRIES];
     vl_tf_rho_entry rho[VL_TF_ENTRIES];
     double step_vox;        /* the step the table was built for */
 } vl_tf_table;
+
+/* Builds the pre-integrated table (VL_PREINT_SIZE^2 entries) for the step. */
+void vl_tf_preint_build(vl_tf_step_entry *pre, const vl_scene_transfer *tf, vl_value_map map,
+                        double step_vox);
 
 /* Build both tables for a step (voxels) under the volume's value map. */
 void vl_tf_table_build(vl_tf_table *t, const vl_scene_transfer *tf, vl_value_map map,

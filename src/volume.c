@@ -16,6 +16,8 @@ struct vl_volume {
     uint16_t *q16;              /* padded: (dims[0]+2) x (dims[1]+2) x (dims[2]+2) */
     size_t stride_y, stride_z;
     uint64_t *slice_generation; /* dims[2] */
+    uint16_t *brick_min, *brick_max;
+    uint32_t bricks[3];
     int have_seq;
     uint64_t last_seq;
     vl_volume_counters counters;
@@ -84,6 +86,16 @@ int vl_volume_create(vl_volume **out, const uint32_t dims[3], const double spaci
     v->slice_generation = vl_calloc(dims[2], sizeof *v->slice_generation);
     if (!v->slice_generation)
         goto fail_voxels;
+    size_t n_bricks = 1;
+    for (int i = 0; i < 3; i++) {
+        /* padded indices 0 .. dims + 1, bricks start every 8 */
+        v->bricks[i] = (dims[i] + 1) / 8 + 1;
+        n_bricks *= v->bricks[i];
+    }
+    v->brick_min = vl_calloc(n_bricks, sizeof *v->brick_min);
+    v->brick_max = vl_calloc(n_bricks, sizeof *v->brick_max);
+    if (!v->brick_min || !v->brick_max)
+        goto fail_bricks;
     memcpy(v->dims, dims, sizeof v->dims);
     memcpy(v->spacing, spacing, sizeof v->spacing);
     v->map = map;
@@ -92,6 +104,10 @@ int vl_volume_create(vl_volume **out, const uint32_t dims[3], const double spaci
     *out = v;
     return VL_OK;
 
+fail_bricks:
+    vl_free(v->brick_min);
+    vl_free(v->brick_max);
+    vl_free(v->slice_generation);
 fail_voxels:
     vl_free(v->q16);
 fail_volume:
@@ -104,9 +120,55 @@ void vl_volume_destroy(vl_volume *v)
 {
     if (!v)
         return;
+    vl_free(v->brick_min);
+    vl_free(v->brick_max);
     vl_free(v->slice_generation);
     vl_free(v->q16);
     vl_free(v);
+}
+
+/* Minimum and maximum over brick (bx, by, bz)'s padded voxels. */
+static void update_brick(vl_volume *v, uint32_t bx, uint32_t by, uint32_t bz)
+{
+    uint32_t lo[3] = {bx << VL_BRICK_SHIFT, by << VL_BRICK_SHIFT, bz << VL_BRICK_SHIFT}, hi[3];
+    for (int a = 0; a < 3; a++) {
+        hi[a] = lo[a] + (1u << VL_BRICK_SHIFT);
+        if (hi[a] > v->dims[a] + 1)
+            hi[a] = v->dims[a] + 1;
+    }
+    uint16_t mn = 65535, mx = 0;
+    for (uint32_t z = lo[2]; z <= hi[2]; z++)
+        for (uint32_t y = lo[1]; y <= hi[1]; y++) {
+            const uint16_t *row = v->q16 + z * v->stride_z + y * v->stride_y;
+            for (uint32_t x = lo[0]; x <= hi[0]; x++) {
+                mn = row[x] < mn ? row[x] : mn;
+                mx = row[x] > mx ? row[x] : mx;
+            }
+        }
+    size_t i = bx + (size_t)v->bricks[0] * (by + (size_t)v->bricks[1] * bz);
+    v->brick_min[i] = mn;
+    v->brick_max[i] = mx;
+}
+
+/* Recomputes the bricks that contain padded slice plane zp. */
+static void update_bricks_of_plane(vl_volume *v, uint32_t zp)
+{
+    for (uint32_t bz = 0; bz < v->bricks[2]; bz++) {
+        uint32_t z0 = bz << VL_BRICK_SHIFT;
+        if (zp < z0 || zp > z0 + (1u << VL_BRICK_SHIFT))
+            continue;
+        for (uint32_t by = 0; by < v->bricks[1]; by++)
+            for (uint32_t bx = 0; bx < v->bricks[0]; bx++)
+                update_brick(v, bx, by, bz);
+    }
+}
+
+static void update_all_bricks(vl_volume *v)
+{
+    for (uint32_t bz = 0; bz < v->bricks[2]; bz++)
+        for (uint32_t by = 0; by < v->bricks[1]; by++)
+            for (uint32_t bx = 0; bx < v->bricks[0]; bx++)
+                update_brick(v, bx, by, bz);
 }
 
 static double sample_value(const void *px, vl_sample_type type, size_t i)
@@ -186,6 +248,12 @@ int vl_volume_put_slice(vl_volume *v, uint32_t z, const void *pixels, vl_sample_
     }
     v->counters.slices_received++;
     store_slice(v, z, pixels, type);
+    /* the slice and, at the ends, the padding planes that copy it */
+    update_bricks_of_plane(v, z + 1);
+    if (z == 0)
+        update_bricks_of_plane(v, 0);
+    if (z == v->dims[2] - 1)
+        update_bricks_of_plane(v, z + 2);
     return VL_OK;
 }
 
@@ -198,6 +266,7 @@ int vl_volume_put_all(vl_volume *v, const void *samples, vl_sample_type type)
         store_slice(v, z, (const char *)samples + z * slice_bytes, type);
         v->counters.slices_received++;
     }
+    update_all_bricks(v);
     return VL_OK;
 }
 
@@ -219,4 +288,13 @@ vl_voxels vl_volume_voxels(const vl_volume *v)
     x.stride_z = v->stride_z;
     memcpy(x.dims, v->dims, sizeof x.dims);
     return x;
+}
+
+vl_bricks vl_volume_bricks(const vl_volume *v)
+{
+    vl_bricks b;
+    b.min_q16 = v->brick_min;
+    b.max_q16 = v->brick_max;
+    memcpy(b.n, v->bricks, sizeof b.n);
+    return b;
 }

@@ -57,4 +57,15 @@ typedef struct {
 } vl_voxels;
 vl_voxels vl_volume_voxels(const vl_volume *v);
 
+/* Bricks for empty-space skipping: brick (i, j, k) covers padded voxels [8i, 8i + 8] on
+ * each axis (one voxel of overlap, the neighbour trilinear reads), so a sample whose
+ * padded floor index lies in the brick reads only voxels inside it. Minimum and maximum
+ * are kept up to date slice by slice: writing slice z recomputes only its bricks. */
+#define VL_BRICK_SHIFT 3
+typedef struct {
+    const uint16_t *min_q16, *max_q16;
+    uint32_t n[3];              /* bricks per axis */
+} vl_bricks;
+vl_bricks vl_volume_bricks(const vl_volume *v);
+
 #endif
