@@ -141,7 +141,7 @@ static int decode_pnm(const uint8_t *buf, size_t len, const char *name, uint32_t
                       vl_image *out, vl_err *err)
 {
     vl_hdr h = {buf, len, 2, name, 1};
-    uint64_t w, ht, maxval;
+    uint64_t w = 0, ht = 0, maxval = 0;
     int rc;
     if ((rc = hdr_uint(&h, "width", &w, err)) || (rc = hdr_uint(&h, "height", &ht, err)) ||
         (rc = hdr_uint(&h, "maxval", &maxval, err)) || (rc = check_dims(name, w, ht, err)))
@@ -173,7 +173,7 @@ static int decode_pfm(const uint8_t *buf, size_t len, const char *name, uint32_t
                       vl_image *out, vl_err *err)
 {
     vl_hdr h = {buf, len, 2, name, 0};
-    uint64_t w, ht;
+    uint64_t w = 0, ht = 0;
     char tok[VL_HEADER_TOKEN_MAX];
     int rc;
     if ((rc = hdr_uint(&h, "width", &w, err)) || (rc = hdr_uint(&h, "height", &ht, err)) ||

@@ -75,8 +75,16 @@ ALWAYS_INLINE void blend(state *s, uint32_t alpha, const uint32_t ca[3], int btf
                          vl_compositor m)
 {
     uint32_t keep = one(m) - alpha;
-    for (int c = 0; c < 3; c++)
-        s->c[c] = btf ? mul(s->c[c], keep, m) + ca[c] : s->c[c] + mul(s->t, ca[c], m);
+    /* written out per channel so that the state stays in registers */
+    if (btf) {
+        s->c[0] = mul(s->c[0], keep, m) + ca[0];
+        s->c[1] = mul(s->c[1], keep, m) + ca[1];
+        s->c[2] = mul(s->c[2], keep, m) + ca[2];
+    } else {
+        s->c[0] += mul(s->t, ca[0], m);
+        s->c[1] += mul(s->t, ca[1], m);
+        s->c[2] += mul(s->t, ca[2], m);
+    }
     s->t = mul(s->t, keep, m);
 }
 
