@@ -153,7 +153,7 @@ static int negotiate(vl_v4l2_source *s, char *err, size_t errlen)
                  vl_fourcc_str(f.fmt.pix.pixelformat, b), f.fmt.pix.width, f.fmt.pix.height);
     }
     char offers[4096] = "";
-    vl_v4l2_describe_formats(s->fd, V4L2_BUF_TYPE_VIDEO_CAPTURE, offers, sizeof offers);
+    vl_v4l2_summarise_formats(s->fd, V4L2_BUF_TYPE_VIDEO_CAPTURE, offers, sizeof offers);
     errf(err, errlen,
          "%s: cannot deliver %s at %ux%u%s%s; it offers:\n%s", s->device,
          s->cfg.fourcc ? vl_fourcc_str(s->cfg.fourcc, a) : "GREY, Y10, Y12 or Y16",
@@ -217,7 +217,7 @@ static int open_device(vl_v4l2_source *s, char *err, size_t errlen)
     uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
     if (!(caps & V4L2_CAP_VIDEO_CAPTURE) || !(caps & V4L2_CAP_STREAMING)) {
         char offers[2048] = "";
-        vl_v4l2_describe_formats(s->fd, 0, offers, sizeof offers);
+        vl_v4l2_summarise_formats(s->fd, 0, offers, sizeof offers);
         errf(err, errlen,
              "%s (%s): not a single-planar streaming video capture device (caps 0x%08x); "
              "it offers:\n%s", s->device, (const char *)cap.card, caps, offers);

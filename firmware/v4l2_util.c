@@ -198,6 +198,7 @@ static uint32_t capture_type(int fd)
 
 static void describe_sizes(int fd, uint32_t fourcc, char *buf, size_t len)
 {
+    buf[0] = 0;
     struct v4l2_frmsizeenum fs = {.index = 0, .pixel_format = fourcc};
     if (vl_v4l2_ioctl(fd, VIDIOC_ENUM_FRAMESIZES, &fs)) {
         append(buf, len, " (sizes: not enumerated)");
@@ -222,13 +223,38 @@ void vl_v4l2_describe_formats(int fd, uint32_t buf_type, char *buf, size_t len)
     struct v4l2_fmtdesc d = {.type = buf_type};
     char s[16];
     for (d.index = 0; !vl_v4l2_ioctl(fd, VIDIOC_ENUM_FMT, &d); d.index++) {
-        append(buf, len, "    [%u] %-6s '%s'%s", d.index, vl_fourcc_str(d.pixelformat, s),
+        char sizes[1024];
+        describe_sizes(fd, d.pixelformat, sizes, sizeof sizes);
+        append(buf, len, "    [%u] %-6s '%s'%s%s\n", d.index, vl_fourcc_str(d.pixelformat, s),
                (const char *)d.description,
-               vl_v4l2_usable_bpp(d.pixelformat) ? " (usable)" : "");
-        describe_sizes(fd, d.pixelformat, buf, len);
-        append(buf, len, "\n");
+               vl_v4l2_usable_bpp(d.pixelformat) ? " (usable)" : "", sizes);
     }
     if (d.index == 0)
+        append(buf, len, "    (no formats)\n");
+}
+
+void vl_v4l2_summarise_formats(int fd, uint32_t buf_type, char *buf, size_t len)
+{
+    if (!buf_type)
+        buf_type = capture_type(fd);
+    struct v4l2_fmtdesc d = {.type = buf_type};
+    char s[16], prev[1024] = "", sizes[1024];
+    int open_line = 0;
+    for (d.index = 0; !vl_v4l2_ioctl(fd, VIDIOC_ENUM_FMT, &d); d.index++) {
+        describe_sizes(fd, d.pixelformat, sizes, sizeof sizes);
+        if (open_line && !strcmp(sizes, prev)) {
+            append(buf, len, " %s", vl_fourcc_str(d.pixelformat, s));
+            continue;
+        }
+        if (open_line)
+            append(buf, len, ":%s\n", prev);
+        append(buf, len, "    %s", vl_fourcc_str(d.pixelformat, s));
+        snprintf(prev, sizeof prev, "%s", sizes);
+        open_line = 1;
+    }
+    if (open_line)
+        append(buf, len, ":%s\n", prev);
+    else
         append(buf, len, "    (no formats)\n");
 }
 

@@ -29,6 +29,8 @@ int vl_v4l2_set_ctrl_str(int fd, const char *assignment, char *err, size_t errle
 /* Describes what the device at path offers for buffer type `buf_type` (0: the device's
  * capture type): one line per format with its frame sizes. Appends to buf (NUL-ended). */
 void vl_v4l2_describe_formats(int fd, uint32_t buf_type, char *buf, size_t len);
+/* The same, short: formats with the same sizes share a line ("GREY Y16: sizes ..."). */
+void vl_v4l2_summarise_formats(int fd, uint32_t buf_type, char *buf, size_t len);
 /* Everything `voxlum capture --list` says about one device. 0, or -1 if it cannot open. */
 int vl_v4l2_describe_device(const char *path, char *buf, size_t len);
 

@@ -39,6 +39,7 @@ static void usage(FILE *f)
         "  --complete-after-reopen   the device was lost and reopened, and every slice\n"
         "                    has been written again since\n"
         "  --timeout-s S     give up after S seconds (default 60): exit status 3\n"
+        "SIGINT or SIGTERM stops early (exit status 4); both write what there is.\n"
         "The last line is machine-readable: VL-CAPTURE key=value ...\n",
         VL_V4L2_MAX_CTRLS);
 }
@@ -142,6 +143,14 @@ static void log_line(void *user, const char *line)
 }
 
 typedef enum { STOP_COMPLETE, STOP_FRAMES, STOP_AFTER_REOPEN } stop_rule;
+
+/* SIGINT/SIGTERM end the capture early: the counters and the volume so far are kept. */
+static volatile sig_atomic_t interrupted;
+static void on_signal(int sig)
+{
+    (void)sig;
+    interrupted = 1;
+}
 
 typedef struct {
     vl_v4l2_config vc;
@@ -281,7 +290,7 @@ static int run_loop(const capture_opts *o, vl_slice_inbox *ib, vl_volume *vol,
             (o->stop == STOP_COMPLETE && all_newer(vol, NULL, o->dims[2])) ||
             (o->stop == STOP_AFTER_REOPEN && seen_reopens && all_newer(vol, gen, o->dims[2])))
             break;
-        if ((double)(start - t0) / 1e6 > o->timeout_s) {
+        if ((double)(start - t0) / 1e6 > o->timeout_s || interrupted) {
             *timed_out = 1;
             break;
         }
@@ -376,6 +385,8 @@ static int capture(const capture_opts *o)
             o->vc.index_mode == VL_V4L2_INDEX_MARKER ? "marker" : "sequence", o->dims[2]);
     fflush(stderr);
 
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
     source_thread t = {.src = src, .stop = 0};
     pthread_mutex_init(&t.lock, NULL);
     pthread_t th;
@@ -400,10 +411,10 @@ static int capture(const capture_opts *o)
         vl_capture_write_nrrd(o->out, o->dims, o->spacing, type, data, &e)) {
         fprintf(stderr, "voxlum capture: %s\n", data ? e.msg : "out of memory");
     } else {
-        status = timed_out ? 3 : rc ? 1 : 0;
+        status = interrupted ? 4 : timed_out ? 3 : rc ? 1 : 0;
         if (timed_out)
-            fprintf(stderr, "voxlum capture: timed out after %.0f s; wrote what there is to %s\n",
-                    o->timeout_s, o->out);
+            fprintf(stderr, "voxlum capture: %s; wrote what there is to %s\n",
+                    interrupted ? "stopped by a signal" : "timed out", o->out);
     }
     free(data);
     pthread_mutex_destroy(&t.lock);

@@ -260,7 +260,7 @@ int main(int argc, char **argv)
         return 1;
     uint64_t total = o.loops ? (uint64_t)o.loops * vol.dims[2] : UINT64_MAX;
     uint64_t k = 0, frames = 0, dwell_us = (uint64_t)(1e6 / o.rate_hz);
-    uint64_t t0 = vl_fw_now_us(), k_since = t0;
+    uint64_t t0 = 0, k_since = 0;
     for (unsigned i = 0; i < d.n; i++) {
         fill(&d, i, &vol, bpp, k);
         if (queue(&d, i)) {
@@ -273,6 +273,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "voxlum-produce: STREAMON: %s\n", strerror(errno));
         return 1;
     }
+    t0 = k_since = vl_fw_now_us();
     char s[16];
     fprintf(stderr, "voxlum-produce: streaming %s %ux%u to %s at %.1f slices/s, %u slices x %u loops\n",
             vl_fourcc_str(fourcc, s), vol.dims[0], vol.dims[1] + 1, o.device, o.rate_hz,
@@ -298,7 +299,9 @@ int main(int argc, char **argv)
         }
         frames++;
         uint64_t now = vl_fw_now_us();
-        if (k < total && now - k_since >= dwell_us) {   /* at most one slice per frame */
+        /* Slice k is due at t0 + k/rate; at most one step per output frame, so a rate
+         * above the output's frame rate is capped rather than skipping slices. */
+        if (k < total && now - t0 >= (k + 1) * dwell_us) {
             k++;
             k_since = now;
         }

@@ -1,0 +1,62 @@
+#!/bin/bash
+# Boots the device-test VM (qemu TCG: no KVM needed) and collects the cases' results.
+#
+#   run-vm.sh OUT          (OUT holds vmlinuz and initrd.cpio.gz from build-initramfs.sh)
+#   env: VL_DEVICES_TIMEOUT  seconds before qemu is killed (default 900)
+#        VL_DEVICES_ONLY     comma-separated case names to run (default all)
+#        VL_DEVICES_MEM / VL_DEVICES_SMP   (default 1G / 2)
+#        VL_DEVICES_APPEND   more NAME=value words for the guest's environment
+# Writes OUT/console.log and OUT/results.txt (the VL-RESULT lines).
+# Exit: 0 every case passed, 1 a case failed, 2 the VM did not start or finish.
+set -uo pipefail
+OUT=${1:?usage: run-vm.sh OUT}
+TMO=${VL_DEVICES_TIMEOUT:-900}
+LOG=$OUT/console.log
+RES=$OUT/results.txt
+: > "$LOG"; : > "$RES"
+loud() { echo "devices: ***** $* *****" >&2; }
+
+command -v qemu-system-x86_64 >/dev/null || { loud "THE VM CANNOT START: qemu-system-x86_64 is not installed"; exit 2; }
+for f in vmlinuz initrd.cpio.gz; do
+  [ -s "$OUT/$f" ] || { loud "THE VM CANNOT START: $OUT/$f is missing (build-initramfs.sh)"; exit 2; }
+done
+
+APPEND="console=ttyS0 quiet panic=-1"
+[ -n "${VL_DEVICES_ONLY:-}" ] && APPEND="$APPEND VL_ONLY=$VL_DEVICES_ONLY"
+APPEND="$APPEND ${VL_DEVICES_APPEND:-}"
+t0=$(date +%s.%N)
+timeout -k 5 "$TMO" qemu-system-x86_64 \
+  -m "${VL_DEVICES_MEM:-1G}" -smp "${VL_DEVICES_SMP:-2}" -accel tcg,thread=multi \
+  -kernel "$OUT/vmlinuz" -initrd "$OUT/initrd.cpio.gz" -append "$APPEND" \
+  -display none -vga none -monitor none -serial stdio -no-reboot \
+  -device isa-debug-exit,iobase=0xf4,iosize=0x04 \
+  < /dev/null > "$LOG" 2>&1 &
+qpid=$!
+# Show the console as it comes (CTest keeps it in the test's output).
+tail -n +1 -f --pid=$qpid "$LOG" &
+tpid=$!
+wait $qpid
+qrc=$?
+sleep 0.3; kill $tpid 2>/dev/null; wait $tpid 2>/dev/null
+wall=$(echo "$(date +%s.%N) $t0" | awk '{printf "%.1f", $1 - $2}')
+
+tr -d '\r' < "$LOG" | grep '^VL-RESULT ' > "$RES"
+pass=$(grep -c ' PASS' "$RES"); fail=$(grep -vc ' PASS' "$RES")
+echo "=============================================================="
+echo "devices: qemu exit status $qrc, host wall time ${wall} s (boot and every case)"
+sed 's/^/devices: /' "$RES"
+status=0
+case $qrc in
+  1) ;;   # the guest wrote 0 failures
+  124|137) loud "THE VM TIMED OUT after ${TMO} s"; status=2 ;;
+  *) if [ $((qrc % 2)) = 1 ] && [ "$qrc" -gt 1 ] && [ "$qrc" -lt 256 ]; then
+       echo "devices: the guest reported $(( (qrc - 1) / 2 )) failed cases"
+     else
+       loud "THE VM DID NOT RUN TO THE END (qemu status $qrc): see $LOG"; status=2
+     fi ;;
+esac
+grep -q '^VL-SUMMARY' <(tr -d '\r' < "$LOG") || { [ $status = 2 ] || loud "THE VM GAVE NO SUMMARY"; status=2; }
+[ "$pass" = 0 ] && [ "$fail" = 0 ] && { loud "NO CASE REPORTED A RESULT"; status=2; }
+[ $status = 0 ] && [ "$fail" -gt 0 ] && status=1
+echo "devices: $pass passed, $fail failed"
+exit $status
