@@ -101,14 +101,12 @@ static inline void num_case_begin(num_case *c, const char *name)
 /* The float image rounds each Q30/Q15 value once more: half an ulp of a float in [0.5, 1). */
 #define NUM_FLOAT_ROUND (1.0 / 16777216.0)
 
-/* |got - want| <= tol (+ the float image's rounding), counted for preset p; ctx says where
- * on failure (first 6 only). */
-static inline int num_expect(num_case *c, int p, double got, double want, double tol,
-                             const char *fmt, ...)
+static inline int num_expect_va(num_case *c, int p, double got, double want, double tol,
+                                 const char *fmt, va_list ap)
 {
     double err = fabs(got - want);
     tol += NUM_FLOAT_ROUND;
-    if (!(err == err) || isnan(got))
+    if (isnan(got))
         err = INFINITY;
     c->checks[p]++;
     if (err > c->worst[p])
@@ -118,16 +116,39 @@ static inline int num_expect(num_case *c, int p, double got, double want, double
     if (err <= tol)
         return 1;
     if (c->fails[p]++ < 6) {
-        va_list ap;
         fprintf(stderr, "FAIL %s [%s]: got %.9g want %.9g err %.3g tol %.3g: ", c->name,
                 num_preset_name(p), got, want, err, tol);
-        va_start(ap, fmt);
         vfprintf(stderr, fmt, ap);
-        va_end(ap);
         fputc('\n', stderr);
     }
     vl_test_failures++;
     return 0;
+}
+
+/* |got - want| <= tol (+ the float image's rounding), counted for preset p; fmt says
+ * where on failure (first 6 per case and preset). The default preset must be within
+ * 1/255 on every case, whatever the derived bound: its tolerance is capped there. */
+static inline int num_expect(num_case *c, int p, double got, double want, double tol,
+                             const char *fmt, ...)
+{
+    va_list ap;
+    if (p == 2 && tol > NUM_ONE_255)
+        tol = NUM_ONE_255;
+    va_start(ap, fmt);
+    int ok = num_expect_va(c, p, got, want, tol, fmt, ap);
+    va_end(ap);
+    return ok;
+}
+
+/* The same without the cap (a tolerance that includes a computed discretisation error). */
+static inline int num_expect_uncapped(num_case *c, int p, double got, double want, double tol,
+                                      const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int ok = num_expect_va(c, p, got, want, tol, fmt, ap);
+    va_end(ap);
+    return ok;
 }
 
 /* A failed invariant (range, monotonicity) without a numeric tolerance. */
@@ -498,6 +519,106 @@ static inline void num_integrate_fine(const num_field *f, const double o[3], con
         num_ray_segment(&r, f, num_sample(f, p), h, 0);
     }
     num_ray_finish(&r, bg, out);
+}
+
+/* ---- a scene against the double sum over its own samples ---------------------------- */
+
+typedef struct {
+    const vl_volume *vol;
+    num_field field;
+    double bg[3];
+    double rho_max;      /* largest extinction per voxel of the transfer function */
+    double map_scale;    /* data units per q16 unit */
+    double max_diff;     /* largest neighbouring voxel difference, data units */
+} setup;
+
+static inline void setup_init(setup *u, const vl_volume *vol, const double *values,
+                       const vl_scene_transfer *tf, double map_scale)
+{
+    const uint32_t *dims = vl_volume_dims(vol);
+    const double *sp = vl_volume_spacing(vol);
+    memset(u, 0, sizeof *u);
+    u->vol = vol;
+    memcpy(u->field.dims, dims, sizeof u->field.dims);
+    memcpy(u->field.spacing, sp, sizeof u->field.spacing);
+    u->field.value = values;
+    u->field.tf = tf;
+    u->map_scale = map_scale;
+    for (int i = 0; i < tf->n_points; i++) {
+        double a = tf->points[i].opacity, rho = a >= 1 ? 1e300 : -log1p(-a) / tf->unit_vox;
+        if (rho > u->rho_max)
+            u->rho_max = rho;
+    }
+    size_t n = (size_t)dims[0] * dims[1] * dims[2];
+    for (size_t i = 0; i < n; i++) {
+        size_t stride[3] = {1, dims[0], (size_t)dims[0] * dims[1]};
+        size_t at[3] = {i % dims[0], i / dims[0] % dims[1], i / stride[2]};
+        for (int a = 0; a < 3; a++)
+            if (at[a] + 1 < dims[a]) {
+                double d = fabs(values[i + stride[a]] - values[i]);
+                if (d > u->max_diff)
+                    u->max_diff = d;
+            }
+    }
+}
+
+/*
+ * Renders s and compares every pixel with the double sum over the renderer's own samples
+ * (num_integrate_steps). Tolerance: the rounding budget of the ray's segments, the
+ * first-order bound of the sample values' error (num_dv for trilinear; the transfer
+ * table's spacing unless exact_values says every sample lands on a table entry), and the
+ * partial segments' lengths quantised to 2^-16 voxel (rho * 2^-16). With nearest, a ray
+ * exactly on a voxel boundary may take either side: any of the four nudged rays counts.
+ */
+static inline void compare(num_case *c, int p, setup *u, const vl_scene *s, int exact_values,
+                           const char *what)
+{
+    static float img[NUM_MAX_SIDE * NUM_MAX_SIDE * 3];
+    const vl_scene_render *rs = &s->render;
+    CHECK(num_render(u->vol, s, img) == 0);
+    num_check_range(c, p, img, (size_t)rs->width * rs->height * 3);
+    vl_camera cam;
+    const uint32_t *dims = vl_volume_dims(u->vol);
+    const double *sp = vl_volume_spacing(u->vol);
+    CHECK(vl_camera_setup(&cam, &s->camera, dims, sp, rs->width, rs->height) == 0);
+    u->field.interp = rs->interpolation;
+    u->field.unit_phys = s->transfer.unit_vox * cam.vox_len;
+    double dv = rs->interpolation == VL_TRILINEAR ? num_dv(p, u->max_diff, u->map_scale)
+                : exact_values                    ? 0
+                                                  : num_table_half(p) * u->map_scale;
+    for (uint32_t py = 0; py < rs->height; py++)
+        for (uint32_t px = 0; px < rs->width; px++) {
+            const float *got = img + (py * rs->width + px) * 3;
+            double o[3], d[3], t0, t1, want[3], best[3] = {0, 0, 0}, best_err = INFINITY, tol = 0;
+            vl_camera_ray(&cam, px, py, o, d);
+            int variants = rs->interpolation == VL_NEAREST ? 5 : 1;
+            for (int k = 0; k < variants; k++) {
+                double oo[3] = {o[0], o[1], o[2]};
+                for (int a = 0, lateral = 0; a < 3 && k > 0; a++)
+                    if (fabs(d[a]) < 0.5)
+                        oo[a] += ((k - 1) >> lateral++ & 1 ? 1e-9 : -1e-9) * sp[a];
+                num_ray r;
+                if (num_clip(cam.box, oo, d, cam.t_min, &t0, &t1)) {
+                    num_integrate_steps(&u->field, oo, d, t0, t1, rs->step_vox * cam.vox_len,
+                                        s->render.background, dv, &r, want);
+                } else {
+                    num_ray_init(&r);
+                    memcpy(want, s->render.background, sizeof want);
+                }
+                double err = 0;
+                for (int ch = 0; ch < 3; ch++)
+                    err = fmax(err, fabs(got[ch] - want[ch]));
+                if (err < best_err) {
+                    best_err = err;
+                    memcpy(best, want, sizeof best);
+                    tol = num_tol_round(p, (double)r.segments) + r.bound + u->rho_max / 65536;
+                }
+            }
+            for (int ch = 0; ch < 3; ch++)
+                num_expect(c, p, got[ch], best[ch], tol, "%s az %g el %g step %g interp %d pixel %u,%u",
+                           what, s->camera.azimuth_deg, s->camera.elevation_deg, rs->step_vox,
+                           rs->interpolation, px, py);
+        }
 }
 
 /* ---- deterministic random numbers (splitmix64) ---------------------------------------- */
