@@ -63,29 +63,48 @@ ALWAYS_INLINE uint32_t one(vl_compositor m)
     return m == VL_COMPOSITE_Q15 || m == VL_COMPOSITE_Q15_FAST ? VL_ONE_Q15U : VL_ONE_Q30;
 }
 
-ALWAYS_INLINE uint32_t mul(uint32_t a, uint32_t b, vl_compositor m)
+ALWAYS_INLINE int is_q15(vl_compositor m)
 {
-    if (m == VL_COMPOSITE_Q15 || m == VL_COMPOSITE_Q15_FAST)
-        return (a * b + VL_ROUND_NEAREST_Q15U) >> 15; /* a, b <= 2^16: fits 32 bits */
-    return vl_mul_q30(a, b);
+    return m == VL_COMPOSITE_Q15 || m == VL_COMPOSITE_Q15_FAST;
 }
 
-/* Front to back: C += T a c; T *= 1 - a. Back to front: B = a c + (1 - a) B. */
-ALWAYS_INLINE void blend(state *s, uint32_t alpha, const uint32_t ca[3], int btf,
-                         vl_compositor m)
+/* Q30: front to back C += T (a c); T *= 1 - a. Back to front B = (a c) + (1 - a) B. */
+ALWAYS_INLINE void blend_q30(state *s, uint32_t alpha, const uint32_t ca[3], int btf)
 {
-    uint32_t keep = one(m) - alpha;
+    uint32_t keep = VL_ONE_Q30 - alpha;
     /* written out per channel so that the state stays in registers */
     if (btf) {
-        s->c[0] = mul(s->c[0], keep, m) + ca[0];
-        s->c[1] = mul(s->c[1], keep, m) + ca[1];
-        s->c[2] = mul(s->c[2], keep, m) + ca[2];
+        s->c[0] = vl_mul_q30(s->c[0], keep) + ca[0];
+        s->c[1] = vl_mul_q30(s->c[1], keep) + ca[1];
+        s->c[2] = vl_mul_q30(s->c[2], keep) + ca[2];
     } else {
-        s->c[0] += mul(s->t, ca[0], m);
-        s->c[1] += mul(s->t, ca[1], m);
-        s->c[2] += mul(s->t, ca[2], m);
+        s->c[0] += vl_mul_q30(s->t, ca[0]);
+        s->c[1] += vl_mul_q30(s->t, ca[1]);
+        s->c[2] += vl_mul_q30(s->t, ca[2]);
     }
-    s->t = mul(s->t, keep, m);
+    s->t = vl_mul_q30(s->t, keep);
+}
+
+/*
+ * Q15, with unpremultiplied colour c. Front to back, the colour gained is the
+ * transmittance lost times c, summed exactly in Q30 (Q15 x Q15): the sum can never
+ * exceed 1 - T, so no rounding can saturate or wrap it. Back to front, one rounding
+ * of (1 - a) B + a c, which cannot exceed 1 either.
+ */
+ALWAYS_INLINE void blend_q15(state *s, uint32_t alpha, const uint32_t c[3], int btf)
+{
+    uint32_t keep = VL_ONE_Q15U - alpha;
+    if (btf) {
+        s->c[0] = (s->c[0] * keep + c[0] * alpha + VL_ROUND_NEAREST_Q15U) >> 15;
+        s->c[1] = (s->c[1] * keep + c[1] * alpha + VL_ROUND_NEAREST_Q15U) >> 15;
+        s->c[2] = (s->c[2] * keep + c[2] * alpha + VL_ROUND_NEAREST_Q15U) >> 15;
+        return;
+    }
+    uint32_t t = (s->t * keep + VL_ROUND_NEAREST_Q15U) >> 15, lost = s->t - t;
+    s->c[0] += lost * c[0];
+    s->c[1] += lost * c[1];
+    s->c[2] += lost * c[2];
+    s->t = t;
 }
 
 /* An interior sample of value q16: one table lookup. */
@@ -93,16 +112,16 @@ ALWAYS_INLINE void interior(const vl_loop_ctx *ctx, state *s, uint32_t q16, int 
                             vl_compositor m)
 {
     const vl_tf_table *tf = ctx->tf;
-    if (m == VL_COMPOSITE_Q30 || m == VL_COMPOSITE_PREINT) {
+    if (!is_q15(m)) {
         const vl_tf_step_entry *e = &tf->step[(q16 + VL_TF_ROUND) >> VL_TF_SHIFT];
-        blend(s, e->alpha_q30, e->ca_q30, btf, m);
+        blend_q30(s, e->alpha_q30, e->ca_q30, btf);
         return;
     }
     const vl_tf_step16_entry *e =
         m == VL_COMPOSITE_Q15 ? &tf->step16[(q16 + VL_TF_ROUND) >> VL_TF_SHIFT]
                               : &tf->fast16[(q16 + (1u << (VL_FAST_TF_SHIFT - 1))) >> VL_FAST_TF_SHIFT];
-    uint32_t ca[3] = {e->ca_q15[0], e->ca_q15[1], e->ca_q15[2]};
-    blend(s, e->alpha_q15, ca, btf, m);
+    uint32_t c[3] = {e->c_q15[0], e->c_q15[1], e->c_q15[2]};
+    blend_q15(s, e->alpha_q15, c, btf);
 }
 
 /* A pre-integrated segment from value front to value back. */
@@ -111,7 +130,7 @@ ALWAYS_INLINE void segment(const vl_loop_ctx *ctx, state *s, uint32_t front, uin
 {
     const vl_tf_step_entry *e =
         &ctx->preint[(front >> (16 - VL_PREINT_BITS)) * VL_PREINT_SIZE + (back >> (16 - VL_PREINT_BITS))];
-    blend(s, e->alpha_q30, e->ca_q30, btf, VL_COMPOSITE_PREINT);
+    blend_q30(s, e->alpha_q30, e->ca_q30, btf);
 }
 
 /* A partial segment: opacity from the extinction and the true length. */
@@ -119,15 +138,16 @@ ALWAYS_INLINE void partial(const vl_loop_ctx *ctx, state *s, uint32_t q16, uint3
                            int btf, vl_compositor m)
 {
     const vl_tf_rho_entry *e = &ctx->tf->rho[(q16 + VL_TF_ROUND) >> VL_TF_SHIFT];
-    uint32_t alpha = vl_segment_alpha_q30(e->rho_q40, len_q16), ca[3];
-    for (int c = 0; c < 3; c++)
-        ca[c] = vl_mul_q30(e->c_q30[c], alpha);
-    if (one(m) == VL_ONE_Q15U) {
-        alpha = (alpha + VL_ROUND_NEAREST_Q15U) >> 15;
+    uint32_t alpha = vl_segment_alpha_q30(e->rho_q40, len_q16), col[3];
+    if (is_q15(m)) {
         for (int c = 0; c < 3; c++)
-            ca[c] = (ca[c] + VL_ROUND_NEAREST_Q15U) >> 15;
+            col[c] = (e->c_q30[c] + VL_ROUND_NEAREST_Q15U) >> 15;
+        blend_q15(s, (alpha + VL_ROUND_NEAREST_Q15U) >> 15, col, btf);
+        return;
     }
-    blend(s, alpha, ca, btf, m);
+    for (int c = 0; c < 3; c++)
+        col[c] = vl_mul_q30(e->c_q30[c], alpha);
+    blend_q30(s, alpha, col, btf);
 }
 
 ALWAYS_INLINE void start(const vl_loop_ctx *ctx, state *s, int btf, vl_compositor m)
@@ -139,14 +159,15 @@ ALWAYS_INLINE void start(const vl_loop_ctx *ctx, state *s, int btf, vl_composito
     }
 }
 
-/* To the framebuffer's Q30, with the background behind a front-to-back ray. */
+/* To the framebuffer's Q30, with the background behind a front-to-back ray. Q15 front
+ * to back already sums its colour in Q30. */
 ALWAYS_INLINE void finish(const vl_loop_ctx *ctx, const state *s, vl_accum *acc, int btf,
                           vl_compositor m)
 {
-    int shift = one(m) == VL_ONE_Q15U ? 15 : 0;
+    int shift = is_q15(m) ? 15 : 0;
     acc->t_q30 = s->t << shift;
     for (int c = 0; c < 3; c++) {
-        acc->c_q30[c] = s->c[c] << shift;
+        acc->c_q30[c] = btf ? s->c[c] << shift : s->c[c];
         if (!btf)
             acc->c_q30[c] += vl_mul_q30(acc->t_q30, ctx->background_q30[c]);
     }

@@ -17,6 +17,7 @@ struct vl_renderer {
     vl_tf_table *tf;
     int tf_valid;               /* tf holds the table for tf_source at tf->step_vox */
     vl_scene_transfer tf_source;
+    vl_value_map tf_map;        /* stored values to data units, as the tables were built */
     vl_tf_step_entry *preint;   /* VL_PREINT_SIZE^2 */
     int preint_valid;           /* preint holds the table for tf_source at preint_step */
     double preint_step;
@@ -109,11 +110,11 @@ static int visible_entry(const vl_tf_table *t, uint32_t i, vl_compositor m)
 {
     if (m == VL_COMPOSITE_Q15_FAST) {
         const vl_tf_step16_entry *e = &t->fast16[i];
-        return e->alpha_q15 || e->ca_q15[0] || e->ca_q15[1] || e->ca_q15[2];
+        return e->alpha_q15 != 0;
     }
     if (m == VL_COMPOSITE_Q15) {
         const vl_tf_step16_entry *e = &t->step16[i];
-        return e->alpha_q15 || e->ca_q15[0] || e->ca_q15[1] || e->ca_q15[2];
+        return e->alpha_q15 != 0;
     }
     const vl_tf_step_entry *e = &t->step[i];
     return e->alpha_q30 || e->ca_q30[0] || e->ca_q30[1] || e->ca_q30[2];
@@ -152,6 +153,7 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
 {
     const vl_scene_render *rs = &s->render;
     if (rs->width > r->max_width || rs->height > r->max_height || !rs->tile ||
+        !(s->volume.slope > 0) || !isfinite(s->volume.intercept) ||
         !(rs->step_vox > 0) || !(s->transfer.unit_vox > 0) ||
         !(rs->termination >= 0 && rs->termination < 1))
         return VL_ERR_ARG;
@@ -166,16 +168,22 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
     r->tiles_y = (rs->height + rs->tile - 1) / rs->tile;
     r->step_phys = rs->step_vox * r->cam.vox_len;
 
-    int tf_changed = !r->tf_valid || !same_transfer(&r->tf_source, &s->transfer);
+    /* the transfer function speaks data units: slope * stored + intercept */
+    vl_value_map map = vl_volume_map(r->vol);
+    map.offset = s->volume.slope * map.offset + s->volume.intercept;
+    map.scale *= s->volume.slope;
+    int tf_changed = !r->tf_valid || !same_transfer(&r->tf_source, &s->transfer) ||
+                     map.offset != r->tf_map.offset || map.scale != r->tf_map.scale;
     if (tf_changed || r->tf->step_vox != rs->step_vox) {
-        vl_tf_table_build(r->tf, &s->transfer, vl_volume_map(r->vol), rs->step_vox);
+        vl_tf_table_build(r->tf, &s->transfer, map, rs->step_vox);
         r->tf_source = s->transfer;
+        r->tf_map = map;
         r->tf_valid = 1;
         if (tf_changed)
             r->preint_valid = 0;
     }
     if (rs->preintegrated && (!r->preint_valid || r->preint_step != rs->step_vox)) {
-        vl_tf_preint_build(r->preint, &s->transfer, vl_volume_map(r->vol), rs->step_vox);
+        vl_tf_preint_build(r->preint, &s->transfer, map, rs->step_vox);
         r->preint_step = rs->step_vox;
         r->preint_valid = 1;
     }

@@ -65,7 +65,7 @@ static void step16_entry(vl_tf_step16_entry *e, const double rgba[4], double alp
     e->alpha_q15 = to_q15(alpha);
     for (int c = 0; c < 3; c++) {
         double col = rgba[c] < 0 ? 0 : rgba[c] > 1 ? 1 : rgba[c];
-        e->ca_q15[c] = to_q15(col * alpha);
+        e->c_q15[c] = to_q15(col);
     }
 }
 

@@ -32,7 +32,7 @@ typedef struct {
 
 typedef struct {
     uint16_t alpha_q15;     /* the Q15 presets' opacity of one full step */
-    uint16_t ca_q15[3];
+    uint16_t c_q15[3];      /* colour, not premultiplied (see raycast_loops.c) */
 } vl_tf_step16_entry;
 
 /* Pre-integrated segments (Engel, Kraus and Ertl 2001): opacity and colour of a full step
