@@ -24,7 +24,7 @@
  * capture side sees it at least once.
  */
 
-#define MAX_BUFS 8
+#define MAX_BUFS 16
 
 typedef struct {
     const char *device, *output, *volume;
@@ -54,7 +54,7 @@ static void usage(FILE *f)
         "  --rate R        slices per second (default 20)\n"
         "  --loops N       send the volume N times (default 1; 0 = until SIGINT/SIGTERM)\n"
         "  --output NAME   select the output first (name prefix or index)\n"
-        "  --buffers N     mmap buffers (default 4)\n"
+        "  --buffers N     mmap buffers (default 8: rides out a late wake-up of 8 frames)\n"
         "  --raw X,Y,Z,T   VOLUME is headerless raw, T = uint8|uint16, little-endian\n");
 }
 
@@ -63,7 +63,7 @@ static int parse(int argc, char **argv, produce_opts *o)
     memset(o, 0, sizeof *o);
     o->rate_hz = 20;
     o->loops = 1;
-    o->n_buffers = 4;
+    o->n_buffers = 8;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
@@ -117,7 +117,7 @@ static int parse(int argc, char **argv, produce_opts *o)
         return -1;
     }
     if (o->n_buffers < 2 || o->n_buffers > MAX_BUFS)
-        o->n_buffers = 4;
+        o->n_buffers = 8;
     return 0;
 }
 

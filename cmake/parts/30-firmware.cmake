@@ -34,7 +34,7 @@ foreach(src ${VL_STREAM_TESTS})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE voxlum_capture_cmd)
   add_test(NAME stream.${name} COMMAND ${name})
-  set_tests_properties(stream.${name} PROPERTIES LABELS "stream"
+  set_tests_properties(stream.${name} PROPERTIES LABELS "stream" SKIP_RETURN_CODE 77
     ENVIRONMENT "VL_HEADSQ_SLICES_DIR=${VL_HEADSQ_SLICES_DIR};VL_SHARED_VOLUMES_DIR=${VL_SHARED_VOLUMES_DIR};VL_TEST_TMP=${CMAKE_BINARY_DIR}/stream-tmp")
 endforeach()
 

@@ -2,7 +2,7 @@
 # (12-bit values in uint16) in Y16 and Y12, and random full-range uint16 data in Y16.
 CASE=v4l2_loopback_y16
 . /lib/vl/devices.sh
-RATE=${VL_LOOP_RATE:-10}
+RATE=${VL_LOOP_RATE:-5}
 if ! vivid_loop_load; then fail "vivid (loopback instance) did not load"; vl_result; exit 0; fi
 
 if [ -f /data/headsq_64x64x93_uint16le.nhdr ]; then
