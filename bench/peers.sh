@@ -1,0 +1,242 @@
+#!/usr/bin/env bash
+# bench/peers.sh - voxlum against other CPU volume renderers on one scene.
+#
+# In one run:
+#   1. runs the peers' harness ($PEERS_DIR/run.sh: VolPack, VTK's fixed-point ray
+#      caster, a naive float ray caster) and keeps its table;
+#   2. puts the same volumes into scenes/peers/data/ and times `voxlum bench` on
+#      scenes/peers/{shells,blobs,brainsmall}.scene at 1 and 2 threads, for
+#      render.algorithm = raycast and shells;
+#   3. renders `voxlum reference` once per scene and measures the PSNR of voxlum's
+#      image and of every peer's image against it (`voxlum compare`);
+#   4. prints one table, and the ratios against the performance goals.
+# See bench/README.md.
+#
+# Environment (defaults in brackets):
+#   PEERS_DIR       required: the directory of the peers' harness (holds run.sh)
+#   FRAMES [15]     timed frames per run, after one untimed warm-up frame
+#   VOXLUM [build/voxlum]  the voxlum binary; the default one is built (Release)
+#                   if it is missing
+#   OUT [/tmp/voxlum-peers]  logs, images, references and the tables
+#   PEERS_BUILD [$OUT/peers-build], PEERS_DATA [$OUT/peers-data]
+#                   the harness's BUILD and DATA directories
+#   INSTALL [1]     1 = apt-get install missing Debian packages; 0 = only report them
+#   SKIP_PEERS [0]  1 = reuse the harness output already in $OUT (voxlum part only)
+set -euo pipefail
+
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+SCENES="$ROOT/scenes/peers"
+: "${PEERS_DIR:?set PEERS_DIR to the directory of the peers harness (the one with run.sh)}"
+PEERS_DIR=$(cd "$PEERS_DIR" && pwd)
+FRAMES=${FRAMES:-15}
+OUT=${OUT:-/tmp/voxlum-peers}
+PEERS_BUILD=${PEERS_BUILD:-$OUT/peers-build}
+PEERS_DATA=${PEERS_DATA:-$OUT/peers-data}
+INSTALL=${INSTALL:-1}
+SKIP_PEERS=${SKIP_PEERS:-0}
+VOXLUM_DEFAULT="$ROOT/build/voxlum"
+VOXLUM=${VOXLUM:-$VOXLUM_DEFAULT}
+BRAIN_DEN=/usr/share/doc/libvolpack1-dev/examples/brainsmall.den
+PACKAGES="libvolpack1-dev libvtk9-dev xvfb xauth cmake gcc g++ pkg-config"
+
+# The scenes in scenes/peers/ are fixed to the harness's default view and size.
+W=512 H=512 AX=-20 AY=30
+# scene name : the harness's volume name
+VOLUMES="shells:shells_256x256x256 blobs:blobs_256x256x256 brainsmall:brainsmall_128x128x84"
+ALGORITHMS="raycast shells"
+THREADS="1 2"
+
+log() { echo "peers.sh: $*" >&2; }
+die() { log "$*"; exit 1; }
+
+# ---- packages ----------------------------------------------------------------------
+missing=""
+for p in $PACKAGES; do
+    dpkg -s "$p" 2>/dev/null | grep -q '^Status: install ok installed' || missing="$missing $p"
+done
+if [ -n "$missing" ]; then
+    [ "$INSTALL" = 1 ] || die "missing Debian packages:$missing (rerun with INSTALL=1)"
+    log "installing$missing"
+    sudo=""
+    [ "$(id -u)" = 0 ] || sudo=sudo
+    $sudo apt-get update -q >&2
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends \
+        $missing >&2
+fi
+[ -f "$BRAIN_DEN" ] || die "$BRAIN_DEN is missing (package libvolpack1-dev)"
+
+# ---- voxlum --------------------------------------------------------------------------
+if [ ! -x "$VOXLUM" ]; then
+    [ "$VOXLUM" = "$VOXLUM_DEFAULT" ] || die "VOXLUM=$VOXLUM is not an executable"
+    log "building $VOXLUM (Release)"
+    cmake -S "$ROOT" -B "$ROOT/build" -DCMAKE_BUILD_TYPE=Release >&2
+    cmake --build "$ROOT/build" --target voxlum -j "$(nproc)" >&2
+fi
+VOXLUM_BUILD_TYPE=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' \
+    "$(dirname "$VOXLUM")/CMakeCache.txt" 2>/dev/null || true)
+
+mkdir -p "$OUT/logs" "$OUT/images"
+LOADAVG_START=$(cut -d' ' -f1-3 /proc/loadavg)
+
+# ---- 1. the peers --------------------------------------------------------------------
+if [ "$SKIP_PEERS" != 1 ]; then
+    log "running $PEERS_DIR/run.sh (FRAMES=$FRAMES) ..."
+    env FRAMES="$FRAMES" W=$W H=$H AX=$AX AY=$AY BUILD="$PEERS_BUILD" DATA="$PEERS_DATA" \
+        INSTALL="$INSTALL" "$PEERS_DIR/run.sh" >"$OUT/peers.txt"
+fi
+[ -s "$OUT/peers.txt" ] || die "no harness output in $OUT/peers.txt"
+
+# ---- 2. the volumes for scenes/peers --------------------------------------------------
+# The synthetic volumes from the harness's own generator (deterministic), checked
+# against the files the peers rendered; the MRI head linked from VolPack's package.
+mkdir -p "$SCENES/data"
+for v in shells_256x256x256 blobs_256x256x256; do
+    if ! cmp -s "$PEERS_DATA/$v.u8" "$SCENES/data/$v.u8"; then
+        "$PEERS_BUILD/make_volumes" "$SCENES/data" 256 >/dev/null
+        break
+    fi
+done
+for v in shells_256x256x256 blobs_256x256x256; do
+    cmp -s "$PEERS_DATA/$v.u8" "$SCENES/data/$v.u8" ||
+        die "$SCENES/data/$v.u8 differs from the peers' $PEERS_DATA/$v.u8"
+done
+ln -sf "$BRAIN_DEN" "$SCENES/data/brainsmall.den"
+
+# ---- voxlum timing ---------------------------------------------------------------------
+# json_get FILE KEY: a number from a flat one-line JSON object (null when absent)
+json_get() {
+    sed -n 's/.*"'"$2"'": *\([^,}]*\).*/\1/p' "$1" | head -1
+}
+
+for spec in $VOLUMES; do
+    scene=${spec%%:*}
+    for alg in $ALGORITHMS; do
+        for thr in $THREADS; do
+            log "voxlum bench $scene.scene, $alg, $thr thread(s) ..."
+            "$VOXLUM" bench "$SCENES/$scene.scene" --frames "$FRAMES" --threads "$thr" --json \
+                --set render.algorithm="$alg" >"$OUT/logs/voxlum_${alg}_t${thr}_$scene.json"
+        done
+    done
+done
+LOADAVG_END=$(cut -d' ' -f1-3 /proc/loadavg)
+
+# ---- 3. references and PSNR -----------------------------------------------------------
+# psnr A B: dB, "inf" for identical images
+psnr() {
+    "$VOXLUM" compare "$1" "$2" --json >"$OUT/logs/compare.json"
+    local p
+    p=$(json_get "$OUT/logs/compare.json" psnr_db)
+    [ "$p" = null ] && p=inf
+    echo "$p"
+}
+
+declare -A PSNR PSNR8
+for spec in $VOLUMES; do
+    scene=${spec%%:*}
+    vname=${spec#*:}
+    ref="$OUT/images/reference_$scene.pfm"
+    log "voxlum reference $scene.scene ..."
+    "$VOXLUM" reference "$SCENES/$scene.scene" -o "$ref" >"$OUT/logs/reference_$scene.txt"
+    for alg in $ALGORITHMS; do
+        img="$OUT/images/voxlum_${alg}_$scene"
+        "$VOXLUM" render "$SCENES/$scene.scene" --set render.algorithm="$alg" -o "$img.pfm" >/dev/null
+        "$VOXLUM" render "$SCENES/$scene.scene" --set render.algorithm="$alg" -o "$img.pgm" >/dev/null
+        PSNR["voxlum $alg/$scene"]=$(psnr "$ref" "$img.pfm")
+        PSNR8["voxlum $alg/$scene"]=$(psnr "$ref" "$img.pgm")
+    done
+    for pair in "naive_ref (-O2):naive_ref" "naive_ref (-O3 -march=native):naive_ref_native" \
+        "volpack classified:volpack_classified" "volpack raw:volpack_raw" \
+        "vtk fixedpoint/1:vtk_t1" "vtk fixedpoint/2:vtk_t2"; do
+        name=${pair%%:*}
+        img="$PEERS_BUILD/images/${pair#*:}_$vname.pgm"
+        [ -f "$img" ] || continue
+        PSNR["$name/$scene"]=$(psnr "$ref" "$img")
+        PSNR8["$name/$scene"]=${PSNR["$name/$scene"]}
+    done
+done
+
+# ---- 4. the table ----------------------------------------------------------------------
+declare -A MED NOMINAL
+ROWS=()
+row() {  # renderer scene threads median min max nominal psnr psnr8 note
+    ROWS+=("$(printf '%-29s %-10s %3s %9.2f %9.2f %9.2f %8.0f %7s %7s  %s' "$1" "$2" "$3" \
+        "$4" "$5" "$6" "$(awk -v s="$7" -v t="$4" 'BEGIN {print s / (t * 1000)}')" \
+        "$8" "$9" "${10}")")
+}
+fmt_db() { [ -n "$1" ] && printf '%.2f' "$1" 2>/dev/null || echo -; }
+
+for spec in $VOLUMES; do
+    scene=${spec%%:*}
+    vname=${spec#*:}
+    # the harness's rows: the peer name is 29 characters wide, then
+    # volume image thr median min max Msamples Msamp/s PSNR notes
+    while IFS='|' read -r peer thr med min max msamples; do
+        nominal=$(awk -v m="$msamples" 'BEGIN {printf "%.0f", m * 1e6}')
+        NOMINAL[$scene]=$nominal
+        key="$peer"
+        [ "$peer" = "vtk fixedpoint" ] && key="vtk fixedpoint/$thr"
+        MED["$key/$scene"]=$med
+        row "$peer" "$scene" "$thr" "$med" "$min" "$max" "$nominal" \
+            "$(fmt_db "${PSNR["$key/$scene"]:-}")" "$(fmt_db "${PSNR8["$key/$scene"]:-}")" "8-bit PGM"
+    done < <(awk -v v="$vname" '/^(naive_ref|volpack|vtk)/ {
+                 peer = substr($0, 1, 29); sub(/ +$/, "", peer)
+                 split(substr($0, 31), f, " ")
+                 if (f[1] == v) printf "%s|%s|%s|%s|%s|%s\n", peer, f[3], f[4], f[5], f[6], f[7]
+             }' "$OUT/peers.txt")
+    [ -n "${NOMINAL[$scene]:-}" ] || die "no rows for $vname in $OUT/peers.txt"
+    for alg in $ALGORITHMS; do
+        for thr in $THREADS; do
+            j="$OUT/logs/voxlum_${alg}_t${thr}_$scene.json"
+            med=$(json_get "$j" median_ms)
+            MED["voxlum $alg/$thr/$scene"]=$med
+            taken=$(json_get "$j" samples)
+            own=$(json_get "$j" nominal_samples)
+            row "voxlum $alg" "$scene" "$thr" "$med" "$(json_get "$j" min_ms)" \
+                "$(json_get "$j" max_ms)" "${NOMINAL[$scene]}" \
+                "$(fmt_db "${PSNR["voxlum $alg/$scene"]}")" \
+                "$(fmt_db "${PSNR8["voxlum $alg/$scene"]}")" \
+                "$(awk -v a="$taken" -v b="$own" -v t="$med" 'BEGIN {
+                    printf "taken %.2fM samples (%.0f M/s); own nominal %.2fM", a / 1e6, a / (t * 1000), b / 1e6 }')"
+        done
+    done
+done
+
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (a == "" || b == "" || b + 0 == 0) print "-"; else printf "%.2f", a / b }'; }
+
+{
+    echo "voxlum against the peers: $(date -u '+%Y-%m-%d %H:%M UTC')"
+    echo "machine: $(nproc) cores, $(awk -F': ' '/model name/ {print $2; exit}' /proc/cpuinfo); load average $LOADAVG_START at the start, $LOADAVG_END after the voxlum timing"
+    echo "voxlum: $VOXLUM (${VOXLUM_BUILD_TYPE:-unknown build type}), source $(git -C "$ROOT" describe --always --dirty 2>/dev/null || echo unknown)"
+    echo "scene: ${W}x${H}, ax=$AX ay=$AY deg (scenes/peers/*.scene); $FRAMES timed frames after 1 warm-up"
+    echo "Msamp/s = the PEERS' nominal samples per frame (1-voxel steps inside [0, N-1]^3, nothing"
+    echo "          skipped; the same count for every row) / median time. voxlum's own nominal"
+    echo "          count (box [0, N]^3) and the samples it really took are in the notes."
+    echo "PSNR    = dB against voxlum's double-precision reference (voxlum reference); peers:"
+    echo "          their 8-bit PGM; voxlum: the float PFM (PSNR) and the 8-bit grey8 PGM (PSNR8)"
+    echo
+    printf '%-29s %-10s %3s %9s %9s %9s %8s %7s %7s  %s\n' renderer volume thr median_ms \
+        min_ms max_ms Msamp/s PSNR PSNR8 notes
+    for r in "${ROWS[@]}"; do echo "$r"; done
+    echo
+    echo "ratios of median times (voxlum / peer: below 1 voxlum is faster); goals: vs VTK at"
+    echo "1 thread <= 0.33 (256^3), vs VolPack raw <= 1, 2-thread speed-up >= 1.8, PSNR >= 48 dB;"
+    echo "stretch: vs VolPack classified <= 1"
+    printf '%-10s %-8s %9s %9s %11s %11s %12s %12s %9s %7s\n' volume voxlum t1/vtk1 t2/vtk2 \
+        t1/vp_raw t2/vp_raw t1/vp_class t2/vp_class speedup PSNR
+    for spec in $VOLUMES; do
+        scene=${spec%%:*}
+        for alg in $ALGORITHMS; do
+            t1=${MED["voxlum $alg/1/$scene"]}
+            t2=${MED["voxlum $alg/2/$scene"]}
+            printf '%-10s %-8s %9s %9s %11s %11s %12s %12s %9s %7s\n' "$scene" "$alg" \
+                "$(ratio "$t1" "${MED["vtk fixedpoint/1/$scene"]:-}")" \
+                "$(ratio "$t2" "${MED["vtk fixedpoint/2/$scene"]:-}")" \
+                "$(ratio "$t1" "${MED["volpack raw/$scene"]:-}")" \
+                "$(ratio "$t2" "${MED["volpack raw/$scene"]:-}")" \
+                "$(ratio "$t1" "${MED["volpack classified/$scene"]:-}")" \
+                "$(ratio "$t2" "${MED["volpack classified/$scene"]:-}")" \
+                "$(ratio "$t1" "$t2")" "$(fmt_db "${PSNR["voxlum $alg/$scene"]}")"
+        done
+    done
+} | tee "$OUT/table.txt"
+log "harness table: $OUT/peers.txt; combined table: $OUT/table.txt"
