@@ -10,7 +10,8 @@
 #   3. renders `voxlum reference` once per scene and measures the PSNR of voxlum's
 #      image and of every peer's image against it (`voxlum compare`);
 #   4. prints one table, and the ratios against the performance goals.
-# See bench/README.md.
+# `bench/peers.sh cost` instead counts the instructions per sample of voxlum's sample
+# loops under callgrind (shells, 128 x 128, one frame, one thread). See bench/README.md.
 #
 # Environment (defaults in brackets):
 #   PEERS_DIR       required: the directory of the peers' harness (holds run.sh)
@@ -49,6 +50,13 @@ THREADS="1 2"
 log() { echo "peers.sh: $*" >&2; }
 die() { log "$*"; exit 1; }
 
+MODE=${1:-run}
+case $MODE in
+    run | cost) ;;
+    *) die "usage: PEERS_DIR=DIR bench/peers.sh [cost]" ;;
+esac
+[ "$MODE" = cost ] && PACKAGES="$PACKAGES valgrind"
+
 # ---- packages ----------------------------------------------------------------------
 missing=""
 for p in $PACKAGES; do
@@ -74,8 +82,48 @@ if [ ! -x "$VOXLUM" ]; then
 fi
 VOXLUM_BUILD_TYPE=$(sed -n 's/^CMAKE_BUILD_TYPE:[A-Z]*=//p' \
     "$(dirname "$VOXLUM")/CMakeCache.txt" 2>/dev/null || true)
+VOXLUM_SOURCE=$(sed -n 's/^CMAKE_HOME_DIRECTORY:[A-Z]*=//p' \
+    "$(dirname "$VOXLUM")/CMakeCache.txt" 2>/dev/null || true)
 
 mkdir -p "$OUT/logs" "$OUT/images"
+
+# json_get FILE KEY: a number from a flat one-line JSON object (null when absent)
+json_get() {
+    sed -n 's/.*"'"$2"'": *\([^,}]*\).*/\1/p' "$1" | head -1
+}
+
+# ---- cost per sample -------------------------------------------------------------------
+# Instructions (callgrind Ir, inclusive) of the sample-loop functions, ftb_* and
+# shells_* in src/raycast_loops.c, over the warm-up and the one timed frame, divided
+# by the samples of those two frames ("samples" below counts both frames).
+if [ "$MODE" = cost ]; then
+    W_COST=${W_COST:-128}
+    for v in shells_256x256x256; do
+        if [ ! -f "$SCENES/data/$v.u8" ]; then
+            cc -O2 -o "$OUT/make_volumes" "$PEERS_DIR/make_volumes.c" -lm
+            "$OUT/make_volumes" "$SCENES/data" 256 >/dev/null
+        fi
+    done
+    printf '%-9s %-7s %7s %10s %11s %9s %11s %9s\n' algorithm scene image samples \
+        loop_Ir Ir/sample frame_Ir Ir/sample
+    for alg in $ALGORITHMS; do
+        cg="$OUT/logs/callgrind.$alg.out"
+        valgrind --tool=callgrind --callgrind-out-file="$cg" "$VOXLUM" bench \
+            "$SCENES/shells.scene" --frames 1 --threads 1 --json \
+            --set render.width="$W_COST" --set render.height="$W_COST" \
+            --set camera.pixel_size=fit --set render.algorithm="$alg" \
+            >"$OUT/logs/callgrind.$alg.json" 2>"$OUT/logs/callgrind.$alg.log"
+        samples=$(json_get "$OUT/logs/callgrind.$alg.json" samples)
+        callgrind_annotate --inclusive=yes --threshold=100 "$cg" >"$cg.txt" 2>/dev/null
+        # the loops themselves, and the whole frame (ray setup and tiles included)
+        ir=$(awk '/:(ftb|shells)_[a-z0-9]+_[a-z0-9]+ \[/ { gsub(",", "", $1); s += $1 } END { print s + 0 }' "$cg.txt")
+        frame=$(awk '/:vl_cli_render_frame \[/ { gsub(",", "", $1); print $1; exit }' "$cg.txt")
+        printf '%-9s %-7s %7s %10s %11s %9.1f %11s %9.1f\n' "$alg" shells "${W_COST}x$W_COST" \
+            "$((2 * samples))" "$ir" "$(awk -v i="$ir" -v s="$samples" 'BEGIN {print i / (2 * s)}')" \
+            "$frame" "$(awk -v i="$frame" -v s="$samples" 'BEGIN {print i / (2 * s)}')"
+    done
+    exit 0
+fi
 LOADAVG_START=$(cut -d' ' -f1-3 /proc/loadavg)
 
 # ---- 1. the peers --------------------------------------------------------------------
@@ -103,10 +151,6 @@ done
 ln -sf "$BRAIN_DEN" "$SCENES/data/brainsmall.den"
 
 # ---- voxlum timing ---------------------------------------------------------------------
-# json_get FILE KEY: a number from a flat one-line JSON object (null when absent)
-json_get() {
-    sed -n 's/.*"'"$2"'": *\([^,}]*\).*/\1/p' "$1" | head -1
-}
 
 for spec in $VOLUMES; do
     scene=${spec%%:*}
@@ -206,7 +250,7 @@ ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (a == "" || b == "" || b + 0 == 0)
 {
     echo "voxlum against the peers: $(date -u '+%Y-%m-%d %H:%M UTC')"
     echo "machine: $(nproc) cores, $(awk -F': ' '/model name/ {print $2; exit}' /proc/cpuinfo); load average $LOADAVG_START at the start, $LOADAVG_END after the voxlum timing"
-    echo "voxlum: $VOXLUM (${VOXLUM_BUILD_TYPE:-unknown build type}), source $(git -C "$ROOT" describe --always --dirty 2>/dev/null || echo unknown)"
+    echo "voxlum: $VOXLUM (${VOXLUM_BUILD_TYPE:-unknown build type}, built $(date -u -r "$VOXLUM" '+%Y-%m-%d %H:%M UTC') from ${VOXLUM_SOURCE:-?})"
     echo "scene: ${W}x${H}, ax=$AX ay=$AY deg (scenes/peers/*.scene); $FRAMES timed frames after 1 warm-up"
     echo "Msamp/s = the PEERS' nominal samples per frame (1-voxel steps inside [0, N-1]^3, nothing"
     echo "          skipped; the same count for every row) / median time. voxlum's own nominal"
