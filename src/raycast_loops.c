@@ -129,7 +129,8 @@ ALWAYS_INLINE void segment(const vl_loop_ctx *ctx, state *s, uint32_t front, uin
                            int btf)
 {
     const vl_tf_step_entry *e =
-        &ctx->preint[(front >> (16 - VL_PREINT_BITS)) * VL_PREINT_SIZE + (back >> (16 - VL_PREINT_BITS))];
+        &ctx->preint[((front + VL_PREINT_ROUND) >> VL_PREINT_SHIFT) * VL_PREINT_SIZE +
+                     ((back + VL_PREINT_ROUND) >> VL_PREINT_SHIFT)];
     blend_q30(s, e->alpha_q30, e->ca_q30, btf);
 }
 

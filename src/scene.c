@@ -18,7 +18,7 @@ void vl_scene_defaults(vl_scene *s)
 
     s->render.width = 256;
     s->render.height = 256;
-    s->render.step_vox = 0.5;
+    s->render.step_vox = 0.125;
     s->render.interpolation = VL_TRILINEAR;
     s->render.order = VL_FRONT_TO_BACK;
     s->render.termination = 0.002;

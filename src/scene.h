@@ -56,7 +56,7 @@ typedef struct {
 
 typedef struct {
     uint32_t width, height;     /* default 256 x 256 */
-    double step_vox;            /* sample distance in voxels; default 0.5 */
+    double step_vox;            /* sample distance in voxels; default 0.125 (see README) */
     vl_interpolation interpolation; /* default trilinear */
     vl_order order;             /* default front-to-back */
     double termination;         /* transmittance at which a ray stops; default 0.002; 0 = never */

@@ -120,9 +120,9 @@ void vl_tf_preint_build(vl_tf_step_entry *pre, const vl_scene_transfer *tf, vl_v
                         double step_vox)
 {
     /* extinction and colour at the sub-bin values the integration visits */
-    enum { FINE = VL_PREINT_SIZE * PREINT_SUBSTEPS };
+    enum { FINE = (VL_PREINT_SIZE - 1) * PREINT_SUBSTEPS };
     static double rho[FINE + 1], col[FINE + 1][3];
-    double q_per_fine = 65536.0 / FINE;
+    double q_per_fine = (double)(1u << VL_PREINT_SHIFT) / PREINT_SUBSTEPS;
     for (uint32_t i = 0; i <= FINE; i++) {
         double rgba[4];
         vl_tf_eval(tf, map.offset + map.scale * (i * q_per_fine), rgba);
@@ -133,8 +133,8 @@ void vl_tf_preint_build(vl_tf_step_entry *pre, const vl_scene_transfer *tf, vl_v
     double h = step_vox / PREINT_SUBSTEPS;
     for (uint32_t f = 0; f < VL_PREINT_SIZE; f++)
         for (uint32_t b = 0; b < VL_PREINT_SIZE; b++) {
-            /* bin centres, in fine units */
-            double v0 = (f + 0.5) * PREINT_SUBSTEPS, v1 = (b + 0.5) * PREINT_SUBSTEPS;
+            /* the entries' values, in fine units */
+            double v0 = (double)f * PREINT_SUBSTEPS, v1 = (double)b * PREINT_SUBSTEPS;
             double trans = 1, ca[3] = {0, 0, 0};
             for (int m = 0; m < PREINT_SUBSTEPS && trans > 0; m++) {
                 double v = v0 + (v1 - v0) * (m + 0.5) / PREINT_SUBSTEPS;

@@ -36,9 +36,11 @@ typedef struct {
 } vl_tf_step16_entry;
 
 /* Pre-integrated segments (Engel, Kraus and Ertl 2001): opacity and colour of a full step
- * whose value runs linearly from front to back, indexed [front >> 8][back >> 8]. */
-#define VL_PREINT_BITS 8
-#define VL_PREINT_SIZE (1u << VL_PREINT_BITS)
+ * whose value runs linearly from front to back. Entries sit at q = i << VL_PREINT_SHIFT
+ * (so integer data values of 8-bit volumes are exact) and are looked up by nearest. */
+#define VL_PREINT_SHIFT 8
+#define VL_PREINT_ROUND (1u << (VL_PREINT_SHIFT - 1))
+#define VL_PREINT_SIZE ((1u << (16 - VL_PREINT_SHIFT)) + 1)
 
 typedef struct {
     vl_tf_step_entry step[VL_TF_ENTRIES];

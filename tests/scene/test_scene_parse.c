@@ -111,7 +111,7 @@ static void test_defaults(void)
           s.camera.pixel_size_fit);
     CHECK_EQ_DBL(s.camera.fov_deg, 30);
     CHECK(s.render.width == 256 && s.render.height == 256 && s.render.tile == 32);
-    CHECK_EQ_DBL(s.render.step_vox, 0.5);
+    CHECK_EQ_DBL(s.render.step_vox, 0.125);
     CHECK_EQ_DBL(s.render.termination, 0.002);
     CHECK(s.render.format == VL_RGB888 && s.render.dither == 0);
 

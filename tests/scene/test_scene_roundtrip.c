@@ -132,7 +132,7 @@ static void test_defaults_round_trip(void)
         "\nunit = 1\n", "\npoint = 0 0 0 0 0\n", "[camera]\n", "\nprojection = orthographic\n",
         "\nazimuth = 0\n", "\nelevation = 0\n", "\ndistance = 5\n", "\nfov = 30\n",
         "\npixel_size = 2\n", "[render]\n", "\nwidth = 256\n", "\nheight = 256\n",
-        "\nstep = 0.5\n", "\ninterpolation = trilinear\n", "\norder = front-to-back\n",
+        "\nstep = 0.125\n", "\ninterpolation = trilinear\n", "\norder = front-to-back\n",
         "\ntermination = 0.002\n", "\ntile = 32\n", "\nthreads = 0\n", "\nformat = rgb888\n",
         "\ndither = off\n", "\nbackground = 0 0 0\n",
     };

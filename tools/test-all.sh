@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Every test: the suite, the suite under ASan+UBSan, the core on armhf and aarch64 under
+# qemu-user, and each fuzzer for a bounded time.
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+out=${VL_TEST_DIR:-$here/build-tests}
+fuzz_seconds=${VL_FUZZ_SECONDS:-60}
+jobs=$(nproc)
+
+bash "$here/tools/deps.sh"
+mkdir -p "$out"
+status=0
+step() { echo; echo "=== $*"; }
+
+step "suite (release build)"
+cmake -S "$here" -B "$out/release" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$out/release" -j"$jobs"
+(cd "$out/release" && ctest --output-on-failure -j"$jobs") || status=1
+
+step "suite under AddressSanitizer and UndefinedBehaviorSanitizer"
+cmake -S "$here" -B "$out/asan" -DCMAKE_BUILD_TYPE=Debug -DVL_SANITIZE=ON >/dev/null
+cmake --build "$out/asan" -j"$jobs"
+(cd "$out/asan" && ASAN_OPTIONS=detect_leaks=1 ctest --output-on-failure -j"$jobs" -LE devices) || status=1
+
+for board in generic-armhf generic-aarch64; do
+    step "core and numerics on $board (qemu-user)"
+    cmake -S "$here" -B "$out/$board" -DCMAKE_BUILD_TYPE=Release -DVL_CORE_ONLY=ON \
+        -DCMAKE_TOOLCHAIN_FILE="$here/boards/$board/toolchain.cmake" >/dev/null
+    cmake --build "$out/$board" -j"$jobs"
+    (cd "$out/$board" && ctest --output-on-failure) || status=1
+done
+
+step "fuzzers, ${fuzz_seconds}s each"
+CC=clang cmake -S "$here" -B "$out/fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVL_FUZZ=ON >/dev/null
+cmake --build "$out/fuzz" -j"$jobs"
+for f in "$out"/fuzz/fuzz_*; do
+    [ -x "$f" ] || continue
+    name=$(basename "$f")
+    corpus="$here/fuzz/corpus/${name#fuzz_}"
+    work="$out/fuzz/corpus-$name"
+    mkdir -p "$work"
+    echo "--- $name"
+    dict=(); [ -f "$here/fuzz/${name#fuzz_}.dict" ] && dict=(-dict="$here/fuzz/${name#fuzz_}.dict")
+    "$f" "${dict[@]}" -max_total_time="$fuzz_seconds" -print_final_stats=1 "$work" "$corpus" 2>&1 | tail -3 || status=1
+done
+
+echo
+[ "$status" = 0 ] && echo "voxlum: all tests passed" || echo "voxlum: SOME TESTS FAILED"
+exit "$status"
