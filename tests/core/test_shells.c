@@ -1,0 +1,127 @@
+/* The shells compositor and empty-space skipping change nothing: same bits as the ray
+ * caster without skipping, for every preset, sampler and option, ortho and perspective,
+ * the eye inside the volume included. */
+#include <stdlib.h>
+#include <string.h>
+#include "vl_test.h"
+#include "render.h"
+
+#define W 53
+#define H 47
+
+static uint64_t render(vl_renderer *r, const vl_scene *s, float *out)
+{
+    uint64_t samples = 0;
+    CHECK(vl_renderer_prepare(r, s) == 0);
+    for (uint32_t t = 0; t < vl_renderer_tile_count(r); t++)
+        samples += vl_renderer_render_tile(r, t);
+    vl_renderer_read_float(r, out);
+    return samples;
+}
+
+/* A sparse volume: a few blobs in zeros, so that most bricks are empty and skipping
+ * really skips. */
+static void fill(uint8_t *v, const uint32_t d[3])
+{
+    for (uint32_t z = 0; z < d[2]; z++)
+        for (uint32_t y = 0; y < d[1]; y++)
+            for (uint32_t x = 0; x < d[0]; x++) {
+                int dx = (int)x - 12, dy = (int)y - 20, dz = (int)z - 9;
+                int r2 = dx * dx + dy * dy + dz * dz;
+                int ex = (int)x - 30, ey = (int)y - 8, ez = (int)z - 25;
+                int s2 = ex * ex + ey * ey + ez * ez;
+                int val = r2 < 64 ? 220 - 3 * r2 : s2 < 36 ? 120 + (int)((x * 7 + y * 13) % 60) : 0;
+                v[x + d[0] * (y + d[1] * z)] = (uint8_t)val;
+            }
+}
+
+int main(void)
+{
+    const uint32_t dims[3] = {41, 33, 37};
+    const double spacing[3] = {1, 1, 1.25};
+    uint8_t *data = malloc(41 * 33 * 37);
+    fill(data, dims);
+    vl_volume *v = NULL;
+    CHECK(vl_volume_create(&v, dims, spacing, vl_value_map_for_range(VL_U8, 0, 255)) == 0);
+    vl_volume_put_all(v, data, VL_U8);
+    vl_renderer *r = NULL;
+    CHECK(vl_renderer_create(&r, v, W, H) == 0);
+    static float base[W * H * 3], img[W * H * 3];
+
+    vl_scene s;
+    vl_scene_defaults(&s);
+    s.render.width = W;
+    s.render.height = H;
+    s.render.step_vox = 0.37;
+    s.render.tile = 16;
+    s.transfer.n_points = 4;
+    s.transfer.points[0] = (vl_tf_point){0, 0, 0, 0, 0};
+    s.transfer.points[1] = (vl_tf_point){60, 0.2, 0.3, 1, 0};
+    s.transfer.points[2] = (vl_tf_point){150, 1, 0.5, 0.2, 0.3};
+    s.transfer.points[3] = (vl_tf_point){255, 1, 1, 1, 0.9};
+
+    int compared = 0, lit = 0;
+    for (int cam = 0; cam < 3; cam++)
+        for (int prec = 0; prec < 3; prec++)
+            for (int opt = 0; opt < 4; opt++) {
+                s.camera.projection = cam ? VL_PERSPECTIVE : VL_ORTHOGRAPHIC;
+                s.camera.distance_fit = cam != 2;
+                s.camera.distance = 0; /* cam 2: the eye at the centre */
+                s.camera.azimuth_deg = 25 + 40 * cam;
+                s.camera.elevation_deg = 15;
+                s.render.precision = (vl_precision)prec;
+                s.render.interpolation = opt == 1 ? VL_NEAREST : VL_TRILINEAR;
+                s.render.jitter = opt == 2;
+                s.render.preintegrated = opt == 3;
+                s.render.algorithm = VL_RAYCAST;
+                s.render.skip_empty = 0;
+                render(r, &s, base);
+                for (int alg = 0; alg < 2; alg++)
+                    for (int skip = 0; skip < 2; skip++) {
+                        if (!alg && !skip)
+                            continue;
+                        s.render.algorithm = alg ? VL_SHELLS : VL_RAYCAST;
+                        s.render.skip_empty = skip;
+                        render(r, &s, img);
+                        if (memcmp(base, img, sizeof img)) {
+                            fprintf(stderr, "differs: camera %d precision %d option %d shells %d skip %d\n",
+                                    cam, prec, opt, alg, skip);
+                            vl_test_failures++;
+                        }
+                        compared++;
+                    }
+                for (size_t i = 0; i < W * H * 3; i++)
+                    lit += base[i] > 0.05f;
+            }
+    CHECK(compared == 3 * 3 * 4 * 3);
+    CHECK(lit > 36 * W * H / 10); /* the comparisons are of real pictures, not blanks */
+
+    /* Writing one slice updates its bricks: after changing slice 9, the bricks must equal
+     * those of a volume built whole from the changed data. */
+    for (uint32_t i = 0; i < 41 * 33; i++)
+        data[9 * 41 * 33 + i] = (uint8_t)(i * 31);
+    CHECK(vl_volume_put_slice(v, 9, data + 9 * 41 * 33, VL_U8, 1) == 0);
+    vl_volume *w = NULL;
+    CHECK(vl_volume_create(&w, dims, spacing, vl_value_map_for_range(VL_U8, 0, 255)) == 0);
+    vl_volume_put_all(w, data, VL_U8);
+    vl_bricks a = vl_volume_bricks(v), b = vl_volume_bricks(w);
+    size_t n = (size_t)a.n[0] * a.n[1] * a.n[2];
+    CHECK(!memcmp(a.min_q16, b.min_q16, n * 2) && !memcmp(a.max_q16, b.max_q16, n * 2));
+    /* and the renderer sees the new slice, skipping or not */
+    s.render.algorithm = VL_RAYCAST;
+    s.render.skip_empty = 0;
+    uint64_t all = render(r, &s, base);
+    s.render.skip_empty = 1;
+    uint64_t skipped = render(r, &s, img);
+    CHECK(!memcmp(base, img, sizeof img));
+    /* and skipping does skip: most of this volume is empty */
+    printf("samples without skipping %llu, with %llu\n", (unsigned long long)all,
+           (unsigned long long)skipped);
+    CHECK(skipped < all / 2);
+
+    vl_volume_destroy(w);
+    vl_renderer_destroy(r);
+    vl_volume_destroy(v);
+    free(data);
+    TEST_DONE();
+}
