@@ -109,6 +109,7 @@ int main(void)
     CHECK(!memcmp(a.min_q16, b.min_q16, n * 2) && !memcmp(a.max_q16, b.max_q16, n * 2));
     /* and the renderer sees the new slice, skipping or not */
     s.render.algorithm = VL_RAYCAST;
+    s.render.preintegrated = 0; /* pre-integrated segments never skip */
     s.render.skip_empty = 0;
     uint64_t all = render(r, &s, base);
     s.render.skip_empty = 1;
