@@ -44,26 +44,38 @@ if ! mkdir -p "$CACHE" 2>/dev/null || ! [ -w "$CACHE" ]; then CACHE=$OUT/cache; 
 say "cache $CACHE"
 
 # ---- kernel packages (downloaded once, then taken from the cache) ----
-KPKG=${VL_KERNEL_PKG:-}
-if [ -z "$KPKG" ]; then
-  KPKG=$(apt-cache depends linux-image-amd64 2>/dev/null | awk '/Depends: linux-image-[0-9]/{print $2; exit}')
-  if [ -z "$KPKG" ]; then   # no apt lists: take the newest kernel already in the cache
-    KPKG=$(ls "$CACHE"/debs/linux-image-*-amd64_*.deb 2>/dev/null | sed 's#.*/##; s/_.*//' | sort -V | tail -1)
+mkdir -p "$CACHE/debs"
+resolve_kernel() {
+  KPKG=${VL_KERNEL_PKG:-$(apt-cache depends linux-image-amd64 2>/dev/null | awk '/Depends: linux-image-[0-9]/{print $2; exit}')}
+  # no package lists at all: the newest kernel already in the cache will do
+  [ -n "$KPKG" ] || KPKG=$(ls "$CACHE"/debs/linux-image-*-amd64_*.deb 2>/dev/null | sed 's#.*/##; s/_.*//' | sort -V | tail -1)
+  KVER=${KPKG#linux-image-}          # 6.1.0-58-amd64
+  ABI=${KVER%-amd64}                 # 6.1.0-58
+  SERIES=${KVER%%.0-*}               # 6.1
+}
+deb_of() { ls "$CACHE"/debs/"$1"_*.deb 2>/dev/null | head -1; }
+fetch_kernel() {
+  local ver p
+  ver=$(apt-cache show "$KPKG" 2>/dev/null | awk '/^Version:/{print $2; exit}')
+  [ -n "$ver" ] || return 1
+  for p in "$KPKG" "linux-headers-$KVER" "linux-headers-$ABI-common" "linux-kbuild-$SERIES" "linux-source-$SERIES"; do
+    [ -n "$(deb_of "$p")" ] && continue
+    say "downloading $p=$ver"
+    (cd "$CACHE/debs" && apt-get download -q "$p=$ver") || return 1
+  done
+}
+resolve_kernel
+have_all() { for p in "$KPKG" "linux-headers-$KVER" "linux-headers-$ABI-common" "linux-kbuild-$SERIES" "linux-source-$SERIES"; do [ -n "$(deb_of "$p")" ] || return 1; done; }
+if [ -z "$KPKG" ] || ! have_all; then
+  # stale or missing package lists (or a kernel the archive no longer has): update once
+  if [ -z "$KPKG" ] || ! fetch_kernel; then
+    say "refreshing the package lists (apt-get update)"
+    apt-get update -q >/dev/null || die "apt-get update failed"
+    resolve_kernel
+    [ -n "$KPKG" ] || die "cannot tell which kernel to use (apt-cache depends linux-image-amd64); set VL_KERNEL_PKG"
+    fetch_kernel || die "cannot download the packages of $KPKG"
   fi
 fi
-[ -n "$KPKG" ] || die "cannot tell which kernel to use: run apt-get update, or set VL_KERNEL_PKG"
-KVER=${KPKG#linux-image-}          # 6.1.0-58-amd64
-ABI=${KVER%-amd64}                 # 6.1.0-58
-SERIES=${KVER%%.0-*}               # 6.1
-mkdir -p "$CACHE/debs"
-deb_of() { ls "$CACHE"/debs/"$1"_*.deb 2>/dev/null | head -1; }
-for p in "$KPKG" "linux-headers-$KVER" "linux-headers-$ABI-common" "linux-kbuild-$SERIES" "linux-source-$SERIES"; do
-  if [ -z "$(deb_of "$p")" ]; then
-    say "downloading $p"
-    ver=$(apt-cache show "$KPKG" 2>/dev/null | awk '/^Version:/{print $2; exit}')
-    (cd "$CACHE/debs" && apt-get download -q "$p=$ver") || die "apt-get download $p=$ver failed"
-  fi
-done
 say "kernel $KVER"
 
 K=$CACHE/$KVER
