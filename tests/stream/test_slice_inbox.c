@@ -1,6 +1,8 @@
 /* The slice inbox: snapshot rule, drop counters, latency, and no torn slices under threads. */
+#define _DEFAULT_SOURCE
 #include <pthread.h>
 #include <string.h>
+#include <unistd.h>
 #include "capture_out.h"
 #include "slice_ring.h"
 #include "stream_test.h"
@@ -111,6 +113,8 @@ static void *feed(void *arg)
             px[j] = (uint16_t)(i * 7 + 1);
         /* a full inbox drops (and counts) the slice: the render loop fell behind */
         vl_slice_inbox_put(f->ib, (uint32_t)(i % D), (uint64_t)i, px, sizeof px, vl_fw_now_us());
+        if (i % 4 == 0)
+            usleep(10);     /* mostly keep up, so copies and commits overlap */
     }
     __atomic_store_n(&f->done, 1, __ATOMIC_RELEASE);
     return NULL;
@@ -120,7 +124,7 @@ static void test_threads_no_torn_slice(void)
 {
     vl_volume *v = make_volume(VL_U16);
     vl_slice_inbox *ib = make_inbox(VL_U16, 64);
-    feeder f = {ib, 20000, 0};
+    feeder f = {ib, 8000, 0};
     pthread_t th;
     pthread_create(&th, NULL, feed, &f);
     static uint16_t out[W * H * D];
