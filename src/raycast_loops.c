@@ -52,6 +52,45 @@ ALWAYS_INLINE int in_empty_brick(const vl_loop_ctx *ctx, const int64_t p[3])
     return ctx->brick_empty[b];
 }
 
+/*
+ * Four samples at once: the gathers are scalar, the seven lerps run on four lanes (GCC
+ * vector extensions: SSE2 on x86-64, NEON on ARM, plain code elsewhere). The lanes do
+ * exactly the scalar sample()'s integer arithmetic, so the results are the same bits.
+ */
+typedef int32_t v4i __attribute__((vector_size(16)));
+
+ALWAYS_INLINE v4i lerp4_q15(v4i a, v4i b, v4i w)
+{
+    return a + (((b - a) * w + VL_ROUND_NEAREST_Q15) >> 15);
+}
+
+ALWAYS_INLINE v4i lerp4_q8(v4i a, v4i b, v4i w)
+{
+    return a + (((b - a) * w + 128) >> 8);
+}
+
+ALWAYS_INLINE v4i sample4(const vl_voxels *v, const int64_t *p[4], vl_sampler s)
+{
+    v4i c[8] = {{0}}, wx = {0}, wy = {0}, wz = {0};
+    size_t sy = v->stride_y;
+    for (int l = 0; l < 4; l++) {
+        size_t ix = (size_t)(p[l][0] >> 32), iy = (size_t)(p[l][1] >> 32), iz = (size_t)(p[l][2] >> 32);
+        const uint16_t *a = v->q16 + ix + iy * sy + iz * v->stride_z, *b = a + v->stride_z;
+        c[0][l] = a[0], c[1][l] = a[1], c[2][l] = a[sy], c[3][l] = a[sy + 1];
+        c[4][l] = b[0], c[5][l] = b[1], c[6][l] = b[sy], c[7][l] = b[sy + 1];
+        int sh = s == VL_SAMPLE_TRILINEAR_Q8 ? 24 : VL_WEIGHT_SHIFT;
+        int32_t mask = s == VL_SAMPLE_TRILINEAR_Q8 ? 0xff : 0x7fff;
+        wx[l] = (int32_t)((uint64_t)p[l][0] >> sh) & mask;
+        wy[l] = (int32_t)((uint64_t)p[l][1] >> sh) & mask;
+        wz[l] = (int32_t)((uint64_t)p[l][2] >> sh) & mask;
+    }
+    if (s == VL_SAMPLE_TRILINEAR_Q8)
+        return lerp4_q8(lerp4_q8(lerp4_q8(c[0], c[1], wx), lerp4_q8(c[2], c[3], wx), wy),
+                        lerp4_q8(lerp4_q8(c[4], c[5], wx), lerp4_q8(c[6], c[7], wx), wy), wz);
+    return lerp4_q15(lerp4_q15(lerp4_q15(c[0], c[1], wx), lerp4_q15(c[2], c[3], wx), wy),
+                     lerp4_q15(lerp4_q15(c[4], c[5], wx), lerp4_q15(c[6], c[7], wx), wy), wz);
+}
+
 /* ---- compositing, in the preset's format ---------------------------------------------- */
 
 typedef struct {
@@ -297,9 +336,23 @@ static void sort_by_k0(uint32_t *idx, uint32_t n, const vl_ray_fx *rays)
  * in ray_ftb, so the image is bit for bit the ray caster's. The tile stops as soon as no
  * pixel is left that is not opaque or finished.
  */
+/* One interior sample of an active pixel whose value is known; 1 when the pixel is done. */
+ALWAYS_INLINE int shell_step(const vl_loop_ctx *ctx, vl_shell_pixel *px, const int64_t d[3],
+                             uint32_t q16, uint32_t stop, vl_compositor m)
+{
+    state s = {px->t, {px->c[0], px->c[1], px->c[2]}};
+    interior(ctx, &s, q16, 0, m);
+    advance(px->p_q32, d);
+    px->t = s.t;
+    px->c[0] = s.c[0];
+    px->c[1] = s.c[1];
+    px->c[2] = s.c[2];
+    return --px->left == 0 || s.t <= stop;
+}
+
 ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
                                   vl_shell_pixel *st, vl_accum *acc, vl_sampler sm,
-                                  vl_compositor m)
+                                  vl_compositor m, int simd)
 {
     uint64_t taken = 0;
     uint32_t stop = t_stop(ctx, m);
@@ -337,7 +390,43 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
             k = rays[order[next]].k0; /* nothing in between: go straight to the next entry */
         while (next < n_order && rays[order[next]].k0 == k)
             active[n_active++] = order[next++];
-        for (uint32_t j = 0; j < n_active; j++) {
+        uint32_t j = 0;
+        if (simd && m != VL_COMPOSITE_PREINT && sm != VL_SAMPLE_NEAREST) {
+            /* groups of four lanes; finished pixels leave the list after the group */
+            for (; j + 4 <= n_active; j += 4) {
+                const int64_t *p[4];
+                int empty = 1;
+                for (int l = 0; l < 4; l++) {
+                    p[l] = st[active[j + l]].p_q32;
+                    empty &= in_empty_brick(ctx, p[l]);
+                }
+                v4i q = empty ? (v4i){0, 0, 0, 0} : sample4(&ctx->vox, p, sm);
+                int done[4];
+                for (int l = 0; l < 4; l++) {
+                    uint32_t i = active[j + l];
+                    vl_shell_pixel *px = &st[i];
+                    /* a sample in an empty brick changes nothing: skip it exactly as the
+                     * scalar loop does */
+                    if (in_empty_brick(ctx, px->p_q32)) {
+                        advance(px->p_q32, rays[i].step_q32);
+                        done[l] = --px->left == 0;
+                        continue;
+                    }
+                    done[l] = shell_step(ctx, px, rays[i].step_q32, (uint32_t)q[l], stop, m);
+                    taken++;
+                }
+                /* Highest lane first, so that a lane moved within the group is one already
+                 * processed. A pixel moved in from the end misses this shell's pass and
+                 * takes its sample in the next: its own samples keep their order, which is
+                 * all the result depends on. */
+                for (int l = 3; l >= 0; l--)
+                    if (done[l]) {
+                        st[active[j + l]].left = 0;
+                        active[j + l] = active[--n_active];
+                    }
+            }
+        }
+        for (; j < n_active; j++) {
             uint32_t i = active[j];
             vl_shell_pixel *px = &st[i];
             state s = {px->t, {px->c[0], px->c[1], px->c[2]}};
@@ -376,6 +465,11 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
     return taken;
 }
 
+/* Building with -DVL_SHELLS_SIMD=0 gives the scalar shells path (tests compare both). */
+#ifndef VL_SHELLS_SIMD
+#define VL_SHELLS_SIMD 1
+#endif
+
 /* ---- the specialisations ------------------------------------------------------------ */
 
 #define RAY_LOOPS(SM, SMNAME, M, MNAME)                                                     \
@@ -392,7 +486,7 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
     static uint64_t shells_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,     \
                                               uint32_t n, vl_shell_pixel *st, vl_accum *a)   \
     {                                                                                        \
-        return shells_ftb(c, r, n, st, a, SM, M);                                            \
+        return shells_ftb(c, r, n, st, a, SM, M, VL_SHELLS_SIMD);                                            \
     }
 
 #define FOR_COMPOSITORS(SM, SMNAME)                      \
