@@ -1,6 +1,7 @@
 /* The sample loops: integer only (built with -mgeneral-regs-only for aarch64 to prove it).
  * Each loop is one generic function specialised at compile time by constant arguments,
  * so the per-sample path has no branch on a scene option. */
+#include <string.h>
 #include "raycast.h"
 #include "precision.h"
 #include "vl_fixed.h"
@@ -71,24 +72,29 @@ ALWAYS_INLINE v4i lerp4_q8(v4i a, v4i b, v4i w)
 
 ALWAYS_INLINE v4i sample4(const vl_voxels *v, const int64_t *p[4], vl_sampler s)
 {
-    v4i c[8] = {{0}}, wx = {0}, wy = {0}, wz = {0};
+    int32_t c[8][4], w[3][4];
     size_t sy = v->stride_y;
+    int sh = s == VL_SAMPLE_TRILINEAR_Q8 ? 24 : VL_WEIGHT_SHIFT;
+    int32_t mask = s == VL_SAMPLE_TRILINEAR_Q8 ? 0xff : 0x7fff;
     for (int l = 0; l < 4; l++) {
         size_t ix = (size_t)(p[l][0] >> 32), iy = (size_t)(p[l][1] >> 32), iz = (size_t)(p[l][2] >> 32);
         const uint16_t *a = v->q16 + ix + iy * sy + iz * v->stride_z, *b = a + v->stride_z;
         c[0][l] = a[0], c[1][l] = a[1], c[2][l] = a[sy], c[3][l] = a[sy + 1];
         c[4][l] = b[0], c[5][l] = b[1], c[6][l] = b[sy], c[7][l] = b[sy + 1];
-        int sh = s == VL_SAMPLE_TRILINEAR_Q8 ? 24 : VL_WEIGHT_SHIFT;
-        int32_t mask = s == VL_SAMPLE_TRILINEAR_Q8 ? 0xff : 0x7fff;
-        wx[l] = (int32_t)((uint64_t)p[l][0] >> sh) & mask;
-        wy[l] = (int32_t)((uint64_t)p[l][1] >> sh) & mask;
-        wz[l] = (int32_t)((uint64_t)p[l][2] >> sh) & mask;
+        for (int k = 0; k < 3; k++)
+            w[k][l] = (int32_t)((uint64_t)p[l][k] >> sh) & mask;
     }
+    v4i x[8], wx, wy, wz;
+    for (int k = 0; k < 8; k++)
+        memcpy(&x[k], c[k], sizeof x[k]);
+    memcpy(&wx, w[0], sizeof wx);
+    memcpy(&wy, w[1], sizeof wy);
+    memcpy(&wz, w[2], sizeof wz);
     if (s == VL_SAMPLE_TRILINEAR_Q8)
-        return lerp4_q8(lerp4_q8(lerp4_q8(c[0], c[1], wx), lerp4_q8(c[2], c[3], wx), wy),
-                        lerp4_q8(lerp4_q8(c[4], c[5], wx), lerp4_q8(c[6], c[7], wx), wy), wz);
-    return lerp4_q15(lerp4_q15(lerp4_q15(c[0], c[1], wx), lerp4_q15(c[2], c[3], wx), wy),
-                     lerp4_q15(lerp4_q15(c[4], c[5], wx), lerp4_q15(c[6], c[7], wx), wy), wz);
+        return lerp4_q8(lerp4_q8(lerp4_q8(x[0], x[1], wx), lerp4_q8(x[2], x[3], wx), wy),
+                        lerp4_q8(lerp4_q8(x[4], x[5], wx), lerp4_q8(x[6], x[7], wx), wy), wz);
+    return lerp4_q15(lerp4_q15(lerp4_q15(x[0], x[1], wx), lerp4_q15(x[2], x[3], wx), wy),
+                     lerp4_q15(lerp4_q15(x[4], x[5], wx), lerp4_q15(x[6], x[7], wx), wy), wz);
 }
 
 /* ---- compositing, in the preset's format ---------------------------------------------- */
