@@ -23,6 +23,9 @@
 #                   the harness's BUILD and DATA directories
 #   INSTALL [1]     1 = apt-get install missing Debian packages; 0 = only report them
 #   SKIP_PEERS [0]  1 = reuse the harness output already in $OUT (voxlum part only)
+#   QUIET [off]     e.g. 0.2: before the peers and before voxlum, wait (at most
+#                   QUIET_WAIT [900] s) until other processes use at most this many
+#                   cores over 5 s
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -124,15 +127,54 @@ if [ "$MODE" = cost ]; then
     done
     exit 0
 fi
-LOADAVG_START=$(cut -d' ' -f1-3 /proc/loadavg)
+
+# ---- how busy the machine is ---------------------------------------------------------------
+# The CPU time of everything (/proc/stat, steal included) minus this script's own
+# children (bash's `times`), per second of wall time: the cores other processes took.
+HZ=$(getconf CLK_TCK)
+mark() {  # mark NAME: remember the machine's busy time, our own CPU time and the clock
+    local busy own
+    busy=$(awk '$1 == "cpu" {print $2 + $3 + $4 + $7 + $8 + $9; exit}' /proc/stat)
+    times >"$OUT/logs/times.txt"
+    own=$(awk 'NR == 2 {
+        for (i = 1; i <= 2; i++) { split($i, a, /[ms]/); s += a[1] * 60 + a[2] } print s }' \
+        "$OUT/logs/times.txt")
+    eval "MARK_$1=\"$busy $own $(date +%s.%N)\""
+}
+others() {  # others FROM TO: cores used by other processes between two marks
+    local a b
+    eval "a=\$MARK_$1 b=\$MARK_$2"
+    awk -v a="$a" -v b="$b" -v hz="$HZ" 'BEGIN {
+        split(a, x, " "); split(b, y, " ")
+        printf "%.2f", ((y[1] - x[1]) / hz - (y[2] - x[2])) / (y[3] - x[3]) }'
+}
+wait_quiet() {  # wait_quiet WHAT
+    [ -n "${QUIET:-}" ] || return 0
+    local t0 busy
+    t0=$(date +%s)
+    while :; do
+        mark q0; sleep 5; mark q1
+        busy=$(others q0 q1)
+        awk -v b="$busy" -v q="$QUIET" 'BEGIN {exit !(b <= q)}' && break
+        if [ $(($(date +%s) - t0)) -ge "${QUIET_WAIT:-900}" ]; then
+            log "other processes still use $busy cores; going on with $1 anyway"
+            return 0
+        fi
+        log "other processes use $busy cores; waiting before $1 ..."
+    done
+    log "other processes use $busy cores: starting $1"
+}
 
 # ---- 1. the peers --------------------------------------------------------------------
+wait_quiet "the peers"
+mark start
 if [ "$SKIP_PEERS" != 1 ]; then
     log "running $PEERS_DIR/run.sh (FRAMES=$FRAMES) ..."
     env FRAMES="$FRAMES" W=$W H=$H AX=$AX AY=$AY BUILD="$PEERS_BUILD" DATA="$PEERS_DATA" \
         INSTALL="$INSTALL" "$PEERS_DIR/run.sh" >"$OUT/peers.txt"
 fi
 [ -s "$OUT/peers.txt" ] || die "no harness output in $OUT/peers.txt"
+mark peers
 
 # ---- 2. the volumes for scenes/peers --------------------------------------------------
 # The synthetic volumes from the harness's own generator (deterministic), checked
@@ -151,6 +193,8 @@ done
 ln -sf "$BRAIN_DEN" "$SCENES/data/brainsmall.den"
 
 # ---- voxlum timing ---------------------------------------------------------------------
+wait_quiet voxlum
+mark voxlum0
 
 for spec in $VOLUMES; do
     scene=${spec%%:*}
@@ -162,7 +206,7 @@ for spec in $VOLUMES; do
         done
     done
 done
-LOADAVG_END=$(cut -d' ' -f1-3 /proc/loadavg)
+mark voxlum1
 
 # ---- 3. references and PSNR -----------------------------------------------------------
 # psnr A B: dB, "inf" for identical images
@@ -249,7 +293,9 @@ ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (a == "" || b == "" || b + 0 == 0)
 
 {
     echo "voxlum against the peers: $(date -u '+%Y-%m-%d %H:%M UTC')"
-    echo "machine: $(nproc) cores, $(awk -F': ' '/model name/ {print $2; exit}' /proc/cpuinfo); load average $LOADAVG_START at the start, $LOADAVG_END after the voxlum timing"
+    echo "machine: $(nproc) cores, $(awk -F': ' '/model name/ {print $2; exit}' /proc/cpuinfo)"
+    [ "$SKIP_PEERS" = 1 ] || peers_others="$(others start peers) cores during the peers' run, "
+    echo "noise: other processes used ${peers_others:-}$(others voxlum0 voxlum1) cores during voxlum's timing"
     echo "voxlum: $VOXLUM (${VOXLUM_BUILD_TYPE:-unknown build type}, built $(date -u -r "$VOXLUM" '+%Y-%m-%d %H:%M UTC') from ${VOXLUM_SOURCE:-?})"
     echo "scene: ${W}x${H}, ax=$AX ay=$AY deg (scenes/peers/*.scene); $FRAMES timed frames after 1 warm-up"
     echo "Msamp/s = the PEERS' nominal samples per frame (1-voxel steps inside [0, N-1]^3, nothing"
