@@ -26,8 +26,35 @@ target_link_libraries(voxlum_capture_cmd PUBLIC voxlum_fw)
 # ---- tests/stream: file source and slice inbox, on the host (no VM) ----
 set(VL_HEADSQ_SLICES_DIR "${CMAKE_SOURCE_DIR}/scenes/data/headsq"
     CACHE PATH "headsq quarter.1..93 slice files (bundled copy by default)")
-set(VL_SHARED_VOLUMES_DIR "${CMAKE_SOURCE_DIR}/../shared/data/volumes"
-    CACHE PATH "optional shared volumes (headsq_64x64x93_uint16le.nhdr); tests skip what is absent")
+# Volumes for the stream and device tests, all from the repository: neghip as bundled in
+# tests/data/volumes, and the bundled CT head's 93 slices concatenated into one raw file.
+set(VL_SHARED_VOLUMES_DIR "${CMAKE_BINARY_DIR}/test-volumes"
+    CACHE PATH "volumes for the stream and device tests (staged from the repository)")
+file(MAKE_DIRECTORY ${VL_SHARED_VOLUMES_DIR})
+file(COPY ${CMAKE_SOURCE_DIR}/tests/data/volumes/neghip_66x66x66_uint8.nhdr
+          ${CMAKE_SOURCE_DIR}/tests/data/volumes/neghip_66x66x66_uint8.raw
+     DESTINATION ${VL_SHARED_VOLUMES_DIR})
+set(vl_headsq_parts "")
+foreach(i RANGE 1 93)
+  list(APPEND vl_headsq_parts ${VL_HEADSQ_SLICES_DIR}/quarter.${i})
+endforeach()
+execute_process(COMMAND cat ${vl_headsq_parts}
+                OUTPUT_FILE ${VL_SHARED_VOLUMES_DIR}/headsq_64x64x93_uint16le.raw
+                RESULT_VARIABLE vl_cat_rc)
+if(NOT vl_cat_rc EQUAL 0)
+  message(FATAL_ERROR "cannot assemble the CT head volume from ${VL_HEADSQ_SLICES_DIR}")
+endif()
+file(WRITE ${VL_SHARED_VOLUMES_DIR}/headsq_64x64x93_uint16le.nhdr
+"NRRD0004
+# the bundled CT head (scenes/data/headsq), its slices concatenated
+type: unsigned short
+dimension: 3
+sizes: 64 64 93
+spacings: 3.2 3.2 1.5
+endian: little
+encoding: raw
+data file: headsq_64x64x93_uint16le.raw
+")
 file(GLOB VL_STREAM_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/stream/test_*.c)
 foreach(src ${VL_STREAM_TESTS})
   get_filename_component(name ${src} NAME_WE)
