@@ -364,7 +364,20 @@ int vl_cmd_knobs(int argc, char **argv)
             if (long_arg(a, argv[++i], 0, 1000, &debounce_ms))
                 return 1;
         } else if (!strcmp(a, "--scene")) {
+            /* a scene may carry its own mapping in a [knobs] section */
+            char *text;
+            size_t len;
             o.scene_path = argv[++i];
+            if (read_file(o.scene_path, &text, &len)) {
+                fprintf(stderr, "voxlum knobs: %s: cannot read\n", o.scene_path);
+                return 1;
+            }
+            int rc = vl_knob_config_parse(&cfg, text, len, o.scene_path, err, sizeof err);
+            free(text);
+            if (rc) {
+                fprintf(stderr, "voxlum knobs: %s\n", err);
+                return 1;
+            }
         } else if (!strcmp(a, "--render")) {
             o.render_path = argv[++i];
         } else {

@@ -720,6 +720,7 @@ struct parser {
     vl_scene *scene;
     struct where w;
     unsigned seen_line[N_KEYS];
+    int in_knobs;           /* inside a [knobs] section, which the knob mapping reads */
 };
 
 /* '#' starts a comment at the start of a line or after whitespace, so "a#b.raw" is a path. */
@@ -742,8 +743,15 @@ static int parse_header(struct parser *p, char *line)
     line[n - 1] = '\0';
     char *name = trim(line + 1);
     int sec = find_section(name);
+    /* [knobs] belongs to the knob mapping (firmware/knob_map.c, docs/knobs.md), which
+     * reads it from the same file; the scene itself passes over it */
+    if (sec == SEC_NONE && strcmp(name, "knobs") == 0) {
+        p->in_knobs = 1;
+        return 0;
+    }
     if (sec == SEC_NONE)
         return fail(&p->w, VL_ERR_FORMAT, "unknown section [" ECHO "]", name);
+    p->in_knobs = 0;
     p->w.section = sec;
     return 0;
 }
@@ -757,6 +765,8 @@ static int parse_line(struct parser *p, char *line)
         return 0;
     if (*line == '[')
         return parse_header(p, line);
+    if (p->in_knobs)
+        return 0;
 
     int section = p->w.section;
     char *eq = strchr(line, '=');
