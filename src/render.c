@@ -19,6 +19,7 @@ struct vl_renderer {
     vl_scene_transfer tf_source;
     vl_value_map tf_map;        /* stored values to data units, as the tables were built */
     vl_tf_step_entry *preint;   /* VL_PREINT_SIZE^2 */
+    vl_preint_scratch *preint_scratch;
     int preint_valid;           /* preint holds the table for tf_source at preint_step */
     double preint_step;
     uint8_t *brick_empty;
@@ -52,11 +53,12 @@ int vl_renderer_create(vl_renderer **out, const vl_volume *vol, uint32_t max_wid
     size_t pixels = (size_t)max_width * max_height;
     vl_bricks b = vl_volume_bricks(vol);
     r->preint = vl_calloc((size_t)VL_PREINT_SIZE * VL_PREINT_SIZE, sizeof *r->preint);
+    r->preint_scratch = vl_calloc(1, sizeof *r->preint_scratch);
     r->brick_empty = vl_calloc((size_t)b.n[0] * b.n[1] * b.n[2], 1);
     r->visible_prefix = vl_calloc(VL_TF_ENTRIES + 1, sizeof *r->visible_prefix);
     r->rays = vl_calloc(pixels, sizeof *r->rays);
     r->shell_state = vl_calloc(pixels, sizeof *r->shell_state);
-    if (!r->preint || !r->brick_empty || !r->visible_prefix || !r->rays || !r->shell_state)
+    if (!r->preint || !r->preint_scratch || !r->brick_empty || !r->visible_prefix || !r->rays || !r->shell_state)
         goto fail_tables;
     r->vol = vol;
     r->max_width = max_width;
@@ -69,6 +71,7 @@ fail_tables:
     vl_free(r->rays);
     vl_free(r->visible_prefix);
     vl_free(r->brick_empty);
+    vl_free(r->preint_scratch);
     vl_free(r->preint);
     vl_free(r->tf);
 fail_accum:
@@ -87,6 +90,7 @@ void vl_renderer_destroy(vl_renderer *r)
     vl_free(r->rays);
     vl_free(r->visible_prefix);
     vl_free(r->brick_empty);
+    vl_free(r->preint_scratch);
     vl_free(r->preint);
     vl_free(r->tf);
     vl_free(r->accum);
@@ -183,7 +187,7 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
             r->preint_valid = 0;
     }
     if (rs->preintegrated && (!r->preint_valid || r->preint_step != rs->step_vox)) {
-        vl_tf_preint_build(r->preint, &s->transfer, map, rs->step_vox);
+        vl_tf_preint_build(r->preint, r->preint_scratch, &s->transfer, map, rs->step_vox);
         r->preint_step = rs->step_vox;
         r->preint_valid = 1;
     }

@@ -114,14 +114,14 @@ void vl_tf_table_build(vl_tf_table *t, const vl_scene_transfer *tf, vl_value_map
  * exponentials: the sub-segment error is far below the Q30 rounding of the result for
  * the piecewise-linear functions the table holds.
  */
-#define PREINT_SUBSTEPS 32
+#define PREINT_SUBSTEPS VL_PREINT_SUBSTEPS
 
-void vl_tf_preint_build(vl_tf_step_entry *pre, const vl_scene_transfer *tf, vl_value_map map,
-                        double step_vox)
+void vl_tf_preint_build(vl_tf_step_entry *pre, vl_preint_scratch *scratch,
+                        const vl_scene_transfer *tf, vl_value_map map, double step_vox)
 {
     /* extinction and colour at the sub-bin values the integration visits */
-    enum { FINE = (VL_PREINT_SIZE - 1) * PREINT_SUBSTEPS };
-    static double rho[FINE + 1], col[FINE + 1][3];
+    enum { FINE = VL_PREINT_FINE };
+    double *rho = scratch->rho, (*col)[3] = scratch->col;
     double q_per_fine = (double)(1u << VL_PREINT_SHIFT) / PREINT_SUBSTEPS;
     for (uint32_t i = 0; i <= FINE; i++) {
         double rgba[4];

@@ -50,9 +50,17 @@ typedef struct {
     double step_vox;        /* the step the table was built for */
 } vl_tf_table;
 
+/* Sub-segments per pre-integrated step, and the extinction/colour samples they visit. */
+#define VL_PREINT_SUBSTEPS 32
+#define VL_PREINT_FINE ((VL_PREINT_SIZE - 1) * VL_PREINT_SUBSTEPS)
+typedef struct {
+    double rho[VL_PREINT_FINE + 1];
+    double col[VL_PREINT_FINE + 1][3];
+} vl_preint_scratch;
+
 /* Builds the pre-integrated table (VL_PREINT_SIZE^2 entries) for the step. */
-void vl_tf_preint_build(vl_tf_step_entry *pre, const vl_scene_transfer *tf, vl_value_map map,
-                        double step_vox);
+void vl_tf_preint_build(vl_tf_step_entry *pre, vl_preint_scratch *scratch,
+                        const vl_scene_transfer *tf, vl_value_map map, double step_vox);
 
 /* Build both tables for a step (voxels) under the volume's value map. */
 void vl_tf_table_build(vl_tf_table *t, const vl_scene_transfer *tf, vl_value_map map,
