@@ -53,6 +53,13 @@ ALWAYS_INLINE int in_empty_brick(const vl_loop_ctx *ctx, const int64_t p[3])
     return ctx->brick_empty[b];
 }
 
+/* Building with -DVL_SHELLS_SIMD=0 leaves out the four-lane shells path (the aarch64
+ * integer-only proof build does; tests compare the paths). */
+#ifndef VL_SHELLS_SIMD
+#define VL_SHELLS_SIMD 1
+#endif
+
+#if VL_SHELLS_SIMD
 /*
  * Four samples at once: the gathers are scalar, the seven lerps run on four lanes (GCC
  * vector extensions: SSE2 on x86-64, NEON on ARM, plain code elsewhere). The lanes do
@@ -96,6 +103,8 @@ ALWAYS_INLINE v4i sample4(const vl_voxels *v, const int64_t *p[4], vl_sampler s)
     return lerp4_q15(lerp4_q15(lerp4_q15(x[0], x[1], wx), lerp4_q15(x[2], x[3], wx), wy),
                      lerp4_q15(lerp4_q15(x[4], x[5], wx), lerp4_q15(x[6], x[7], wx), wy), wz);
 }
+
+#endif
 
 /* ---- compositing, in the preset's format ---------------------------------------------- */
 
@@ -397,6 +406,7 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
         while (next < n_order && rays[order[next]].k0 == k)
             active[n_active++] = order[next++];
         uint32_t j = 0;
+#if VL_SHELLS_SIMD
         if (simd && m != VL_COMPOSITE_PREINT && sm != VL_SAMPLE_NEAREST) {
             /* groups of four lanes; finished pixels leave the list after the group */
             for (; j + 4 <= n_active; j += 4) {
@@ -432,6 +442,9 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
                     }
             }
         }
+#else
+        (void)simd;
+#endif
         for (; j < n_active; j++) {
             uint32_t i = active[j];
             vl_shell_pixel *px = &st[i];
@@ -470,11 +483,6 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
     }
     return taken;
 }
-
-/* Building with -DVL_SHELLS_SIMD=0 gives the scalar shells path (tests compare both). */
-#ifndef VL_SHELLS_SIMD
-#define VL_SHELLS_SIMD 1
-#endif
 
 /* ---- the specialisations ------------------------------------------------------------ */
 
