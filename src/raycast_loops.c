@@ -106,6 +106,37 @@ ALWAYS_INLINE v4i sample4(const vl_voxels *v, const int64_t *p[4], vl_sampler s)
 
 #endif
 
+/*
+ * How many samples, from the one at p on (at most `left`), lie in p's brick. A brick is a
+ * box and the samples lie on a line, so those inside form one run: the longest run is
+ * found by trying jumps of 128, 64, ..., 1 samples, shifts and compares only. Skipping
+ * the run of an empty brick at once gives exactly what skipping each of its samples
+ * would; the position arrives by k * step, the same integer sum as k additions.
+ */
+ALWAYS_INLINE uint32_t samples_in_brick(const int64_t p[3], const int64_t d[3], uint32_t left)
+{
+    const int shift = 32 + VL_BRICK_SHIFT;
+    int64_t b0 = p[0] >> shift, b1 = p[1] >> shift, b2 = p[2] >> shift;
+    uint32_t m = 0;
+    for (int j = 7; j >= 0; j--) {
+        uint32_t t = m + (1u << j);
+        if (t >= left)
+            continue;
+        if (((p[0] + (int64_t)t * d[0]) >> shift) == b0 &&
+            ((p[1] + (int64_t)t * d[1]) >> shift) == b1 &&
+            ((p[2] + (int64_t)t * d[2]) >> shift) == b2)
+            m = t;
+    }
+    return m + 1;
+}
+
+ALWAYS_INLINE void jump(int64_t p[3], const int64_t d[3], uint32_t k)
+{
+    p[0] += (int64_t)k * d[0];
+    p[1] += (int64_t)k * d[1];
+    p[2] += (int64_t)k * d[2];
+}
+
 /* ---- compositing, in the preset's format ---------------------------------------------- */
 
 typedef struct {
@@ -272,11 +303,17 @@ ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
             taken++;
         }
     } else {
-        for (uint32_t i = 0; i < ray->n && s.t > stop; i++, advance(p, ray->step_q32)) {
-            if (in_empty_brick(ctx, p))
+        for (uint32_t i = 0; i < ray->n && s.t > stop;) {
+            if (in_empty_brick(ctx, p)) {
+                uint32_t k = samples_in_brick(p, ray->step_q32, ray->n - i);
+                jump(p, ray->step_q32, k);
+                i += k;
                 continue;
+            }
             interior(ctx, &s, sample(&ctx->vox, p, sm), 0, m);
             taken++;
+            advance(p, ray->step_q32);
+            i++;
         }
     }
     if (ray->end_len_q16[1] && s.t > stop) {
@@ -312,12 +349,19 @@ ALWAYS_INLINE uint32_t ray_btf(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
             taken++;
         }
     } else {
-        for (uint32_t i = 0; i < ray->n; i++) {
-            retreat(p, ray->step_q32);
-            if (in_empty_brick(ctx, p))
+        int64_t back[3] = {-ray->step_q32[0], -ray->step_q32[1], -ray->step_q32[2]};
+        retreat(p, ray->step_q32); /* the back-most interior sample */
+        for (uint32_t i = 0; i < ray->n;) {
+            if (in_empty_brick(ctx, p)) {
+                uint32_t k = samples_in_brick(p, back, ray->n - i);
+                jump(p, back, k);
+                i += k;
                 continue;
+            }
             interior(ctx, &s, sample(&ctx->vox, p, sm), 1, m);
             taken++;
+            advance(p, back);
+            i++;
         }
     }
     if (ray->end_len_q16[0]) {
