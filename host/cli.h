@@ -40,5 +40,6 @@ int vl_cmd_compare(int argc, char **argv);
 int vl_cmd_accuracy(int argc, char **argv);
 int vl_cmd_capture(int argc, char **argv);
 int vl_cmd_knobs(int argc, char **argv);
+int vl_cmd_kiosk(int argc, char **argv);
 
 #endif

@@ -7,6 +7,7 @@
 #pragma weak vl_cmd_accuracy
 #pragma weak vl_cmd_capture
 #pragma weak vl_cmd_knobs
+#pragma weak vl_cmd_kiosk
 #pragma weak vl_cmd_reference
 #pragma weak vl_cmd_compare
 #pragma weak vl_cmd_info
@@ -26,6 +27,7 @@ static const struct {
     {"accuracy", vl_cmd_accuracy, "sweep settings: error against the reference vs time"},
     {"capture", vl_cmd_capture, "V4L2 capture devices: list, capture a volume"},
     {"knobs", vl_cmd_knobs, "HID and GPIO knobs: list, monitor"},
+    {"kiosk", vl_cmd_kiosk, "the kiosk loop: source, knobs, display (or its simulation)"},
 };
 
 static void usage(FILE *f)
