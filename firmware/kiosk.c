@@ -34,8 +34,7 @@ struct vl_kiosk {
     vl_knobs_hid *hid;
     vl_knobs_gpio *gpio;
     uint64_t gpio_next_try_us;
-    uint8_t *tile_buf;
-    size_t tile_stride;
+    uint8_t *tile_buf;      /* one tile at a time, rows packed */
     int source_done, rendered_once;
     vl_kiosk_counters c;
     log_state logs[LOG_SITES];
@@ -156,11 +155,10 @@ int vl_kiosk_create(vl_kiosk **out, const vl_kiosk_config *cfg, const vl_kiosk_p
                  rs->height, vl_strerror(rc));
         goto fail;
     }
-    uint32_t tile = rs->tile ? rs->tile : 32;
-    k->tile_stride = (size_t)tile * 4;
-    k->tile_buf = malloc(k->tile_stride * tile);
+    /* room for any tile the renderer's grid may give, in any display format */
+    k->tile_buf = malloc((size_t)rs->width * rs->height * 4);
     if (!k->tile_buf) {
-        snprintf(err, err_len, "kiosk: out of memory for %u-pixel tiles", tile);
+        snprintf(err, err_len, "kiosk: out of memory for %ux%u pixels", rs->width, rs->height);
         rc = VL_ERR_NOMEM;
         goto fail_renderer;
     }
@@ -283,8 +281,9 @@ static int flush_tiles(vl_kiosk *k)
     int rc = 0;
     for (uint32_t t = 0; t < n; t++) {
         vl_area a = vl_renderer_tile_area(k->renderer, t);
-        vl_renderer_tile_pixels(k->renderer, t, f, k->tile_buf, k->tile_stride);
-        int frc = vl_display_flush(d, &a, k->tile_buf, k->tile_stride);
+        size_t stride = (size_t)a.width * vl_format_bytes_per_pixel(f);
+        vl_renderer_tile_pixels(k->renderer, t, f, k->tile_buf, stride);
+        int frc = vl_display_flush(d, &a, k->tile_buf, stride);
         if (frc && !rc)
             rc = frc;
     }
