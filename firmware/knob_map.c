@@ -554,7 +554,7 @@ void vl_knob_map_init(vl_knob_map *m, const vl_knob_config *cfg, const vl_scene 
     set_default(&l[VL_PARAM_THRESHOLD], lo, hi, lo, unit / 100, 0);
     set_default(&l[VL_PARAM_PRESET], 0, m->cfg.n_presets, 0, 1, 1);
     set_default(&l[VL_PARAM_AZIMUTH_DEG], 0, 360, scene->camera.azimuth_deg, 5, 1);
-    set_default(&l[VL_PARAM_ELEVATION_DEG], -89, 89, scene->camera.elevation_deg, 5, 0);
+    set_default(&l[VL_PARAM_ELEVATION_DEG], -90, 90, scene->camera.elevation_deg, 5, 0);
     for (int i = 0; i < VL_PARAM_COUNT; i++) {
         const vl_knob_limit *c = &cfg->limits[i];
         if (i == VL_PARAM_PRESET)

@@ -191,7 +191,7 @@ static void test_steps_limits(void)
     CHECK_NEAR(map.p.azimuth_deg, 180, 1e-12);
     e = turn(3, 5, 0);
     vl_knob_map_feed(&map, &e);
-    CHECK_NEAR(map.p.elevation_deg, 89, 0);
+    CHECK_NEAR(map.p.elevation_deg, 90, 0);
     e = turn(4, 1, 0);
     vl_knob_map_feed(&map, &e);
     CHECK_NEAR(map.p.window_width, 198, 1e-12);     /* inverted, step = span / 100 */
