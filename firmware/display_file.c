@@ -51,42 +51,12 @@ static void frame_path(const file_display *f, uint64_t frame, char *buf, size_t 
 #pragma GCC diagnostic pop
 }
 
-/* The display format as 8-bit channels, the way `voxlum render` writes its images. */
-static void to_file_pixels(const file_display *f, size_t n)
-{
-    const uint8_t *px = f->fb;
-    uint8_t *out = f->out;
-    for (size_t i = 0; i < n; i++) {
-        switch (f->base.format) {
-        case VL_GREY8: out[i] = px[i]; break;
-        case VL_RGB888: memcpy(out + 3 * i, px + 3 * i, 3); break;
-        case VL_RGB565: {
-            uint16_t v;
-            memcpy(&v, px + 2 * i, 2);
-            uint32_t r5 = v >> 11, g6 = (v >> 5) & 63, b5 = v & 31;
-            out[3 * i] = (uint8_t)((r5 * 255 + 15) / 31);
-            out[3 * i + 1] = (uint8_t)((g6 * 255 + 31) / 63);
-            out[3 * i + 2] = (uint8_t)((b5 * 255 + 15) / 31);
-            break;
-        }
-        case VL_XRGB8888: {
-            uint32_t v;
-            memcpy(&v, px + 4 * i, 4);
-            out[3 * i] = (uint8_t)(v >> 16);
-            out[3 * i + 1] = (uint8_t)(v >> 8);
-            out[3 * i + 2] = (uint8_t)v;
-            break;
-        }
-        }
-    }
-}
-
 static int write_frame(file_display *f, uint64_t frame)
 {
     char path[VL_PATH_MAX + 32];
     vl_err e = {{0}};
     uint32_t w = f->base.width, h = f->base.height;
-    to_file_pixels(f, (size_t)w * h);
+    vl_pixels_to_u8(f->fb, f->base.format, (size_t)w * h, f->out);
     frame_path(f, frame, path, sizeof path);
     if (vl_image_save_u8(path, f->out, w, h, f->base.format == VL_GREY8 ? 1 : 3, &e)) {
         snprintf(f->base.err, sizeof f->base.err, "%.255s", e.msg);

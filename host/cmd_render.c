@@ -21,34 +21,6 @@ static const char *extension(const char *path)
     return dot ? dot + 1 : "";
 }
 
-/* Expands a display-format image to 8-bit grey or RGB for a file. */
-static void to_file_pixels(const uint8_t *px, vl_format f, size_t n, uint8_t *out)
-{
-    for (size_t i = 0; i < n; i++) {
-        switch (f) {
-        case VL_GREY8: out[i] = px[i]; break;
-        case VL_RGB888: memcpy(out + 3 * i, px + 3 * i, 3); break;
-        case VL_RGB565: {
-            uint16_t v;
-            memcpy(&v, px + 2 * i, 2);
-            uint32_t r5 = v >> 11, g6 = (v >> 5) & 63, b5 = v & 31;
-            out[3 * i] = (uint8_t)((r5 * 255 + 15) / 31);
-            out[3 * i + 1] = (uint8_t)((g6 * 255 + 31) / 63);
-            out[3 * i + 2] = (uint8_t)((b5 * 255 + 15) / 31);
-            break;
-        }
-        case VL_XRGB8888: {
-            uint32_t v;
-            memcpy(&v, px + 4 * i, 4);
-            out[3 * i] = (uint8_t)(v >> 16);
-            out[3 * i + 1] = (uint8_t)(v >> 8);
-            out[3 * i + 2] = (uint8_t)v;
-            break;
-        }
-        }
-    }
-}
-
 /* Writes the prepared, rendered frame to path. 0 or 1 (message printed). */
 int vl_cli_write_frame(const vl_renderer *r, const vl_scene *s, const char *path);
 int vl_cli_write_frame(const vl_renderer *r, const vl_scene *s, const char *path)
@@ -83,7 +55,7 @@ int vl_cli_write_frame(const vl_renderer *r, const vl_scene *s, const char *path
             goto oom;
         }
         vl_renderer_read_pixels(r, f, px, w * bpp);
-        to_file_pixels(px, f, n, out);
+        vl_pixels_to_u8(px, f, n, out);
         rc = vl_image_save_u8(path, out, w, h, channels, &err) ? 1 : 0;
         free(px);
         free(out);

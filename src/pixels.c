@@ -93,3 +93,32 @@ void vl_renderer_read_pixels(const vl_renderer *r, vl_format format, void *out, 
                      (uint8_t *)out + a.y * stride + a.x * bpp, stride);
     }
 }
+
+void vl_pixels_to_u8(const void *pixels, vl_format f, size_t n, uint8_t *out)
+{
+    const uint8_t *px = pixels;
+    for (size_t i = 0; i < n; i++) {
+        switch (f) {
+        case VL_GREY8: out[i] = px[i]; break;
+        case VL_RGB888: memcpy(out + 3 * i, px + 3 * i, 3); break;
+        case VL_RGB565: {
+            /* each level to the nearest 8-bit value: 31 -> 255, 63 -> 255 */
+            uint16_t v;
+            memcpy(&v, px + 2 * i, 2);
+            uint32_t r5 = v >> 11, g6 = (v >> 5) & 63, b5 = v & 31;
+            out[3 * i] = (uint8_t)((r5 * 255 + 15) / 31);
+            out[3 * i + 1] = (uint8_t)((g6 * 255 + 31) / 63);
+            out[3 * i + 2] = (uint8_t)((b5 * 255 + 15) / 31);
+            break;
+        }
+        case VL_XRGB8888: {
+            uint32_t v;
+            memcpy(&v, px + 4 * i, 4);
+            out[3 * i] = (uint8_t)(v >> 16);
+            out[3 * i + 1] = (uint8_t)(v >> 8);
+            out[3 * i + 2] = (uint8_t)v;
+            break;
+        }
+        }
+    }
+}

@@ -39,6 +39,9 @@ void vl_renderer_read_pixels(const vl_renderer *r, vl_format format, void *out, 
 void vl_renderer_read_float(const vl_renderer *r, float *rgb);
 
 size_t vl_format_bytes_per_pixel(vl_format f);
+/* n pixels of a display format as 8-bit channels, as image files hold them: one channel
+ * for grey8, RGB for the others (rgb565 shown at its 5/6/5-bit levels). */
+void vl_pixels_to_u8(const void *pixels, vl_format f, size_t n, uint8_t *out);
 
 /* Nominal sample count of the prepared frame: every sample every ray would take
  * without early termination (for samples-per-second figures). */
