@@ -30,6 +30,9 @@ uint32_t vl_cli_cpu_count(void);
 
 double vl_cli_now_ms(void);
 
+/* The whole file, NUL-terminated (len excludes the NUL); free() it. 0 or -1. */
+int vl_cli_read_file(const char *path, char **out, size_t *len);
+
 /* Every subcommand: argv[0] is the subcommand's name. */
 typedef int (*vl_cmd_fn)(int argc, char **argv);
 int vl_cmd_render(int argc, char **argv);

@@ -46,38 +46,6 @@ static void usage(FILE *f)
         "             1/F s without waiting; real (default otherwise): the monotonic clock\n");
 }
 
-static int read_text(const char *path, char **out, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return -1;
-    size_t cap = 4096, n = 0;
-    char *buf = malloc(cap + 1);
-    while (buf) {
-        n += fread(buf + n, 1, cap - n, f);
-        if (n < cap)
-            break;
-        char *nb = cap < (1u << 24) ? realloc(buf, cap * 2 + 1) : NULL;
-        if (!nb) {
-            free(buf);
-            buf = NULL;
-            break;
-        }
-        buf = nb;
-        cap *= 2;
-    }
-    int bad = ferror(f) || !buf;
-    fclose(f);
-    if (bad) {
-        free(buf);
-        return -1;
-    }
-    buf[n] = 0;
-    *out = buf;
-    *len = n;
-    return 0;
-}
-
 /* ---- the simulation's event file ---- */
 
 typedef struct {
@@ -121,7 +89,7 @@ static int load_events(const char *path, event_script *s)
     char *text;
     size_t len;
     memset(s, 0, sizeof *s);
-    if (read_text(path, &text, &len)) {
+    if (vl_cli_read_file(path, &text, &len)) {
         fprintf(stderr, "voxlum kiosk: %s: cannot read\n", path);
         return -1;
     }
@@ -202,7 +170,7 @@ static int knob_text(vl_knob_config *cfg, const char *path, int must_exist)
 {
     char *text, err[512];
     size_t len;
-    if (read_text(path, &text, &len)) {
+    if (vl_cli_read_file(path, &text, &len)) {
         if (!must_exist)
             return 0;
         fprintf(stderr, "voxlum kiosk: %s: cannot read\n", path);

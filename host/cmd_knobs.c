@@ -51,38 +51,6 @@ static void usage(FILE *f)
         "               the parameters reached to --render IMAGE (.png, .ppm, .pgm, .pfm)\n");
 }
 
-static int read_file(const char *path, char **out, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return -1;
-    size_t cap = 4096, n = 0;
-    char *buf = malloc(cap);
-    while (buf) {
-        size_t k = fread(buf + n, 1, cap - n, f);
-        n += k;
-        if (n < cap)
-            break;
-        char *nb = cap < (1u << 24) ? realloc(buf, cap * 2) : NULL;
-        if (!nb) {
-            free(buf);
-            buf = NULL;
-            break;
-        }
-        buf = nb;
-        cap *= 2;
-    }
-    int bad = ferror(f) || !buf;
-    fclose(f);
-    if (bad) {
-        free(buf);
-        return -1;
-    }
-    *out = buf;
-    *len = n;
-    return 0;
-}
-
 /* CHIP:A,B[,BUTTON] */
 static int parse_gpio(const char *s, vl_knob_encoder *e)
 {
@@ -320,7 +288,7 @@ int vl_cmd_knobs(int argc, char **argv)
         } else if (!strcmp(a, "--config")) {
             char *text;
             size_t len;
-            if (read_file(v, &text, &len)) {
+            if (vl_cli_read_file(v, &text, &len)) {
                 fprintf(stderr, "voxlum knobs: %s: cannot read\n", v);
                 return 1;
             }
@@ -368,7 +336,7 @@ int vl_cmd_knobs(int argc, char **argv)
             char *text;
             size_t len;
             o.scene_path = argv[++i];
-            if (read_file(o.scene_path, &text, &len)) {
+            if (vl_cli_read_file(o.scene_path, &text, &len)) {
                 fprintf(stderr, "voxlum knobs: %s: cannot read\n", o.scene_path);
                 return 1;
             }
