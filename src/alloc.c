@@ -19,5 +19,6 @@ void *vl_calloc(size_t n, size_t size)
 
 void vl_free(void *p)
 {
-    allocator.free_fn(p);
+    if (p) /* a hook need not accept NULL */
+        allocator.free_fn(p);
 }

@@ -41,45 +41,30 @@ int vl_renderer_create(vl_renderer **out, const vl_volume *vol, uint32_t max_wid
 {
     if (!vol || !max_width || !max_height || max_width > 16384 || max_height > 16384)
         return VL_ERR_ARG;
+    /* every member starts NULL, so a partly built renderer is destroyed like a whole one */
     vl_renderer *r = vl_calloc(1, sizeof *r);
     if (!r)
-        goto fail;
-    r->accum = vl_calloc((size_t)max_width * max_height, sizeof *r->accum);
-    if (!r->accum)
-        goto fail_renderer;
-    r->tf = vl_calloc(1, sizeof *r->tf);
-    if (!r->tf)
-        goto fail_accum;
+        return VL_ERR_NOMEM;
     size_t pixels = (size_t)max_width * max_height;
     vl_bricks b = vl_volume_bricks(vol);
+    r->accum = vl_calloc(pixels, sizeof *r->accum);
+    r->tf = vl_calloc(1, sizeof *r->tf);
     r->preint = vl_calloc((size_t)VL_PREINT_SIZE * VL_PREINT_SIZE, sizeof *r->preint);
     r->preint_scratch = vl_calloc(1, sizeof *r->preint_scratch);
     r->brick_empty = vl_calloc((size_t)b.n[0] * b.n[1] * b.n[2], 1);
     r->visible_prefix = vl_calloc(VL_TF_ENTRIES + 1, sizeof *r->visible_prefix);
     r->rays = vl_calloc(pixels, sizeof *r->rays);
     r->shell_state = vl_calloc(pixels, sizeof *r->shell_state);
-    if (!r->preint || !r->preint_scratch || !r->brick_empty || !r->visible_prefix || !r->rays || !r->shell_state)
-        goto fail_tables;
+    if (!r->accum || !r->tf || !r->preint || !r->preint_scratch || !r->brick_empty ||
+        !r->visible_prefix || !r->rays || !r->shell_state) {
+        vl_renderer_destroy(r);
+        return VL_ERR_NOMEM;
+    }
     r->vol = vol;
     r->max_width = max_width;
     r->max_height = max_height;
     *out = r;
     return VL_OK;
-
-fail_tables:
-    vl_free(r->shell_state);
-    vl_free(r->rays);
-    vl_free(r->visible_prefix);
-    vl_free(r->brick_empty);
-    vl_free(r->preint_scratch);
-    vl_free(r->preint);
-    vl_free(r->tf);
-fail_accum:
-    vl_free(r->accum);
-fail_renderer:
-    vl_free(r);
-fail:
-    return VL_ERR_NOMEM;
 }
 
 void vl_renderer_destroy(vl_renderer *r)
