@@ -492,24 +492,27 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
         for (; j < n_active; j++) {
             uint32_t i = active[j];
             vl_shell_pixel *px = &st[i];
-            state s = {px->t, {px->c[0], px->c[1], px->c[2]}};
+            int done;
             if (m == VL_COMPOSITE_PREINT) {
+                state s = {px->t, {px->c[0], px->c[1], px->c[2]}};
                 advance(px->p_q32, rays[i].step_q32);
                 uint32_t back = sample(&ctx->vox, px->p_q32, sm);
                 segment(ctx, &s, px->front, back, 0);
                 px->front = back;
+                px->t = s.t;
+                for (int c = 0; c < 3; c++)
+                    px->c[c] = s.c[c];
+                done = --px->left == 0 || s.t <= stop;
                 taken++;
+            } else if (in_empty_brick(ctx, px->p_q32)) {
+                advance(px->p_q32, rays[i].step_q32); /* changes nothing: skip exactly */
+                done = --px->left == 0;
             } else {
-                if (!in_empty_brick(ctx, px->p_q32)) {
-                    interior(ctx, &s, sample(&ctx->vox, px->p_q32, sm), 0, m);
-                    taken++;
-                }
-                advance(px->p_q32, rays[i].step_q32);
+                done = shell_step(ctx, px, rays[i].step_q32, sample(&ctx->vox, px->p_q32, sm),
+                                  stop, m);
+                taken++;
             }
-            px->t = s.t;
-            for (int c = 0; c < 3; c++)
-                px->c[c] = s.c[c];
-            if (--px->left == 0 || s.t <= stop) {
+            if (done) {
                 px->left = 0;
                 active[j--] = active[--n_active];
             }
