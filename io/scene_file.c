@@ -606,6 +606,11 @@ static int set_render_skip(vl_scene *s, char *value, const struct where *w)
     return get_switch(w, value, &s->render.skip_empty);
 }
 
+static int set_render_simd(vl_scene *s, char *value, const struct where *w)
+{
+    return get_switch(w, value, &s->render.simd);
+}
+
 static int set_camera_roll(vl_scene *s, char *value, const struct where *w)
 {
     return get_one_double(w, value, &R_ANY, &s->camera.roll_deg);
@@ -672,6 +677,7 @@ static const struct key_def {
     {SEC_RENDER, "jitter", set_render_jitter, 0},
     {SEC_RENDER, "preintegrated", set_render_preintegrated, 0},
     {SEC_RENDER, "skip", set_render_skip, 0},
+    {SEC_RENDER, "simd", set_render_simd, 0},
 };
 #define N_KEYS ((int)(sizeof keys / sizeof keys[0]))
 
@@ -1010,8 +1016,8 @@ static void format_render(struct writer *o, const vl_scene_render *r)
     static const char *const precisions[] = {"fast", "balanced", "high"};
     put(o, "algorithm = %s\n", enum_name((int)r->algorithm, algorithms, 2));
     put(o, "precision = %s\n", enum_name((int)r->precision, precisions, 3));
-    put(o, "jitter = %s\npreintegrated = %s\nskip = %s\n", r->jitter ? "on" : "off",
-        r->preintegrated ? "on" : "off", r->skip_empty ? "on" : "off");
+    put(o, "jitter = %s\npreintegrated = %s\nskip = %s\nsimd = %s\n", r->jitter ? "on" : "off",
+        r->preintegrated ? "on" : "off", r->skip_empty ? "on" : "off", r->simd ? "on" : "off");
 }
 
 int vl_scene_format(const vl_scene *s, char *buf, size_t len)

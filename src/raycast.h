@@ -20,6 +20,8 @@ typedef struct {
     int64_t k0;                 /* shell index of the first interior sample */
     int64_t end_pos_q32[2][3];  /* midpoints of the partial segments: [0] front, [1] back */
     uint32_t end_len_q16[2];    /* their lengths in voxels; 0 = none */
+    uint32_t run_r[3];          /* at most 2^48 / |step_q32[a]| (2^32 - 1 at most): how many
+                                 * steps fit in a distance, found by a multiply */
 } vl_ray_fx;
 
 typedef struct {
@@ -31,7 +33,8 @@ typedef struct {
     vl_voxels vox;
     const vl_tf_table *tf;
     const vl_tf_step_entry *preint; /* VL_PREINT_SIZE^2, when pre-integrating */
-    const uint8_t *brick_empty;     /* 1 where no sample inside the brick can be visible */
+    const uint8_t *brick_skip;      /* per brick: 0 where a sample inside can be visible;
+                                     * d > 0 where no sample within d - 1 bricks can be */
     size_t brick_stride_y, brick_stride_z;
     uint32_t t_stop_q30;        /* front-to-back stops once transmittance is at or below this */
     uint32_t background_q30[3];
@@ -60,7 +63,11 @@ typedef struct {
     int back_to_front;
     vl_sampler sampler;
     vl_compositor compositor;
+    int simd;                   /* use a SIMD path where the CPU has one (same bits) */
 } vl_loop_kind;
+
+/* Whether this CPU has the SIMD sample path (x86-64 with AVX2). */
+int vl_simd_available(void);
 
 /* The specialised loops; NULL for a combination that does not exist (shells are
  * front to back only). */

@@ -43,14 +43,18 @@ ALWAYS_INLINE uint32_t sample(const vl_voxels *v, const int64_t p[3], vl_sampler
     return (uint32_t)vl_lerp_q15(vl_lerp_q15(a0, a1, wy), vl_lerp_q15(b0, b1, wy), wz);
 }
 
-/* Whether the sample at p lies in a brick where nothing is visible (exactly: every value
- * there maps to opacity 0 and colour 0, so compositing it would change nothing). */
-ALWAYS_INLINE int in_empty_brick(const vl_loop_ctx *ctx, const int64_t p[3])
+/* The brick's skip distance at p: 0 if a sample there can be visible (see vl_loop_ctx). */
+ALWAYS_INLINE uint32_t brick_skip(const vl_loop_ctx *ctx, const int64_t p[3])
 {
     size_t b = (size_t)(p[0] >> (32 + VL_BRICK_SHIFT)) +
                (size_t)(p[1] >> (32 + VL_BRICK_SHIFT)) * ctx->brick_stride_y +
                (size_t)(p[2] >> (32 + VL_BRICK_SHIFT)) * ctx->brick_stride_z;
-    return ctx->brick_empty[b];
+    return ctx->brick_skip[b];
+}
+
+ALWAYS_INLINE int in_empty_brick(const vl_loop_ctx *ctx, const int64_t p[3])
+{
+    return brick_skip(ctx, p) != 0;
 }
 
 /* Building with -DVL_SHELLS_SIMD=0 leaves out the four-lane shells path (the aarch64
@@ -107,27 +111,44 @@ ALWAYS_INLINE v4i sample4(const vl_voxels *v, const int64_t *p[4], vl_sampler s)
 #endif
 
 /*
- * How many samples, from the one at p on (at most `left`), lie in p's brick. A brick is a
- * box and the samples lie on a line, so those inside form one run: the longest run is
- * found by trying jumps of 128, 64, ..., 1 samples, shifts and compares only. Skipping
- * the run of an empty brick at once gives exactly what skipping each of its samples
- * would; the position arrives by k * step, the same integer sum as k additions.
+ * Runs of samples inside a box of bricks. For a ray, `flip` turns a position's offset in
+ * its brick into the distance to the brick's far face along the ray on each axis
+ * (all ones where the ray goes up, 0 where it goes down), and run_r is 2^48 / |step| per
+ * axis, rounded down. From p on, the samples within the bricks up to e - 1 away from
+ * p's brick are at least min over axes of (distance / |step|) + 1 of them: each
+ * quotient is found by one multiply, never too large. An empty run may therefore be
+ * skipped at once (those samples change nothing, whatever jumps they are skipped in);
+ * a visible run is sampled without looking at the bricks again.
  */
-ALWAYS_INLINE uint32_t samples_in_brick(const int64_t p[3], const int64_t d[3], uint32_t left)
+#define BRICK_BITS (32 + VL_BRICK_SHIFT)
+#define BRICK_OFFSET_MASK (((int64_t)1 << BRICK_BITS) - 1)
+
+typedef struct {
+    int64_t flip[3];
+    uint64_t r[3];
+} run_axes;
+
+ALWAYS_INLINE run_axes run_setup(const vl_ray_fx *ray, const int64_t d[3])
 {
-    const int shift = 32 + VL_BRICK_SHIFT;
-    int64_t b0 = p[0] >> shift, b1 = p[1] >> shift, b2 = p[2] >> shift;
-    uint32_t m = 0;
-    for (int j = 7; j >= 0; j--) {
-        uint32_t t = m + (1u << j);
-        if (t >= left)
-            continue;
-        if (((p[0] + (int64_t)t * d[0]) >> shift) == b0 &&
-            ((p[1] + (int64_t)t * d[1]) >> shift) == b1 &&
-            ((p[2] + (int64_t)t * d[2]) >> shift) == b2)
-            m = t;
+    run_axes ra;
+    for (int a = 0; a < 3; a++) {
+        ra.flip[a] = d[a] > 0 ? BRICK_OFFSET_MASK : 0;
+        ra.r[a] = ray->run_r[a];
     }
-    return m + 1;
+    return ra;
+}
+
+ALWAYS_INLINE uint32_t run_length(const int64_t p[3], const run_axes *ra, uint32_t e,
+                                  uint32_t left)
+{
+    /* e <= 255 bricks: the distance is below 2^43, and 2^27 * 2^32 fits */
+    uint64_t extra = (uint64_t)(e - 1) << BRICK_BITS, k = UINT64_MAX;
+    for (int a = 0; a < 3; a++) {
+        uint64_t dist = (uint64_t)((p[a] & BRICK_OFFSET_MASK) ^ ra->flip[a]) + extra;
+        uint64_t ka = ((dist >> 16) * ra->r[a]) >> 32;
+        k = ka < k ? ka : k;
+    }
+    return k < left ? (uint32_t)k + 1 : left;
 }
 
 ALWAYS_INLINE void jump(int64_t p[3], const int64_t d[3], uint32_t k)
@@ -136,6 +157,112 @@ ALWAYS_INLINE void jump(int64_t p[3], const int64_t d[3], uint32_t k)
     p[1] += (int64_t)k * d[1];
     p[2] += (int64_t)k * d[2];
 }
+
+/* Samples taken at a time in a visible brick (whether they stay in it or not: an
+ * invisible sample changes nothing). */
+#define VL_CHUNK 8
+
+typedef struct {
+    int64_t jd[3][VL_CHUNK];     /* j * step, j = 0..7, per axis */
+    uint32_t jd_lo[3][VL_CHUNK]; /* their low 32 bits */
+} chunk_steps;
+
+ALWAYS_INLINE void chunk_setup(chunk_steps *c, const int64_t d[3])
+{
+    for (int a = 0; a < 3; a++)
+        for (int j = 0; j < VL_CHUNK; j++) {
+            c->jd[a][j] = (int64_t)((uint64_t)d[a] * (uint64_t)j);
+            c->jd_lo[a][j] = (uint32_t)(uint64_t)c->jd[a][j];
+        }
+}
+
+/*
+ * Eight consecutive samples of one ray at once, for x86-64 CPUs with AVX2 (chosen at run
+ * time). Positions p + j d stay 64-bit (four lanes); the voxel rows are gathered 32 bits
+ * at a time, which brings each x-neighbour pair in one load; the weights come from the
+ * positions' low 32 bits, and the seven lerps run on eight 32-bit lanes. It is the
+ * scalar sample()'s integer arithmetic lane by lane, so the values are the same bits.
+ */
+#if defined(__x86_64__) && !defined(VL_NO_AVX2)
+#define VL_HAVE_AVX2 1
+#include <immintrin.h>
+
+#define AVX2 __attribute__((target("avx2"), always_inline)) static inline
+
+/* The four rows a trilinear sample reads, for four samples: 32 bits at each (the voxel
+ * and its x-neighbour). */
+AVX2 void gather_rows(const vl_voxels *v, const int64_t p[3], const chunk_steps *c, int h,
+                      __m128i rows[4])
+{
+    __m256i jx = _mm256_loadu_si256((const __m256i *)(const void *)(c->jd[0] + 4 * h));
+    __m256i jy = _mm256_loadu_si256((const __m256i *)(const void *)(c->jd[1] + 4 * h));
+    __m256i jz = _mm256_loadu_si256((const __m256i *)(const void *)(c->jd[2] + 4 * h));
+    __m256i x = _mm256_add_epi64(_mm256_set1_epi64x(p[0]), jx);
+    __m256i y = _mm256_add_epi64(_mm256_set1_epi64x(p[1]), jy);
+    __m256i z = _mm256_add_epi64(_mm256_set1_epi64x(p[2]), jz);
+    __m256i idx = _mm256_add_epi64(
+        _mm256_srli_epi64(x, 32),
+        _mm256_add_epi64(_mm256_mul_epu32(_mm256_srli_epi64(y, 32),
+                                          _mm256_set1_epi64x((long long)v->stride_y)),
+                         _mm256_mul_epu32(_mm256_srli_epi64(z, 32),
+                                          _mm256_set1_epi64x((long long)v->stride_z))));
+    const uint16_t *q = v->q16;
+    size_t sy = v->stride_y, sz = v->stride_z, off[4] = {0, sy, sz, sy + sz};
+    uint64_t at[4];
+    _mm256_storeu_si256((__m256i *)(void *)at, idx);
+    for (int r = 0; r < 4; r++) {
+        uint32_t g[4];
+        for (int l = 0; l < 4; l++)
+            memcpy(&g[l], q + at[l] + off[r], 4);
+        rows[r] = _mm_set_epi32((int)g[3], (int)g[2], (int)g[1], (int)g[0]);
+    }
+}
+
+AVX2 __m256i lerp8(__m256i a, __m256i b, __m256i w, int q8)
+{
+    __m256i round = _mm256_set1_epi32(q8 ? 128 : VL_ROUND_NEAREST_Q15);
+    __m256i t = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_sub_epi32(b, a), w), round);
+    return _mm256_add_epi32(a, q8 ? _mm256_srai_epi32(t, 8) : _mm256_srai_epi32(t, 15));
+}
+
+AVX2 void sample8_avx2(const vl_voxels *v, const int64_t p[3], const chunk_steps *c, int q8,
+                       uint32_t out[VL_CHUNK])
+{
+    __m128i lo[4], hi[4];
+    gather_rows(v, p, c, 0, lo);
+    gather_rows(v, p, c, 1, hi);
+    __m256i lo16 = _mm256_set1_epi32(0xffff), x0[4], x1[4];
+    for (int r = 0; r < 4; r++) {
+        __m256i g = _mm256_inserti128_si256(_mm256_castsi128_si256(lo[r]), hi[r], 1);
+        x0[r] = _mm256_and_si256(g, lo16);
+        x1[r] = _mm256_srli_epi32(g, 16);
+    }
+    __m256i w[3];
+    for (int a = 0; a < 3; a++) {
+        __m256i f = _mm256_add_epi32(
+            _mm256_set1_epi32((int)(uint32_t)p[a]),
+            _mm256_loadu_si256((const __m256i *)(const void *)c->jd_lo[a]));
+        w[a] = q8 ? _mm256_srli_epi32(f, 24) : _mm256_srli_epi32(f, VL_WEIGHT_SHIFT);
+    }
+    __m256i a0 = lerp8(x0[0], x1[0], w[0], q8), a1 = lerp8(x0[1], x1[1], w[0], q8);
+    __m256i b0 = lerp8(x0[2], x1[2], w[0], q8), b1 = lerp8(x0[3], x1[3], w[0], q8);
+    __m256i val = lerp8(lerp8(a0, a1, w[1], q8), lerp8(b0, b1, w[1], q8), w[2], q8);
+    _mm256_storeu_si256((__m256i *)(void *)out, val);
+}
+
+/* Out of line, so that the loops calling them need no AVX2 themselves. */
+__attribute__((target("avx2"), noinline)) static void
+sample8_q15(const vl_voxels *v, const int64_t p[3], const chunk_steps *c, uint32_t out[VL_CHUNK])
+{
+    sample8_avx2(v, p, c, 0, out);
+}
+
+__attribute__((target("avx2"), noinline)) static void
+sample8_q8(const vl_voxels *v, const int64_t p[3], const chunk_steps *c, uint32_t out[VL_CHUNK])
+{
+    sample8_avx2(v, p, c, 1, out);
+}
+#endif
 
 /* ---- compositing, in the preset's format ---------------------------------------------- */
 
@@ -280,8 +407,28 @@ ALWAYS_INLINE void retreat(int64_t p[3], const int64_t d[3])
 
 /* ---- one ray at a time -------------------------------------------------------------- */
 
+/* Eight samples from p on, by AVX2 (when simd is set and the sampler has such a path:
+ * then 1) or not at all (0). */
+ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const chunk_steps *c,
+                               vl_sampler sm, int simd, uint32_t out[VL_CHUNK])
+{
+#if VL_HAVE_AVX2
+    if (simd && sm == VL_SAMPLE_TRILINEAR) {
+        sample8_q15(&ctx->vox, p, c, out);
+        return 1;
+    }
+    if (simd && sm == VL_SAMPLE_TRILINEAR_Q8) {
+        sample8_q8(&ctx->vox, p, c, out);
+        return 1;
+    }
+#else
+    (void)ctx, (void)p, (void)c, (void)sm, (void)simd, (void)out;
+#endif
+    return 0;
+}
+
 ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_accum *acc,
-                               vl_sampler sm, vl_compositor m)
+                               vl_sampler sm, vl_compositor m, int simd)
 {
     state s;
     uint32_t taken = 0, stop = t_stop(ctx, m);
@@ -303,17 +450,38 @@ ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
             taken++;
         }
     } else {
+        const int64_t *d = ray->step_q32;
+        run_axes ra = run_setup(ray, d);
+        chunk_steps cs;
+        if (simd)
+            chunk_setup(&cs, d);
         for (uint32_t i = 0; i < ray->n && s.t > stop;) {
-            if (in_empty_brick(ctx, p)) {
-                uint32_t k = samples_in_brick(p, ray->step_q32, ray->n - i);
-                jump(p, ray->step_q32, k);
+            uint32_t e = brick_skip(ctx, p);
+            if (e) {
+                uint32_t k = run_length(p, &ra, e, ray->n - i);
+                jump(p, d, k);
                 i += k;
                 continue;
             }
-            interior(ctx, &s, sample(&ctx->vox, p, sm), 0, m);
-            taken++;
-            advance(p, ray->step_q32);
-            i++;
+            uint32_t q[VL_CHUNK];
+            if (ray->n - i >= VL_CHUNK && chunk_values(ctx, p, &cs, sm, simd, q)) {
+                uint32_t j = 0;
+                while (j < VL_CHUNK) {
+                    interior(ctx, &s, q[j++], 0, m);
+                    if (s.t <= stop)
+                        break;
+                }
+                taken += j;
+                jump(p, d, j);
+                i += j;
+                continue;
+            }
+            for (uint32_t end = ray->n - i < VL_CHUNK ? ray->n : i + VL_CHUNK;
+                 i < end && s.t > stop; i++) {
+                interior(ctx, &s, sample(&ctx->vox, p, sm), 0, m);
+                taken++;
+                advance(p, d);
+            }
         }
     }
     if (ray->end_len_q16[1] && s.t > stop) {
@@ -351,17 +519,19 @@ ALWAYS_INLINE uint32_t ray_btf(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
     } else {
         int64_t back[3] = {-ray->step_q32[0], -ray->step_q32[1], -ray->step_q32[2]};
         retreat(p, ray->step_q32); /* the back-most interior sample */
+        run_axes ra = run_setup(ray, back);
         for (uint32_t i = 0; i < ray->n;) {
-            if (in_empty_brick(ctx, p)) {
-                uint32_t k = samples_in_brick(p, back, ray->n - i);
+            uint32_t e = brick_skip(ctx, p), k = run_length(p, &ra, e ? e : 1, ray->n - i);
+            if (e) {
                 jump(p, back, k);
                 i += k;
                 continue;
             }
-            interior(ctx, &s, sample(&ctx->vox, p, sm), 1, m);
-            taken++;
-            advance(p, back);
-            i++;
+            for (uint32_t end = i + k; i < end; i++) {
+                interior(ctx, &s, sample(&ctx->vox, p, sm), 1, m);
+                taken++;
+                advance(p, back);
+            }
         }
     }
     if (ray->end_len_q16[0]) {
@@ -537,7 +707,12 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
     static uint32_t ftb_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,        \
                                            vl_accum *a)                                      \
     {                                                                                        \
-        return ray_ftb(c, r, a, SM, M);                                                      \
+        return ray_ftb(c, r, a, SM, M, 0);                                                   \
+    }                                                                                        \
+    static uint32_t ftb8_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,       \
+                                            vl_accum *a)                                     \
+    {                                                                                        \
+        return ray_ftb(c, r, a, SM, M, 1);                                                   \
     }                                                                                        \
     static uint32_t btf_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,        \
                                            vl_accum *a)                                      \
@@ -562,13 +737,28 @@ FOR_COMPOSITORS(VL_SAMPLE_NEAREST, near)
 
 #define ROW(DIR, SMNAME) {DIR##_##SMNAME##_q30, DIR##_##SMNAME##_q15, DIR##_##SMNAME##_q15fast, DIR##_##SMNAME##_preint}
 
+int vl_simd_available(void)
+{
+#if VL_HAVE_AVX2
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") != 0;
+#else
+    return 0;
+#endif
+}
+
 vl_ray_loop vl_raycast_loop(vl_loop_kind k)
 {
     static const vl_ray_loop ftb[3][4] = {ROW(ftb, tri), ROW(ftb, tri8), ROW(ftb, near)};
+    static const vl_ray_loop ftb8[3][4] = {ROW(ftb8, tri), ROW(ftb8, tri8), ROW(ftb8, near)};
     static const vl_ray_loop btf[3][4] = {ROW(btf, tri), ROW(btf, tri8), ROW(btf, near)};
     if ((unsigned)k.sampler > 2 || (unsigned)k.compositor > 3)
         return NULL;
-    return k.back_to_front ? btf[k.sampler][k.compositor] : ftb[k.sampler][k.compositor];
+    if (k.back_to_front)
+        return btf[k.sampler][k.compositor];
+    int simd = k.simd && k.compositor != VL_COMPOSITE_PREINT && k.sampler != VL_SAMPLE_NEAREST &&
+               vl_simd_available();
+    return simd ? ftb8[k.sampler][k.compositor] : ftb[k.sampler][k.compositor];
 }
 
 vl_shell_loop vl_shells_loop(vl_loop_kind k)

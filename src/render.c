@@ -22,7 +22,11 @@ struct vl_renderer {
     vl_preint_scratch *preint_scratch;
     int preint_valid;           /* preint holds the table for tf_source at preint_step */
     double preint_step;
-    uint8_t *brick_empty;
+    uint8_t *brick_empty;       /* 1 where the brick is invisible under the current table */
+    uint8_t *brick_empty_prev;  /* the marks brick_skip was computed from */
+    uint8_t *brick_skip;        /* 0: visible; d > 0: every brick within d - 1 is invisible */
+    uint8_t *brick_scratch;
+    int brick_skip_valid;
     uint32_t *visible_prefix;   /* running count of visible table entries */
     vl_ray_fx *rays;            /* shells: every pixel's ray, laid out like accum */
     vl_shell_pixel *shell_state;
@@ -51,11 +55,16 @@ int vl_renderer_create(vl_renderer **out, const vl_volume *vol, uint32_t max_wid
     r->tf = vl_calloc(1, sizeof *r->tf);
     r->preint = vl_calloc((size_t)VL_PREINT_SIZE * VL_PREINT_SIZE, sizeof *r->preint);
     r->preint_scratch = vl_calloc(1, sizeof *r->preint_scratch);
-    r->brick_empty = vl_calloc((size_t)b.n[0] * b.n[1] * b.n[2], 1);
+    size_t bricks = (size_t)b.n[0] * b.n[1] * b.n[2];
+    r->brick_empty = vl_calloc(bricks, 1);
+    r->brick_empty_prev = vl_calloc(bricks, 1);
+    r->brick_skip = vl_calloc(bricks, 1);
+    r->brick_scratch = vl_calloc(bricks, 1);
     r->visible_prefix = vl_calloc(VL_TF_ENTRIES + 1, sizeof *r->visible_prefix);
     r->rays = vl_calloc(pixels, sizeof *r->rays);
     r->shell_state = vl_calloc(pixels, sizeof *r->shell_state);
     if (!r->accum || !r->tf || !r->preint || !r->preint_scratch || !r->brick_empty ||
+        !r->brick_empty_prev || !r->brick_skip || !r->brick_scratch ||
         !r->visible_prefix || !r->rays || !r->shell_state) {
         vl_renderer_destroy(r);
         return VL_ERR_NOMEM;
@@ -74,6 +83,9 @@ void vl_renderer_destroy(vl_renderer *r)
     vl_free(r->shell_state);
     vl_free(r->rays);
     vl_free(r->visible_prefix);
+    vl_free(r->brick_scratch);
+    vl_free(r->brick_skip);
+    vl_free(r->brick_empty_prev);
     vl_free(r->brick_empty);
     vl_free(r->preint_scratch);
     vl_free(r->preint);
@@ -110,32 +122,86 @@ static int visible_entry(const vl_tf_table *t, uint32_t i, vl_compositor m)
 }
 
 /*
+ * One pass of the Chebyshev distance transform along axis `axis`:
+ * out(x) = min over x' of max(|x - x'|, in(x')), capped at 255. Run on the 0/255 marks
+ * along x, then along y and z, it gives each brick's distance in bricks to the nearest
+ * visible one, exactly (the metric is a maximum over axes, so it separates).
+ */
+static void chebyshev_pass(uint8_t *out, const uint8_t *in, const uint32_t n[3], int axis)
+{
+    size_t stride[3] = {1, n[0], (size_t)n[0] * n[1]};
+    int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    uint32_t len = n[axis];
+    for (uint32_t j = 0; j < n[v]; j++)
+        for (uint32_t i = 0; i < n[u]; i++) {
+            const uint8_t *li = in + i * stride[u] + j * stride[v];
+            uint8_t *lo = out + i * stride[u] + j * stride[v];
+            for (uint32_t x = 0; x < len; x++) {
+                uint32_t best = li[x * stride[axis]];
+                /* a neighbour at distance rho can only do better while rho < best */
+                for (uint32_t rho = 1; rho < best && (x >= rho || x + rho < len); rho++) {
+                    uint32_t m = 255;
+                    if (x >= rho)
+                        m = li[(x - rho) * stride[axis]];
+                    if (x + rho < len && li[(x + rho) * stride[axis]] < m)
+                        m = li[(x + rho) * stride[axis]];
+                    uint32_t c = m > rho ? m : rho;
+                    if (c < best)
+                        best = c;
+                }
+                lo[x * stride[axis]] = (uint8_t)best;
+            }
+        }
+}
+
+/* brick_skip from brick_empty: 0 for a visible brick, else 1 + the number of bricks
+ * around it (in every direction) that are invisible too, at most 255. */
+static void skip_distances(vl_renderer *r, const uint32_t n[3])
+{
+    size_t count = (size_t)n[0] * n[1] * n[2];
+    for (size_t i = 0; i < count; i++)
+        r->brick_skip[i] = r->brick_empty[i] ? 255 : 0;
+    chebyshev_pass(r->brick_scratch, r->brick_skip, n, 0);
+    chebyshev_pass(r->brick_skip, r->brick_scratch, n, 1);
+    chebyshev_pass(r->brick_scratch, r->brick_skip, n, 2);
+    memcpy(r->brick_skip, r->brick_scratch, count);
+}
+
+/*
  * A brick is empty when every table entry its value range can reach is invisible: then
- * skipping its samples gives exactly the pixels that sampling them would. Recomputed every
- * frame (a few thousand bricks), so slices written since the last frame are covered.
- * Pre-integrated segments span two samples, so they never skip.
+ * skipping its samples gives exactly the pixels that sampling them would (an invisible
+ * sample changes neither colour nor transmittance, in every compositor). The marks are
+ * recomputed every frame (a few thousand bricks), so slices written since the last frame
+ * are covered; the distances only when a mark changed. Pre-integrated segments span two
+ * samples, so they never skip.
  */
 static void mark_empty_bricks(vl_renderer *r, vl_compositor m, int enabled)
 {
     vl_bricks b = vl_volume_bricks(r->vol);
     size_t n = (size_t)b.n[0] * b.n[1] * b.n[2];
-    r->ctx.brick_empty = r->brick_empty;
+    r->ctx.brick_skip = r->brick_skip;
     r->ctx.brick_stride_y = b.n[0];
     r->ctx.brick_stride_z = (size_t)b.n[0] * b.n[1];
     if (!enabled || m == VL_COMPOSITE_PREINT) {
         memset(r->brick_empty, 0, n);
+    } else {
+        uint32_t entries = m == VL_COMPOSITE_Q15_FAST ? VL_FAST_TF_ENTRIES : VL_TF_ENTRIES;
+        uint32_t shift = m == VL_COMPOSITE_Q15_FAST ? VL_FAST_TF_SHIFT : VL_TF_SHIFT;
+        r->visible_prefix[0] = 0;
+        for (uint32_t i = 0; i < entries; i++)
+            r->visible_prefix[i + 1] =
+                r->visible_prefix[i] + (uint32_t)visible_entry(r->tf, i, m);
+        uint32_t round = 1u << (shift - 1);
+        for (size_t i = 0; i < n; i++) {
+            uint32_t lo = (b.min_q16[i] + round) >> shift, hi = (b.max_q16[i] + round) >> shift;
+            r->brick_empty[i] = r->visible_prefix[hi + 1] == r->visible_prefix[lo];
+        }
+    }
+    if (r->brick_skip_valid && !memcmp(r->brick_empty, r->brick_empty_prev, n))
         return;
-    }
-    uint32_t entries = m == VL_COMPOSITE_Q15_FAST ? VL_FAST_TF_ENTRIES : VL_TF_ENTRIES;
-    uint32_t shift = m == VL_COMPOSITE_Q15_FAST ? VL_FAST_TF_SHIFT : VL_TF_SHIFT;
-    r->visible_prefix[0] = 0;
-    for (uint32_t i = 0; i < entries; i++)
-        r->visible_prefix[i + 1] = r->visible_prefix[i] + (uint32_t)visible_entry(r->tf, i, m);
-    uint32_t round = 1u << (shift - 1);
-    for (size_t i = 0; i < n; i++) {
-        uint32_t lo = (b.min_q16[i] + round) >> shift, hi = (b.max_q16[i] + round) >> shift;
-        r->brick_empty[i] = r->visible_prefix[hi + 1] == r->visible_prefix[lo];
-    }
+    skip_distances(r, b.n);
+    memcpy(r->brick_empty_prev, r->brick_empty, n);
+    r->brick_skip_valid = 1;
 }
 
 int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
@@ -179,6 +245,7 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
 
     vl_loop_kind kind;
     kind.back_to_front = rs->order == VL_BACK_TO_FRONT;
+    kind.simd = rs->simd;
     kind.sampler = rs->interpolation == VL_NEAREST ? VL_SAMPLE_NEAREST
                    : rs->precision == VL_PRECISION_FAST ? VL_SAMPLE_TRILINEAR_Q8
                                                          : VL_SAMPLE_TRILINEAR;
@@ -275,8 +342,12 @@ static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *
         ray->k0 = (int64_t)ka;
         to_index_q32(r, o, d, (ka + j) * h, ray->pos_q32);
         const double *sp = vl_volume_spacing(r->vol);
-        for (int a = 0; a < 3; a++)
+        for (int a = 0; a < 3; a++) {
             ray->step_q32[a] = to_q32(h * d[a] / sp[a]);
+            /* rounded down, and one less for the division's own rounding */
+            double ad = fabs((double)ray->step_q32[a]), q = ad ? 281474976710656.0 / ad : 0;
+            ray->run_r[a] = !ad || q >= 4294967296.0 ? 0xffffffffu : (uint32_t)q - (q >= 1);
+        }
     } else if (kb == ka - 1) {
         front_end = back_start = (ka + j - 0.5) * h; /* one cell boundary inside */
     } else {

@@ -28,6 +28,7 @@ void vl_scene_defaults(vl_scene *s)
     s->render.algorithm = VL_RAYCAST;
     s->render.precision = VL_PRECISION_HIGH;
     s->render.skip_empty = 1;
+    s->render.simd = 1;
 }
 
 const char *vl_format_name(vl_format f)

@@ -70,6 +70,7 @@ typedef struct {
     int jitter;                 /* interleaved 4x4 sample offsets against wood grain; default 0 */
     int preintegrated;          /* pre-integrated transfer function; default 0 */
     int skip_empty;             /* empty-space skipping by brick; default 1 */
+    int simd;                   /* SIMD sample path where the CPU has one; default 1 */
 } vl_scene_render;
 
 typedef struct {

@@ -5,6 +5,7 @@
 #include <string.h>
 #include "vl_test.h"
 #include "render.h"
+#include "raycast.h"
 
 #define W 53
 #define H 47
@@ -75,25 +76,30 @@ int main(void)
                 s.render.preintegrated = opt == 3;
                 s.render.algorithm = VL_RAYCAST;
                 s.render.skip_empty = 0;
+                s.render.simd = 0;
                 render(r, &s, base);
                 for (int alg = 0; alg < 2; alg++)
-                    for (int skip = 0; skip < 2; skip++) {
-                        if (!alg && !skip)
-                            continue;
-                        s.render.algorithm = alg ? VL_SHELLS : VL_RAYCAST;
-                        s.render.skip_empty = skip;
-                        render(r, &s, img);
-                        if (memcmp(base, img, sizeof img)) {
-                            fprintf(stderr, "differs: camera %d precision %d option %d shells %d skip %d\n",
-                                    cam, prec, opt, alg, skip);
-                            vl_test_failures++;
+                    for (int skip = 0; skip < 2; skip++)
+                        for (int simd = 0; simd < 2; simd++) {
+                            if (!alg && !skip && !simd)
+                                continue;
+                            s.render.algorithm = alg ? VL_SHELLS : VL_RAYCAST;
+                            s.render.skip_empty = skip;
+                            s.render.simd = simd;
+                            render(r, &s, img);
+                            if (memcmp(base, img, sizeof img)) {
+                                fprintf(stderr, "differs: camera %d precision %d option %d "
+                                        "shells %d skip %d simd %d\n",
+                                        cam, prec, opt, alg, skip, simd);
+                                vl_test_failures++;
+                            }
+                            compared++;
                         }
-                        compared++;
-                    }
                 for (size_t i = 0; i < W * H * 3; i++)
                     lit += base[i] > 0.05f;
             }
-    CHECK(compared == 3 * 3 * 4 * 3);
+    CHECK(compared == 3 * 3 * 4 * 7);
+    printf("SIMD sample path on this CPU: %s\n", vl_simd_available() ? "yes" : "no");
     CHECK(lit > 36 * W * H / 10); /* the comparisons are of real pictures, not blanks */
 
     /* Writing one slice updates its bricks: after changing slice 9, the bricks must equal
