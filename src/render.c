@@ -35,6 +35,12 @@ struct vl_renderer {
     vl_scene_render rs;
     uint32_t tile, tiles_x, tiles_y;
     double step_phys;
+    /* per-frame constants of the ray setup: reciprocals, and an orthographic camera's
+     * direction, whose step and clipping terms every ray shares */
+    double inv_spacing[3], inv_step, inv_vox_len;
+    double dir[3], inv_dir[3];
+    int64_t dir_step_q32[3];
+    uint32_t dir_run_r[3];
     vl_loop_ctx ctx;
     vl_ray_loop loop;
     vl_shell_loop shells;       /* non-NULL when the scene asks for shells */
@@ -93,6 +99,9 @@ void vl_renderer_destroy(vl_renderer *r)
     vl_free(r->accum);
     vl_free(r);
 }
+
+static void direction_terms(const vl_renderer *r, const double d[3], int64_t step_q32[3],
+                            uint32_t run_r[3], double inv_d[3]);
 
 static int same_transfer(const vl_scene_transfer *a, const vl_scene_transfer *b)
 {
@@ -222,6 +231,14 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
     r->tiles_x = (rs->width + rs->tile - 1) / rs->tile;
     r->tiles_y = (rs->height + rs->tile - 1) / rs->tile;
     r->step_phys = rs->step_vox * r->cam.vox_len;
+    const double *sp = vl_volume_spacing(r->vol);
+    for (int a = 0; a < 3; a++) {
+        r->inv_spacing[a] = 1.0 / sp[a];
+        r->dir[a] = r->cam.forward[a];
+    }
+    r->inv_step = 1.0 / r->step_phys;
+    r->inv_vox_len = 1.0 / r->cam.vox_len;
+    direction_terms(r, r->dir, r->dir_step_q32, r->dir_run_r, r->inv_dir);
 
     /* the transfer function speaks data units: slope * stored + intercept */
     vl_value_map map = vl_volume_map(r->vol);
@@ -289,19 +306,33 @@ static vl_accum *tile_accum(const vl_renderer *r, const vl_area *a)
     return r->accum + (size_t)a->y * r->rs.width + (size_t)a->x * a->height;
 }
 
+/* floor() and ceil() without a library call (exact: below 2^52 the conversion is exact,
+ * and beyond it every double is an integer already). */
+static double floor_fast(double x)
+{
+    if (!(x > -4503599627370496.0 && x < 4503599627370496.0))
+        return x;
+    double t = (double)(int64_t)x;
+    return t > x ? t - 1 : t;
+}
+
+static double ceil_fast(double x)
+{
+    return -floor_fast(-x);
+}
+
 static int64_t to_q32(double x)
 {
-    return (int64_t)floor(x * 4294967296.0 + 0.5);
+    return (int64_t)floor_fast(x * 4294967296.0 + 0.5);
 }
 
 /* Padded voxel-index coordinate of a physical point: voxel i's centre is at i + 1. */
 static void to_index_q32(const vl_renderer *r, const double o[3], const double d[3], double t,
                          int64_t out[3])
 {
-    const double *sp = vl_volume_spacing(r->vol);
     const uint32_t *dims = vl_volume_dims(r->vol);
     for (int a = 0; a < 3; a++) {
-        double u = (o[a] + t * d[a]) / sp[a] + 0.5;
+        double u = (o[a] + t * d[a]) * r->inv_spacing[a] + 0.5;
         /* the box spans [0.5, dims + 0.5]: rounding must not leave the padding */
         double hi = dims[a] + 0.5;
         u = u < 0.5 ? 0.5 : u > hi ? hi : u;
@@ -309,9 +340,9 @@ static void to_index_q32(const vl_renderer *r, const double o[3], const double d
     }
 }
 
-static uint32_t len_to_q16(double len_phys, double vox_len)
+static uint32_t len_to_q16(double len_phys, double inv_vox_len)
 {
-    double q = len_phys / vox_len * 65536.0 + 0.5;
+    double q = len_phys * inv_vox_len * 65536.0 + 0.5;
     return q < 1 ? 0 : q > 4294967295.0 ? 0xffffffffu : (uint32_t)q;
 }
 
@@ -322,18 +353,69 @@ static double jitter_offset(uint32_t px, uint32_t py)
     return (order[py & 3][px & 3] + 0.5) / 16.0;
 }
 
+/* What a ray needs of its direction: the step in Q32 with its run reciprocals (see
+ * vl_ray_fx), and 1 / d for clipping. */
+static void direction_terms(const vl_renderer *r, const double d[3], int64_t step_q32[3],
+                            uint32_t run_r[3], double inv_d[3])
+{
+    for (int a = 0; a < 3; a++) {
+        step_q32[a] = to_q32(r->step_phys * d[a] * r->inv_spacing[a]);
+        /* rounded down, and one less for the division's own rounding */
+        double ad = fabs((double)step_q32[a]), q = ad ? 281474976710656.0 / ad : 0;
+        run_r[a] = !ad || q >= 4294967296.0 ? 0xffffffffu : (uint32_t)q - (q >= 1);
+        inv_d[a] = d[a] != 0 ? 1.0 / d[a] : 0;
+    }
+}
+
+/* Clips o + t d (t >= t_min) to the volume's box, as vl_box_clip does, with 1 / d given. */
+static int clip_ray(const vl_renderer *r, const double o[3], const double d[3],
+                    const double inv_d[3], double *t_in, double *t_out)
+{
+    double lo = r->cam.t_min, hi = HUGE_VAL;
+    for (int i = 0; i < 3; i++) {
+        if (d[i] == 0) {
+            if (o[i] < 0 || o[i] > r->cam.box[i])
+                return 0;
+            continue;
+        }
+        double a = (0 - o[i]) * inv_d[i], b = (r->cam.box[i] - o[i]) * inv_d[i];
+        if (a > b) {
+            double t = a;
+            a = b;
+            b = t;
+        }
+        lo = a > lo ? a : lo;
+        hi = b < hi ? b : hi;
+    }
+    if (!(hi > lo))
+        return 0;
+    *t_in = lo;
+    *t_out = hi;
+    return 1;
+}
+
 /* Splits pixel (px, py)'s ray into partial and interior segments. 0 if it misses. */
 static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *ray)
 {
-    double o[3], d[3], t_in, t_out;
+    double o[3], d[3], t_in, t_out, inv_d[3];
+    int64_t step_q32[3];
+    uint32_t run_r[3];
     vl_camera_ray(&r->cam, px, py, o, d);
     memset(ray, 0, sizeof *ray);
-    if (!vl_box_clip(r->cam.box, o, d, r->cam.t_min, &t_in, &t_out))
+    if (r->cam.projection == VL_ORTHOGRAPHIC) {
+        memcpy(step_q32, r->dir_step_q32, sizeof step_q32);
+        memcpy(run_r, r->dir_run_r, sizeof run_r);
+        memcpy(inv_d, r->inv_dir, sizeof inv_d);
+    } else {
+        direction_terms(r, d, step_q32, run_r, inv_d);
+    }
+    if (!clip_ray(r, o, d, inv_d, &t_in, &t_out))
         return 0;
     double h = r->step_phys, j = r->rs.jitter ? jitter_offset(px, py) : 0.0;
     /* interior samples k sit at (k + j) h and own [(k + j - 1/2) h, (k + j + 1/2) h],
      * entirely inside [t_in, t_out] */
-    double ka = ceil(t_in / h - j + 0.5), kb = floor(t_out / h - j - 0.5);
+    double ka = ceil_fast(t_in * r->inv_step - j + 0.5);
+    double kb = floor_fast(t_out * r->inv_step - j - 0.5);
     double front_end, back_start;
     if (kb >= ka) {
         front_end = (ka + j - 0.5) * h;
@@ -341,13 +423,8 @@ static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *
         ray->n = (uint32_t)(kb - ka + 1);
         ray->k0 = (int64_t)ka;
         to_index_q32(r, o, d, (ka + j) * h, ray->pos_q32);
-        const double *sp = vl_volume_spacing(r->vol);
-        for (int a = 0; a < 3; a++) {
-            ray->step_q32[a] = to_q32(h * d[a] / sp[a]);
-            /* rounded down, and one less for the division's own rounding */
-            double ad = fabs((double)ray->step_q32[a]), q = ad ? 281474976710656.0 / ad : 0;
-            ray->run_r[a] = !ad || q >= 4294967296.0 ? 0xffffffffu : (uint32_t)q - (q >= 1);
-        }
+        memcpy(ray->step_q32, step_q32, sizeof step_q32);
+        memcpy(ray->run_r, run_r, sizeof run_r);
     } else if (kb == ka - 1) {
         front_end = back_start = (ka + j - 0.5) * h; /* one cell boundary inside */
     } else {
@@ -357,8 +434,8 @@ static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *
         front_end = t_out;
     if (back_start < t_in)
         back_start = t_in;
-    ray->end_len_q16[0] = len_to_q16(front_end - t_in, r->cam.vox_len);
-    ray->end_len_q16[1] = len_to_q16(t_out - back_start, r->cam.vox_len);
+    ray->end_len_q16[0] = len_to_q16(front_end - t_in, r->inv_vox_len);
+    ray->end_len_q16[1] = len_to_q16(t_out - back_start, r->inv_vox_len);
     to_index_q32(r, o, d, 0.5 * (t_in + front_end), ray->end_pos_q32[0]);
     to_index_q32(r, o, d, 0.5 * (back_start + t_out), ray->end_pos_q32[1]);
     return 1;
