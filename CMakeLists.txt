@@ -29,15 +29,14 @@ target_include_directories(voxlum_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(voxlum_core PUBLIC m)
 # The files that hold the per-sample path are integer-only. On aarch64 they are built a
 # second time without floating-point or SIMD registers (-mgeneral-regs-only), so any float
-# that creeps in fails the build. That build leaves out the four-lane shells path, whose
-# integer vectors live in the same NEON registers as floats; it runs the same integer
-# arithmetic as the scalar loops, and the tests require the same bits from both.
+# that creeps in fails the build. (The SIMD sample path is x86-64 AVX2 only, chosen at run
+# time; it runs the same integer arithmetic as the scalar loops, and the tests require the
+# same bits from both.)
 set(VL_SAMPLE_PATH_SOURCES ${CMAKE_SOURCE_DIR}/src/raycast_loops.c ${CMAKE_SOURCE_DIR}/src/fixed.c)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64")
   add_library(voxlum_integer_only OBJECT ${VL_SAMPLE_PATH_SOURCES})
   target_include_directories(voxlum_integer_only PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_compile_options(voxlum_integer_only PRIVATE -mgeneral-regs-only)
-  target_compile_definitions(voxlum_integer_only PRIVATE VL_SHELLS_SIMD=0)
   add_dependencies(voxlum_core voxlum_integer_only)
 endif()
 

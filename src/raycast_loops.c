@@ -57,59 +57,6 @@ ALWAYS_INLINE int in_empty_brick(const vl_loop_ctx *ctx, const int64_t p[3])
     return brick_skip(ctx, p) != 0;
 }
 
-/* Building with -DVL_SHELLS_SIMD=0 leaves out the four-lane shells path (the aarch64
- * integer-only proof build does; tests compare the paths). */
-#ifndef VL_SHELLS_SIMD
-#define VL_SHELLS_SIMD 1
-#endif
-
-#if VL_SHELLS_SIMD
-/*
- * Four samples at once: the gathers are scalar, the seven lerps run on four lanes (GCC
- * vector extensions: SSE2 on x86-64, NEON on ARM, plain code elsewhere). The lanes do
- * exactly the scalar sample()'s integer arithmetic, so the results are the same bits.
- */
-typedef int32_t v4i __attribute__((vector_size(16)));
-
-ALWAYS_INLINE v4i lerp4_q15(v4i a, v4i b, v4i w)
-{
-    return a + (((b - a) * w + VL_ROUND_NEAREST_Q15) >> 15);
-}
-
-ALWAYS_INLINE v4i lerp4_q8(v4i a, v4i b, v4i w)
-{
-    return a + (((b - a) * w + 128) >> 8);
-}
-
-ALWAYS_INLINE v4i sample4(const vl_voxels *v, const int64_t *p[4], vl_sampler s)
-{
-    int32_t c[8][4], w[3][4];
-    size_t sy = v->stride_y;
-    int sh = s == VL_SAMPLE_TRILINEAR_Q8 ? 24 : VL_WEIGHT_SHIFT;
-    int32_t mask = s == VL_SAMPLE_TRILINEAR_Q8 ? 0xff : 0x7fff;
-    for (int l = 0; l < 4; l++) {
-        size_t ix = (size_t)(p[l][0] >> 32), iy = (size_t)(p[l][1] >> 32), iz = (size_t)(p[l][2] >> 32);
-        const uint16_t *a = v->q16 + ix + iy * sy + iz * v->stride_z, *b = a + v->stride_z;
-        c[0][l] = a[0], c[1][l] = a[1], c[2][l] = a[sy], c[3][l] = a[sy + 1];
-        c[4][l] = b[0], c[5][l] = b[1], c[6][l] = b[sy], c[7][l] = b[sy + 1];
-        for (int k = 0; k < 3; k++)
-            w[k][l] = (int32_t)((uint64_t)p[l][k] >> sh) & mask;
-    }
-    v4i x[8], wx, wy, wz;
-    for (int k = 0; k < 8; k++)
-        memcpy(&x[k], c[k], sizeof x[k]);
-    memcpy(&wx, w[0], sizeof wx);
-    memcpy(&wy, w[1], sizeof wy);
-    memcpy(&wz, w[2], sizeof wz);
-    if (s == VL_SAMPLE_TRILINEAR_Q8)
-        return lerp4_q8(lerp4_q8(lerp4_q8(x[0], x[1], wx), lerp4_q8(x[2], x[3], wx), wy),
-                        lerp4_q8(lerp4_q8(x[4], x[5], wx), lerp4_q8(x[6], x[7], wx), wy), wz);
-    return lerp4_q15(lerp4_q15(lerp4_q15(x[0], x[1], wx), lerp4_q15(x[2], x[3], wx), wy),
-                     lerp4_q15(lerp4_q15(x[4], x[5], wx), lerp4_q15(x[6], x[7], wx), wy), wz);
-}
-
-#endif
-
 /*
  * Runs of samples inside a box of bricks. For a ray, `flip` turns a position's offset in
  * its brick into the distance to the brick's far face along the ray on each axis
@@ -427,6 +374,41 @@ ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const
     return 0;
 }
 
+/*
+ * One step of a front-to-back ray at p with `left` interior samples to go (and T above
+ * the stop level): a run of samples in empty bricks skipped at once, or up to VL_CHUNK
+ * samples composited (eight by SIMD where there is a path, stopping after the sample
+ * that makes the ray opaque). Returns how many samples it passed; p follows.
+ */
+ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3],
+                                const int64_t d[3], const run_axes *ra, const chunk_steps *cs,
+                                uint32_t left, uint32_t stop, uint64_t *taken, vl_sampler sm,
+                                vl_compositor m, int simd)
+{
+    uint32_t e = brick_skip(ctx, p);
+    if (e) {
+        uint32_t k = run_length(p, ra, e, left);
+        jump(p, d, k);
+        return k;
+    }
+    uint32_t q[VL_CHUNK], j = 0;
+    if (left >= VL_CHUNK && chunk_values(ctx, p, cs, sm, simd, q)) {
+        while (j < VL_CHUNK) {
+            interior(ctx, s, q[j++], 0, m);
+            if (s->t <= stop)
+                break;
+        }
+        jump(p, d, j);
+    } else {
+        for (uint32_t end = left < VL_CHUNK ? left : VL_CHUNK; j < end && s->t > stop; j++) {
+            interior(ctx, s, sample(&ctx->vox, p, sm), 0, m);
+            advance(p, d);
+        }
+    }
+    *taken += j;
+    return j;
+}
+
 ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_accum *acc,
                                vl_sampler sm, vl_compositor m, int simd)
 {
@@ -455,34 +437,10 @@ ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
         chunk_steps cs;
         if (simd)
             chunk_setup(&cs, d);
-        for (uint32_t i = 0; i < ray->n && s.t > stop;) {
-            uint32_t e = brick_skip(ctx, p);
-            if (e) {
-                uint32_t k = run_length(p, &ra, e, ray->n - i);
-                jump(p, d, k);
-                i += k;
-                continue;
-            }
-            uint32_t q[VL_CHUNK];
-            if (ray->n - i >= VL_CHUNK && chunk_values(ctx, p, &cs, sm, simd, q)) {
-                uint32_t j = 0;
-                while (j < VL_CHUNK) {
-                    interior(ctx, &s, q[j++], 0, m);
-                    if (s.t <= stop)
-                        break;
-                }
-                taken += j;
-                jump(p, d, j);
-                i += j;
-                continue;
-            }
-            for (uint32_t end = ray->n - i < VL_CHUNK ? ray->n : i + VL_CHUNK;
-                 i < end && s.t > stop; i++) {
-                interior(ctx, &s, sample(&ctx->vox, p, sm), 0, m);
-                taken++;
-                advance(p, d);
-            }
-        }
+        uint64_t t64 = 0;
+        for (uint32_t i = 0; i < ray->n && s.t > stop;)
+            i += ray_step(ctx, &s, p, d, &ra, &cs, ray->n - i, stop, &t64, sm, m, simd);
+        taken += (uint32_t)t64;
     }
     if (ray->end_len_q16[1] && s.t > stop) {
         partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], 0, m);
@@ -558,49 +516,27 @@ static void sort_by_k0(uint32_t *idx, uint32_t n, const vl_ray_fx *rays)
         }
 }
 
-/*
- * The k-th samples of all rays lie on one sphere around the eye (a plane, orthographic):
- * the loop runs over shells, and within a shell over the pixels whose rays have a sample
- * there. Each pixel sees its samples in the same order and through the same arithmetic as
- * in ray_ftb, so the image is bit for bit the ray caster's. The tile stops as soon as no
- * pixel is left that is not opaque or finished.
- */
-/* One interior sample of an active pixel whose value is known; 1 when the pixel is done. */
-ALWAYS_INLINE int shell_step(const vl_loop_ctx *ctx, vl_shell_pixel *px, const int64_t d[3],
-                             uint32_t q16, uint32_t stop, vl_compositor m)
+/* The first partial segment of every pixel, and its state before the interior samples;
+ * the pixels with samples to take go into order[], sorted by the shell they enter at. */
+ALWAYS_INLINE uint32_t shells_start(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
+                                    vl_shell_pixel *st, uint32_t *order, uint64_t *taken,
+                                    vl_sampler sm, vl_compositor m)
 {
-    state s = {px->t, {px->c[0], px->c[1], px->c[2]}};
-    interior(ctx, &s, q16, 0, m);
-    advance(px->p_q32, d);
-    px->t = s.t;
-    px->c[0] = s.c[0];
-    px->c[1] = s.c[1];
-    px->c[2] = s.c[2];
-    return --px->left == 0 || s.t <= stop;
-}
-
-ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
-                                  vl_shell_pixel *st, vl_accum *acc, vl_sampler sm,
-                                  vl_compositor m, int simd)
-{
-    uint64_t taken = 0;
-    uint32_t stop = t_stop(ctx, m);
-    /* acc is free until the end: it holds the pixels in the order their first shell
-     * comes, and the list of pixels taking samples now (16 bytes per pixel, 8 used) */
-    uint32_t *order = (uint32_t *)(void *)acc, *active = order + n, n_order = 0, n_active = 0;
+    uint32_t stop = t_stop(ctx, m), n_order = 0;
     for (uint32_t i = 0; i < n; i++) {
         state s;
         const vl_ray_fx *ray = &rays[i];
         start(ctx, &s, 0, m);
         if (ray->end_len_q16[0]) {
             partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], 0, m);
-            taken++;
+            (*taken)++;
         }
         st[i].t = s.t;
         for (int c = 0; c < 3; c++)
             st[i].c[c] = s.c[c];
         for (int a = 0; a < 3; a++)
             st[i].p_q32[a] = ray->pos_q32[a];
+        st[i].k = ray->k0;
         st[i].left = s.t > stop ? ray->n : 0;
         if (st[i].left) {
             if (m == VL_COMPOSITE_PREINT) {
@@ -612,92 +548,102 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
         }
     }
     sort_by_k0(order, n_order, rays);
-    uint32_t next = 0;
-    int64_t k = n_order ? rays[order[0]].k0 : 0;
-    while (next < n_order || n_active) {
-        if (!n_active)
-            k = rays[order[next]].k0; /* nothing in between: go straight to the next entry */
-        while (next < n_order && rays[order[next]].k0 == k)
-            active[n_active++] = order[next++];
-        uint32_t j = 0;
-#if VL_SHELLS_SIMD
-        if (simd && m != VL_COMPOSITE_PREINT && sm != VL_SAMPLE_NEAREST) {
-            /* groups of four lanes; finished pixels leave the list after the group */
-            for (; j + 4 <= n_active; j += 4) {
-                const int64_t *p[4];
-                int empty = 1;
-                for (int l = 0; l < 4; l++) {
-                    p[l] = st[active[j + l]].p_q32;
-                    empty &= in_empty_brick(ctx, p[l]);
-                }
-                v4i q = empty ? (v4i){0, 0, 0, 0} : sample4(&ctx->vox, p, sm);
-                int done[4];
-                for (int l = 0; l < 4; l++) {
-                    uint32_t i = active[j + l];
-                    vl_shell_pixel *px = &st[i];
-                    /* a sample in an empty brick changes nothing: skip it exactly as the
-                     * scalar loop does */
-                    if (in_empty_brick(ctx, px->p_q32)) {
-                        advance(px->p_q32, rays[i].step_q32);
-                        done[l] = --px->left == 0;
-                        continue;
-                    }
-                    done[l] = shell_step(ctx, px, rays[i].step_q32, (uint32_t)q[l], stop, m);
-                    taken++;
-                }
-                /* Highest lane first, so that a lane moved within the group is one already
-                 * processed. A pixel moved in from the end misses this shell's pass and
-                 * takes its sample in the next: its own samples keep their order, which is
-                 * all the result depends on. */
-                for (int l = 3; l >= 0; l--)
-                    if (done[l]) {
-                        st[active[j + l]].left = 0;
-                        active[j + l] = active[--n_active];
-                    }
-            }
-        }
-#else
-        (void)simd;
-#endif
-        for (; j < n_active; j++) {
-            uint32_t i = active[j];
-            vl_shell_pixel *px = &st[i];
-            int done;
-            if (m == VL_COMPOSITE_PREINT) {
-                state s = {px->t, {px->c[0], px->c[1], px->c[2]}};
-                advance(px->p_q32, rays[i].step_q32);
-                uint32_t back = sample(&ctx->vox, px->p_q32, sm);
-                segment(ctx, &s, px->front, back, 0);
-                px->front = back;
-                px->t = s.t;
-                for (int c = 0; c < 3; c++)
-                    px->c[c] = s.c[c];
-                done = --px->left == 0 || s.t <= stop;
-                taken++;
-            } else if (in_empty_brick(ctx, px->p_q32)) {
-                advance(px->p_q32, rays[i].step_q32); /* changes nothing: skip exactly */
-                done = --px->left == 0;
-            } else {
-                done = shell_step(ctx, px, rays[i].step_q32, sample(&ctx->vox, px->p_q32, sm),
-                                  stop, m);
-                taken++;
-            }
-            if (done) {
-                px->left = 0;
-                active[j--] = active[--n_active];
-            }
-        }
-        k++;
-    }
+    return n_order;
+}
+
+/* The last partial segment of every pixel, and its colour into acc. */
+ALWAYS_INLINE void shells_finish(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
+                                 const vl_shell_pixel *st, vl_accum *acc, uint64_t *taken,
+                                 vl_sampler sm, vl_compositor m)
+{
+    uint32_t stop = t_stop(ctx, m);
     for (uint32_t i = 0; i < n; i++) {
         const vl_ray_fx *ray = &rays[i];
         state s = {st[i].t, {st[i].c[0], st[i].c[1], st[i].c[2]}};
         if (ray->end_len_q16[1] && s.t > stop) {
             partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], 0, m);
-            taken++;
+            (*taken)++;
         }
         finish(ctx, &s, &acc[i], 0, m);
     }
+}
+
+/*
+ * The k-th samples of all rays lie on one sphere around the eye (a plane, orthographic).
+ * The loop runs over the shells front to back, VL_CHUNK of them at a time: in each pass
+ * every pixel of the tile whose next sample lies on those shells takes its step there
+ * (eight samples, or a jump over empty bricks, which can put it several passes ahead),
+ * and the tile's accumulators hold each pixel's brightness between passes. So the tile
+ * reads the volume one slab of shells after the other. Each pixel sees its samples in
+ * the same order, through the same steps and arithmetic as in ray_ftb, so the image is
+ * bit for bit the ray caster's. The tile stops as soon as every pixel is opaque or done.
+ */
+ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
+                                  vl_shell_pixel *st, vl_accum *acc, vl_sampler sm,
+                                  vl_compositor m, int simd)
+{
+    uint64_t taken = 0;
+    uint32_t stop = t_stop(ctx, m);
+    /* acc is free until the end: it holds the pixels in the order their first shell
+     * comes, and the list of pixels taking samples now (16 bytes per pixel, 8 used) */
+    uint32_t *order = (uint32_t *)(void *)acc, *active = order + n, n_active = 0;
+    uint32_t n_order = shells_start(ctx, rays, n, st, order, &taken, sm, m), next = 0;
+    chunk_steps cs;
+    const int64_t *cs_d = NULL; /* the step cs was made for (one for all, orthographic) */
+    int64_t k = n_order ? rays[order[0]].k0 : 0;
+    while (next < n_order || n_active) {
+        if (!n_active && rays[order[next]].k0 > k)
+            k = rays[order[next]].k0; /* nothing in between: go straight to the next entry */
+        while (next < n_order && rays[order[next]].k0 < k + VL_CHUNK)
+            active[n_active++] = order[next++];
+        int64_t soonest = INT64_MAX;
+        for (uint32_t j = 0; j < n_active; j++) {
+            uint32_t i = active[j];
+            vl_shell_pixel *px = &st[i];
+            if (px->k >= k + VL_CHUNK) {
+                soonest = px->k < soonest ? px->k : soonest;
+                continue;
+            }
+            const int64_t *d = rays[i].step_q32;
+            int done;
+            state s = {px->t, {px->c[0], px->c[1], px->c[2]}};
+            if (m == VL_COMPOSITE_PREINT) {
+                /* pre-integrated segments span two samples: one shell at a time, no skipping */
+                advance(px->p_q32, d);
+                uint32_t back = sample(&ctx->vox, px->p_q32, sm);
+                segment(ctx, &s, px->front, back, 0);
+                px->front = back;
+                taken++;
+                px->k++;
+                done = --px->left == 0 || s.t <= stop;
+            } else {
+                if (simd && (!cs_d || memcmp(cs_d, d, sizeof rays[i].step_q32))) {
+                    chunk_setup(&cs, d);
+                    cs_d = d;
+                }
+                run_axes ra = run_setup(&rays[i], d);
+                uint32_t passed = ray_step(ctx, &s, px->p_q32, d, &ra, &cs, px->left, stop,
+                                           &taken, sm, m, simd);
+                px->k += passed;
+                px->left -= passed;
+                done = px->left == 0 || s.t <= stop;
+            }
+            px->t = s.t;
+            for (int c = 0; c < 3; c++)
+                px->c[c] = s.c[c];
+            if (done) {
+                px->left = 0;
+                active[j--] = active[--n_active];
+            } else {
+                soonest = px->k < soonest ? px->k : soonest;
+            }
+        }
+        k += VL_CHUNK;
+        /* every pixel jumped ahead: go on where the first of them is due */
+        if (n_active && soonest > k && (next == n_order || rays[order[next]].k0 > soonest))
+            k = soonest;
+    }
+    shells_finish(ctx, rays, n, st, acc, &taken, sm, m);
     return taken;
 }
 
@@ -722,7 +668,12 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
     static uint64_t shells_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,     \
                                               uint32_t n, vl_shell_pixel *st, vl_accum *a)   \
     {                                                                                        \
-        return shells_ftb(c, r, n, st, a, SM, M, VL_SHELLS_SIMD);                                            \
+        return shells_ftb(c, r, n, st, a, SM, M, 0);                                         \
+    }                                                                                        \
+    static uint64_t shells8_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,    \
+                                               uint32_t n, vl_shell_pixel *st, vl_accum *a)  \
+    {                                                                                        \
+        return shells_ftb(c, r, n, st, a, SM, M, 1);                                         \
     }
 
 #define FOR_COMPOSITORS(SM, SMNAME)                      \
@@ -764,7 +715,11 @@ vl_ray_loop vl_raycast_loop(vl_loop_kind k)
 vl_shell_loop vl_shells_loop(vl_loop_kind k)
 {
     static const vl_shell_loop shells[3][4] = {ROW(shells, tri), ROW(shells, tri8), ROW(shells, near)};
+    static const vl_shell_loop shells8[3][4] = {ROW(shells8, tri), ROW(shells8, tri8),
+                                                ROW(shells8, near)};
     if (k.back_to_front || (unsigned)k.sampler > 2 || (unsigned)k.compositor > 3)
         return NULL;
-    return shells[k.sampler][k.compositor];
+    int simd = k.simd && k.compositor != VL_COMPOSITE_PREINT && k.sampler != VL_SAMPLE_NEAREST &&
+               vl_simd_available();
+    return simd ? shells8[k.sampler][k.compositor] : shells[k.sampler][k.compositor];
 }
