@@ -96,9 +96,10 @@ json_get() {
 }
 
 # ---- cost per sample -------------------------------------------------------------------
-# Instructions (callgrind Ir, inclusive) of the sample-loop functions, ftb_*, ftb8_*, shells_* and
-# shells8_* in src/raycast_loops.c (inclusive: with the SIMD sampler they call), over the warm-up and the one timed frame, divided
-# by the samples of those two frames ("samples" below counts both frames).
+# Instructions (callgrind Ir, inclusive, so with the SIMD sampler they call) of the
+# sample-loop functions ftb_*, ftb8_*, shells_* and shells8_* in src/raycast_loops.c,
+# over the warm-up and the one timed frame, divided by the samples of those two frames
+# ("samples" below counts both frames).
 if [ "$MODE" = cost ]; then
     W_COST=${W_COST:-128}
     for v in shells_256x256x256; do
