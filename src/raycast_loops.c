@@ -52,11 +52,6 @@ ALWAYS_INLINE uint32_t brick_skip(const vl_loop_ctx *ctx, const int64_t p[3])
     return ctx->brick_skip[b];
 }
 
-ALWAYS_INLINE int in_empty_brick(const vl_loop_ctx *ctx, const int64_t p[3])
-{
-    return brick_skip(ctx, p) != 0;
-}
-
 /*
  * Runs of samples inside a box of bricks. For a ray, `flip` turns a position's offset in
  * its brick into the distance to the brick's far face along the ray on each axis
