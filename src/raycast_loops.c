@@ -347,6 +347,13 @@ ALWAYS_INLINE void retreat(int64_t p[3], const int64_t d[3])
     p[2] -= d[2];
 }
 
+/* Whether a ray has the partial segment e (0 front, 1 back) and it can be visible: one
+ * lying in an invisible brick changes nothing, like any sample there. */
+ALWAYS_INLINE int end_visible(const vl_loop_ctx *ctx, const vl_ray_fx *ray, int e)
+{
+    return ray->end_len_q16[e] && !brick_skip(ctx, ray->end_pos_q32[e]);
+}
+
 /* ---- one ray at a time -------------------------------------------------------------- */
 
 /* Eight samples from p on, by AVX2 (when simd is set and the sampler has such a path:
@@ -410,7 +417,7 @@ ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
     state s;
     uint32_t taken = 0, stop = t_stop(ctx, m);
     start(ctx, &s, 0, m);
-    if (ray->end_len_q16[0]) {
+    if (end_visible(ctx, ray, 0)) {
         partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], 0, m);
         taken++;
     }
@@ -437,7 +444,7 @@ ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
             i += ray_step(ctx, &s, p, d, &ra, &cs, ray->n - i, stop, &t64, sm, m, simd);
         taken += (uint32_t)t64;
     }
-    if (ray->end_len_q16[1] && s.t > stop) {
+    if (end_visible(ctx, ray, 1) && s.t > stop) {
         partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], 0, m);
         taken++;
     }
@@ -451,7 +458,7 @@ ALWAYS_INLINE uint32_t ray_btf(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
     state s;
     uint32_t taken = 0;
     start(ctx, &s, 1, m);
-    if (ray->end_len_q16[1]) {
+    if (end_visible(ctx, ray, 1)) {
         partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], 1, m);
         taken++;
     }
@@ -487,7 +494,7 @@ ALWAYS_INLINE uint32_t ray_btf(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
             }
         }
     }
-    if (ray->end_len_q16[0]) {
+    if (end_visible(ctx, ray, 0)) {
         partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], 1, m);
         taken++;
     }
@@ -522,7 +529,7 @@ ALWAYS_INLINE uint32_t shells_start(const vl_loop_ctx *ctx, const vl_ray_fx *ray
         state s;
         const vl_ray_fx *ray = &rays[i];
         start(ctx, &s, 0, m);
-        if (ray->end_len_q16[0]) {
+        if (end_visible(ctx, ray, 0)) {
             partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], 0, m);
             (*taken)++;
         }
@@ -555,7 +562,7 @@ ALWAYS_INLINE void shells_finish(const vl_loop_ctx *ctx, const vl_ray_fx *rays, 
     for (uint32_t i = 0; i < n; i++) {
         const vl_ray_fx *ray = &rays[i];
         state s = {st[i].t, {st[i].c[0], st[i].c[1], st[i].c[2]}};
-        if (ray->end_len_q16[1] && s.t > stop) {
+        if (end_visible(ctx, ray, 1) && s.t > stop) {
             partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], 0, m);
             (*taken)++;
         }
