@@ -88,8 +88,8 @@ int vl_volume_create(vl_volume **out, const uint32_t dims[3], const double spaci
         goto fail_voxels;
     size_t n_bricks = 1;
     for (int i = 0; i < 3; i++) {
-        /* padded indices 0 .. dims + 1, bricks start every 8 */
-        v->bricks[i] = (dims[i] + 1) / 8 + 1;
+        /* padded indices 0 .. dims + 1, bricks start every 1 << VL_BRICK_SHIFT */
+        v->bricks[i] = ((dims[i] + 1) >> VL_BRICK_SHIFT) + 1;
         n_bricks *= v->bricks[i];
     }
     v->brick_min = vl_calloc(n_bricks, sizeof *v->brick_min);
