@@ -65,6 +65,7 @@ typedef struct {
     vl_sampler sampler;
     vl_compositor compositor;
     int simd;                   /* use a SIMD path where the CPU has one (same bits) */
+    int grey;                   /* the table's three colour channels are equal everywhere */
 } vl_loop_kind;
 
 /* Whether this CPU has the SIMD sample path (x86-64 with AVX2). */

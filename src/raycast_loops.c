@@ -212,6 +212,11 @@ typedef struct {
     uint32_t t, c[3];
 } state;
 
+/* How a ray composites: back to front, and whether the table is grey (all three colour
+ * channels equal everywhere: then one is computed and copied, the same bits). */
+#define BTF 1
+#define GREY 2
+
 ALWAYS_INLINE uint32_t one(vl_compositor m)
 {
     return m == VL_COMPOSITE_Q15 || m == VL_COMPOSITE_Q15_FAST ? VL_ONE_Q15U : VL_ONE_Q30;
@@ -223,18 +228,20 @@ ALWAYS_INLINE int is_q15(vl_compositor m)
 }
 
 /* Q30: front to back C += T (a c); T *= 1 - a. Back to front B = (a c) + (1 - a) B. */
-ALWAYS_INLINE void blend_q30(state *s, uint32_t alpha, const uint32_t ca[3], int btf)
+ALWAYS_INLINE void blend_q30(state *s, uint32_t alpha, const uint32_t ca[3], int f)
 {
     uint32_t keep = VL_ONE_Q30 - alpha;
     /* written out per channel so that the state stays in registers */
-    if (btf) {
+    if (f & BTF) {
         s->c[0] = vl_mul_q30(s->c[0], keep) + ca[0];
         s->c[1] = vl_mul_q30(s->c[1], keep) + ca[1];
         s->c[2] = vl_mul_q30(s->c[2], keep) + ca[2];
     } else {
         s->c[0] += vl_mul_q30(s->t, ca[0]);
-        s->c[1] += vl_mul_q30(s->t, ca[1]);
-        s->c[2] += vl_mul_q30(s->t, ca[2]);
+        if (!(f & GREY)) {
+            s->c[1] += vl_mul_q30(s->t, ca[1]);
+            s->c[2] += vl_mul_q30(s->t, ca[2]);
+        }
     }
     s->t = vl_mul_q30(s->t, keep);
 }
@@ -245,10 +252,10 @@ ALWAYS_INLINE void blend_q30(state *s, uint32_t alpha, const uint32_t ca[3], int
  * exceed 1 - T, so no rounding can saturate or wrap it. Back to front, one rounding
  * of (1 - a) B + a c, which cannot exceed 1 either.
  */
-ALWAYS_INLINE void blend_q15(state *s, uint32_t alpha, const uint32_t c[3], int btf)
+ALWAYS_INLINE void blend_q15(state *s, uint32_t alpha, const uint32_t c[3], int f)
 {
     uint32_t keep = VL_ONE_Q15U - alpha;
-    if (btf) {
+    if (f & BTF) {
         s->c[0] = (s->c[0] * keep + c[0] * alpha + VL_ROUND_NEAREST_Q15U) >> 15;
         s->c[1] = (s->c[1] * keep + c[1] * alpha + VL_ROUND_NEAREST_Q15U) >> 15;
         s->c[2] = (s->c[2] * keep + c[2] * alpha + VL_ROUND_NEAREST_Q15U) >> 15;
@@ -256,8 +263,10 @@ ALWAYS_INLINE void blend_q15(state *s, uint32_t alpha, const uint32_t c[3], int 
     }
     uint32_t t = (s->t * keep + VL_ROUND_NEAREST_Q15U) >> 15, lost = s->t - t;
     s->c[0] += lost * c[0];
-    s->c[1] += lost * c[1];
-    s->c[2] += lost * c[2];
+    if (!(f & GREY)) {
+        s->c[1] += lost * c[1];
+        s->c[2] += lost * c[2];
+    }
     s->t = t;
 }
 
@@ -290,23 +299,25 @@ ALWAYS_INLINE void segment(const vl_loop_ctx *ctx, state *s, uint32_t front, uin
 
 /* A partial segment: opacity from the extinction and the true length. */
 ALWAYS_INLINE void partial(const vl_loop_ctx *ctx, state *s, uint32_t q16, uint32_t len_q16,
-                           int btf, vl_compositor m)
+                           int f, vl_compositor m)
 {
     const vl_tf_rho_entry *e = &ctx->tf->rho[(q16 + VL_TF_ROUND) >> VL_TF_SHIFT];
-    uint32_t alpha = vl_segment_alpha_q30(e->rho_q40, len_q16), col[3];
+    uint32_t alpha = vl_segment_alpha_q30(e->rho_q40, len_q16), col[3] = {0, 0, 0};
+    int channels = f & GREY ? 1 : 3;
     if (is_q15(m)) {
-        for (int c = 0; c < 3; c++)
+        for (int c = 0; c < channels; c++)
             col[c] = (e->c_q30[c] + VL_ROUND_NEAREST_Q15U) >> 15;
-        blend_q15(s, (alpha + VL_ROUND_NEAREST_Q15U) >> 15, col, btf);
+        blend_q15(s, (alpha + VL_ROUND_NEAREST_Q15U) >> 15, col, f);
         return;
     }
-    for (int c = 0; c < 3; c++)
+    for (int c = 0; c < channels; c++)
         col[c] = vl_mul_q30(e->c_q30[c], alpha);
-    blend_q30(s, alpha, col, btf);
+    blend_q30(s, alpha, col, f);
 }
 
-ALWAYS_INLINE void start(const vl_loop_ctx *ctx, state *s, int btf, vl_compositor m)
+ALWAYS_INLINE void start(const vl_loop_ctx *ctx, state *s, int f, vl_compositor m)
 {
+    int btf = f & BTF;
     s->t = one(m);
     for (int c = 0; c < 3; c++) {
         uint32_t bg = ctx->background_q30[c];
@@ -316,13 +327,14 @@ ALWAYS_INLINE void start(const vl_loop_ctx *ctx, state *s, int btf, vl_composito
 
 /* To the framebuffer's Q30, with the background behind a front-to-back ray. Q15 front
  * to back already sums its colour in Q30. */
-ALWAYS_INLINE void finish(const vl_loop_ctx *ctx, const state *s, vl_accum *acc, int btf,
+ALWAYS_INLINE void finish(const vl_loop_ctx *ctx, const state *s, vl_accum *acc, int f,
                           vl_compositor m)
 {
-    int shift = is_q15(m) ? 15 : 0;
+    int shift = is_q15(m) ? 15 : 0, btf = f & BTF;
     acc->t_q30 = s->t << shift;
     for (int c = 0; c < 3; c++) {
-        acc->c_q30[c] = btf ? s->c[c] << shift : s->c[c];
+        uint32_t sc = f & GREY ? s->c[0] : s->c[c];
+        acc->c_q30[c] = btf ? sc << shift : sc;
         if (!btf)
             acc->c_q30[c] += vl_mul_q30(acc->t_q30, ctx->background_q30[c]);
     }
@@ -385,7 +397,7 @@ ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const
 ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3],
                                 const int64_t d[3], const run_axes *ra, const chunk_steps *cs,
                                 uint32_t left, uint32_t stop, uint64_t *taken, vl_sampler sm,
-                                vl_compositor m, int simd)
+                                vl_compositor m, int simd, int g)
 {
     uint32_t e = brick_skip(ctx, p);
     if (e) {
@@ -396,14 +408,14 @@ ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3],
     uint32_t q[VL_CHUNK], j = 0;
     if (left >= VL_CHUNK && chunk_values(ctx, p, cs, sm, simd, q)) {
         while (j < VL_CHUNK) {
-            interior(ctx, s, q[j++], 0, m);
+            interior(ctx, s, q[j++], g, m);
             if (s->t <= stop)
                 break;
         }
         jump(p, d, j);
     } else {
         for (uint32_t end = left < VL_CHUNK ? left : VL_CHUNK; j < end && s->t > stop; j++) {
-            interior(ctx, s, sample(&ctx->vox, p, sm), 0, m);
+            interior(ctx, s, sample(&ctx->vox, p, sm), g, m);
             advance(p, d);
         }
     }
@@ -412,13 +424,13 @@ ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3],
 }
 
 ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_accum *acc,
-                               vl_sampler sm, vl_compositor m, int simd)
+                               vl_sampler sm, vl_compositor m, int simd, int g)
 {
     state s;
     uint32_t taken = 0, stop = t_stop(ctx, m);
-    start(ctx, &s, 0, m);
+    start(ctx, &s, g, m);
     if (end_visible(ctx, ray, 0)) {
-        partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], 0, m);
+        partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], g, m);
         taken++;
     }
     int64_t p[3] = {ray->pos_q32[0], ray->pos_q32[1], ray->pos_q32[2]};
@@ -441,14 +453,14 @@ ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
             chunk_setup(&cs, d);
         uint64_t t64 = 0;
         for (uint32_t i = 0; i < ray->n && s.t > stop;)
-            i += ray_step(ctx, &s, p, d, &ra, &cs, ray->n - i, stop, &t64, sm, m, simd);
+            i += ray_step(ctx, &s, p, d, &ra, &cs, ray->n - i, stop, &t64, sm, m, simd, g);
         taken += (uint32_t)t64;
     }
     if (end_visible(ctx, ray, 1) && s.t > stop) {
-        partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], 0, m);
+        partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], g, m);
         taken++;
     }
-    finish(ctx, &s, acc, 0, m);
+    finish(ctx, &s, acc, g, m);
     return taken;
 }
 
@@ -522,15 +534,15 @@ static void sort_by_k0(uint32_t *idx, uint32_t n, const vl_ray_fx *rays)
  * the pixels with samples to take go into order[], sorted by the shell they enter at. */
 ALWAYS_INLINE uint32_t shells_start(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
                                     vl_shell_pixel *st, uint32_t *order, uint64_t *taken,
-                                    vl_sampler sm, vl_compositor m)
+                                    vl_sampler sm, vl_compositor m, int g)
 {
     uint32_t stop = t_stop(ctx, m), n_order = 0;
     for (uint32_t i = 0; i < n; i++) {
         state s;
         const vl_ray_fx *ray = &rays[i];
-        start(ctx, &s, 0, m);
+        start(ctx, &s, g, m);
         if (end_visible(ctx, ray, 0)) {
-            partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], 0, m);
+            partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], g, m);
             (*taken)++;
         }
         st[i].t = s.t;
@@ -556,17 +568,17 @@ ALWAYS_INLINE uint32_t shells_start(const vl_loop_ctx *ctx, const vl_ray_fx *ray
 /* The last partial segment of every pixel, and its colour into acc. */
 ALWAYS_INLINE void shells_finish(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
                                  const vl_shell_pixel *st, vl_accum *acc, uint64_t *taken,
-                                 vl_sampler sm, vl_compositor m)
+                                 vl_sampler sm, vl_compositor m, int g)
 {
     uint32_t stop = t_stop(ctx, m);
     for (uint32_t i = 0; i < n; i++) {
         const vl_ray_fx *ray = &rays[i];
         state s = {st[i].t, {st[i].c[0], st[i].c[1], st[i].c[2]}};
         if (end_visible(ctx, ray, 1) && s.t > stop) {
-            partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], 0, m);
+            partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], g, m);
             (*taken)++;
         }
-        finish(ctx, &s, &acc[i], 0, m);
+        finish(ctx, &s, &acc[i], g, m);
     }
 }
 
@@ -582,14 +594,14 @@ ALWAYS_INLINE void shells_finish(const vl_loop_ctx *ctx, const vl_ray_fx *rays, 
  */
 ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
                                   vl_shell_pixel *st, vl_accum *acc, vl_sampler sm,
-                                  vl_compositor m, int simd)
+                                  vl_compositor m, int simd, int g)
 {
     uint64_t taken = 0;
     uint32_t stop = t_stop(ctx, m);
     /* acc is free until the end: it holds the pixels in the order their first shell
      * comes, and the list of pixels taking samples now (16 bytes per pixel, 8 used) */
     uint32_t *order = (uint32_t *)(void *)acc, *active = order + n, n_active = 0;
-    uint32_t n_order = shells_start(ctx, rays, n, st, order, &taken, sm, m), next = 0;
+    uint32_t n_order = shells_start(ctx, rays, n, st, order, &taken, sm, m, g), next = 0;
     chunk_steps cs;
     const int64_t *cs_d = NULL; /* the step cs was made for (one for all, orthographic) */
     int64_t k = n_order ? rays[order[0]].k0 : 0;
@@ -625,7 +637,7 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
                 }
                 run_axes ra = run_setup(&rays[i], d);
                 uint32_t passed = ray_step(ctx, &s, px->p_q32, d, &ra, &cs, px->left, stop,
-                                           &taken, sm, m, simd);
+                                           &taken, sm, m, simd, g);
                 px->k += passed;
                 px->left -= passed;
                 done = px->left == 0 || s.t <= stop;
@@ -645,37 +657,36 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
         if (n_active && soonest > k && (next == n_order || rays[order[next]].k0 > soonest))
             k = soonest;
     }
-    shells_finish(ctx, rays, n, st, acc, &taken, sm, m);
+    shells_finish(ctx, rays, n, st, acc, &taken, sm, m, g);
     return taken;
 }
 
 /* ---- the specialisations ------------------------------------------------------------ */
 
-#define RAY_LOOPS(SM, SMNAME, M, MNAME)                                                     \
-    static uint32_t ftb_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,        \
-                                           vl_accum *a)                                      \
-    {                                                                                        \
-        return ray_ftb(c, r, a, SM, M, 0);                                                   \
-    }                                                                                        \
-    static uint32_t ftb8_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,       \
-                                            vl_accum *a)                                     \
-    {                                                                                        \
-        return ray_ftb(c, r, a, SM, M, 1);                                                   \
-    }                                                                                        \
-    static uint32_t btf_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,        \
-                                           vl_accum *a)                                      \
-    {                                                                                        \
-        return ray_btf(c, r, a, SM, M);                                                      \
-    }                                                                                        \
-    static uint64_t shells_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,     \
-                                              uint32_t n, vl_shell_pixel *st, vl_accum *a)   \
-    {                                                                                        \
-        return shells_ftb(c, r, n, st, a, SM, M, 0);                                         \
-    }                                                                                        \
-    static uint64_t shells8_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,    \
-                                               uint32_t n, vl_shell_pixel *st, vl_accum *a)  \
-    {                                                                                        \
-        return shells_ftb(c, r, n, st, a, SM, M, 1);                                         \
+/* Front-to-back loops come in four kinds: scalar or SIMD sampling (8), colour or grey
+ * (g) compositing. */
+#define FTB_LOOPS(SM, SMNAME, M, MNAME, PFX, SIMD, G)                                         \
+    static uint32_t ftb##PFX##_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,   \
+                                                  vl_accum *a)                                \
+    {                                                                                         \
+        return ray_ftb(c, r, a, SM, M, SIMD, G);                                              \
+    }                                                                                         \
+    static uint64_t shells##PFX##_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r, \
+                                                     uint32_t n, vl_shell_pixel *st,          \
+                                                     vl_accum *a)                             \
+    {                                                                                         \
+        return shells_ftb(c, r, n, st, a, SM, M, SIMD, G);                                    \
+    }
+
+#define RAY_LOOPS(SM, SMNAME, M, MNAME)                                                      \
+    FTB_LOOPS(SM, SMNAME, M, MNAME, , 0, 0)                                                   \
+    FTB_LOOPS(SM, SMNAME, M, MNAME, 8, 1, 0)                                                  \
+    FTB_LOOPS(SM, SMNAME, M, MNAME, g, 0, GREY)                                               \
+    FTB_LOOPS(SM, SMNAME, M, MNAME, 8g, 1, GREY)                                              \
+    static uint32_t btf_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,         \
+                                           vl_accum *a)                                       \
+    {                                                                                         \
+        return ray_btf(c, r, a, SM, M);                                                       \
     }
 
 #define FOR_COMPOSITORS(SM, SMNAME)                      \
@@ -689,6 +700,7 @@ FOR_COMPOSITORS(VL_SAMPLE_TRILINEAR_Q8, tri8)
 FOR_COMPOSITORS(VL_SAMPLE_NEAREST, near)
 
 #define ROW(DIR, SMNAME) {DIR##_##SMNAME##_q30, DIR##_##SMNAME##_q15, DIR##_##SMNAME##_q15fast, DIR##_##SMNAME##_preint}
+#define TABLE(DIR) {ROW(DIR, tri), ROW(DIR, tri8), ROW(DIR, near)}
 
 int vl_simd_available(void)
 {
@@ -700,28 +712,32 @@ int vl_simd_available(void)
 #endif
 }
 
+/* Which of the four front-to-back kinds: bit 0 SIMD, bit 1 grey. Pre-integrated tables
+ * are never taken as grey, nor SIMD (their segments need two samples each). */
+static int ftb_variant(vl_loop_kind k)
+{
+    int plain = k.compositor == VL_COMPOSITE_PREINT;
+    int simd = !plain && k.simd && k.sampler != VL_SAMPLE_NEAREST && vl_simd_available();
+    return simd | (!plain && k.grey) << 1;
+}
+
 vl_ray_loop vl_raycast_loop(vl_loop_kind k)
 {
-    static const vl_ray_loop ftb[3][4] = {ROW(ftb, tri), ROW(ftb, tri8), ROW(ftb, near)};
-    static const vl_ray_loop ftb8[3][4] = {ROW(ftb8, tri), ROW(ftb8, tri8), ROW(ftb8, near)};
-    static const vl_ray_loop btf[3][4] = {ROW(btf, tri), ROW(btf, tri8), ROW(btf, near)};
+    static const vl_ray_loop ftb[4][3][4] = {TABLE(ftb), TABLE(ftb8), TABLE(ftbg), TABLE(ftb8g)};
+    static const vl_ray_loop btf[3][4] = TABLE(btf);
     if ((unsigned)k.sampler > 2 || (unsigned)k.compositor > 3)
         return NULL;
     if (k.back_to_front)
         return btf[k.sampler][k.compositor];
-    int simd = k.simd && k.compositor != VL_COMPOSITE_PREINT && k.sampler != VL_SAMPLE_NEAREST &&
-               vl_simd_available();
-    return simd ? ftb8[k.sampler][k.compositor] : ftb[k.sampler][k.compositor];
+    return ftb[ftb_variant(k)][k.sampler][k.compositor];
 }
 
 vl_shell_loop vl_shells_loop(vl_loop_kind k)
 {
-    static const vl_shell_loop shells[3][4] = {ROW(shells, tri), ROW(shells, tri8), ROW(shells, near)};
-    static const vl_shell_loop shells8[3][4] = {ROW(shells8, tri), ROW(shells8, tri8),
-                                                ROW(shells8, near)};
+    static const vl_shell_loop shells[4][3][4] = {TABLE(shells), TABLE(shells8), TABLE(shellsg),
+                                                  TABLE(shells8g)};
     if (k.back_to_front || (unsigned)k.sampler > 2 || (unsigned)k.compositor > 3)
         return NULL;
-    int simd = k.simd && k.compositor != VL_COMPOSITE_PREINT && k.sampler != VL_SAMPLE_NEAREST &&
-               vl_simd_available();
-    return simd ? shells8[k.sampler][k.compositor] : shells[k.sampler][k.compositor];
+    return shells[ftb_variant(k)][k.sampler][k.compositor];
 }
+

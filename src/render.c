@@ -263,6 +263,7 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
     vl_loop_kind kind;
     kind.back_to_front = rs->order == VL_BACK_TO_FRONT;
     kind.simd = rs->simd;
+    kind.grey = r->tf->grey;
     kind.sampler = rs->interpolation == VL_NEAREST ? VL_SAMPLE_NEAREST
                    : rs->precision == VL_PRECISION_FAST ? VL_SAMPLE_TRILINEAR_Q8
                                                          : VL_SAMPLE_TRILINEAR;

@@ -106,6 +106,17 @@ void vl_tf_table_build(vl_tf_table *t, const vl_scene_transfer *tf, vl_value_map
         r->pad = 0;
     }
     t->step_vox = step_vox;
+    t->grey = 1;
+    for (uint32_t i = 0; i < VL_TF_ENTRIES && t->grey; i++) {
+        const uint32_t *ca = t->step[i].ca_q30, *c = t->rho[i].c_q30;
+        const uint16_t *c16 = t->step16[i].c_q15;
+        t->grey = ca[0] == ca[1] && ca[0] == ca[2] && c[0] == c[1] && c[0] == c[2] &&
+                  c16[0] == c16[1] && c16[0] == c16[2];
+    }
+    for (uint32_t i = 0; i < VL_FAST_TF_ENTRIES && t->grey; i++) {
+        const uint16_t *c16 = t->fast16[i].c_q15;
+        t->grey = c16[0] == c16[1] && c16[0] == c16[2];
+    }
 }
 
 /*

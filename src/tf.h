@@ -48,6 +48,7 @@ typedef struct {
     vl_tf_step16_entry fast16[VL_FAST_TF_ENTRIES];
     vl_tf_rho_entry rho[VL_TF_ENTRIES];
     double step_vox;        /* the step the table was built for */
+    int grey;               /* every entry's three colour channels are equal */
 } vl_tf_table;
 
 /* Sub-segments per pre-integrated step, and the extinction/colour samples they visit. */

@@ -102,6 +102,38 @@ int main(void)
     printf("SIMD sample path on this CPU: %s\n", vl_simd_available() ? "yes" : "no");
     CHECK(lit > 36 * W * H / 10); /* the comparisons are of real pictures, not blanks */
 
+    /* A grey table composites one channel and copies it: the red and green channels must
+     * be the bits that a table differing only in blue (composited in colour) gives. */
+    int grey_compared = 0;
+    for (int prec = 0; prec < 3; prec++)
+        for (int alg = 0; alg < 2; alg++)
+            for (int simd = 0; simd < 2; simd++) {
+                s.render.precision = (vl_precision)prec;
+                s.render.algorithm = alg ? VL_SHELLS : VL_RAYCAST;
+                s.render.simd = simd;
+                s.render.skip_empty = 1;
+                s.render.interpolation = VL_TRILINEAR;
+                s.render.jitter = 0;
+                s.render.preintegrated = 0;
+                for (int i = 0; i < 4; i++)
+                    s.transfer.points[i].r = s.transfer.points[i].g = s.transfer.points[i].b =
+                        0.1 + 0.3 * i;
+                render(r, &s, base);
+                for (int i = 1; i < 4; i++)
+                    s.transfer.points[i].b = 0.05 + 0.2 * i;
+                render(r, &s, img);
+                for (size_t i = 0; i < W * H; i++)
+                    if (base[3 * i] != img[3 * i] || base[3 * i + 1] != img[3 * i + 1] ||
+                        base[3 * i + 2] != base[3 * i]) {
+                        fprintf(stderr, "grey differs: precision %d shells %d simd %d pixel %zu\n",
+                                prec, alg, simd, i);
+                        vl_test_failures++;
+                        break;
+                    }
+                grey_compared++;
+            }
+    CHECK(grey_compared == 12);
+
     /* Writing one slice updates its bricks: after changing slice 9, the bricks must equal
      * those of a volume built whole from the changed data. */
     for (uint32_t i = 0; i < 41 * 33; i++)
