@@ -10,6 +10,8 @@
 #include "vl_error.h"
 #include "vl_fixed.h"
 
+#define COVER 4
+
 struct vl_renderer {
     const vl_volume *vol;
     uint32_t max_width, max_height;
@@ -27,6 +29,12 @@ struct vl_renderer {
     uint8_t *brick_skip;        /* 0: visible; d > 0: every brick within d - 1 is invisible */
     uint8_t *brick_scratch;
     int brick_skip_valid;
+    /* Orthographic views of sparse volumes: per block of COVER x COVER pixels, whether any
+     * visible brick's projection can reach a pixel centre in it (0: every ray there sees
+     * only invisible bricks, so the pixel is the background) */
+    uint8_t *cover;
+    uint32_t cover_w;
+    int cover_on;
     uint32_t *visible_prefix;   /* running count of visible table entries */
     vl_ray_fx *rays;            /* shells: every pixel's ray, laid out like accum */
     vl_shell_pixel *shell_state;
@@ -66,11 +74,12 @@ int vl_renderer_create(vl_renderer **out, const vl_volume *vol, uint32_t max_wid
     r->brick_empty_prev = vl_calloc(bricks, 1);
     r->brick_skip = vl_calloc(bricks, 1);
     r->brick_scratch = vl_calloc(bricks, 1);
+    r->cover = vl_calloc((size_t)((max_width + COVER - 1) / COVER) * ((max_height + COVER - 1) / COVER), 1);
     r->visible_prefix = vl_calloc(VL_TF_ENTRIES + 1, sizeof *r->visible_prefix);
     r->rays = vl_calloc(pixels, sizeof *r->rays);
     r->shell_state = vl_calloc(pixels, sizeof *r->shell_state);
     if (!r->accum || !r->tf || !r->preint || !r->preint_scratch || !r->brick_empty ||
-        !r->brick_empty_prev || !r->brick_skip || !r->brick_scratch ||
+        !r->brick_empty_prev || !r->brick_skip || !r->brick_scratch || !r->cover ||
         !r->visible_prefix || !r->rays || !r->shell_state) {
         vl_renderer_destroy(r);
         return VL_ERR_NOMEM;
@@ -89,6 +98,7 @@ void vl_renderer_destroy(vl_renderer *r)
     vl_free(r->shell_state);
     vl_free(r->rays);
     vl_free(r->visible_prefix);
+    vl_free(r->cover);
     vl_free(r->brick_scratch);
     vl_free(r->brick_skip);
     vl_free(r->brick_empty_prev);
@@ -98,6 +108,21 @@ void vl_renderer_destroy(vl_renderer *r)
     vl_free(r->tf);
     vl_free(r->accum);
     vl_free(r);
+}
+
+/* floor() and ceil() without a library call (exact: below 2^52 the conversion is exact,
+ * and beyond it every double is an integer already). */
+static double floor_fast(double x)
+{
+    if (!(x > -4503599627370496.0 && x < 4503599627370496.0))
+        return x;
+    double t = (double)(int64_t)x;
+    return t > x ? t - 1 : t;
+}
+
+static double ceil_fast(double x)
+{
+    return -floor_fast(-x);
 }
 
 static void direction_terms(const vl_renderer *r, const double d[3], int64_t step_q32[3],
@@ -213,6 +238,66 @@ static void mark_empty_bricks(vl_renderer *r, vl_compositor m, int enabled)
     r->brick_skip_valid = 1;
 }
 
+/*
+ * The cover of an orthographic view: a ray has a sample in brick B only if its pixel
+ * centre lies in B's projection, which lies within the circle around the projected centre
+ * whose radius is B's half diagonal. Every block that such a circle (one pixel wider, for
+ * rounding) touches is marked. Not worth it when most bricks are visible: then all are.
+ */
+static void compute_cover(vl_renderer *r)
+{
+    uint32_t cw = (r->rs.width + COVER - 1) / COVER, ch = (r->rs.height + COVER - 1) / COVER;
+    vl_bricks b = vl_volume_bricks(r->vol);
+    size_t n = (size_t)b.n[0] * b.n[1] * b.n[2], visible = 0;
+    r->cover_w = cw;
+    r->cover_on = 0;
+    if (r->cam.projection != VL_ORTHOGRAPHIC)
+        return;
+    for (size_t i = 0; i < n; i++)
+        visible += r->brick_skip[i] == 0;
+    if (visible * 2 > n)
+        return;
+    memset(r->cover, 0, (size_t)cw * ch);
+    const double *sp = vl_volume_spacing(r->vol);
+    double half = 0.5 * (double)(1u << VL_BRICK_SHIFT), diag2 = 0;
+    for (int a = 0; a < 3; a++)
+        diag2 += (half * sp[a]) * (half * sp[a]);
+    double rad = sqrt(diag2) / r->cam.pixel + 1.0;
+    for (uint32_t z = 0; z < b.n[2]; z++)
+        for (uint32_t y = 0; y < b.n[1]; y++)
+            for (uint32_t x = 0; x < b.n[0]; x++) {
+                if (r->brick_skip[x + (size_t)b.n[0] * (y + (size_t)b.n[1] * z)])
+                    continue;
+                /* the brick's centre: padded index 8i + 4, physical (u - 0.5) * spacing */
+                uint32_t ix[3] = {x, y, z};
+                double rel[3], sx = 0, sy = 0;
+                for (int a = 0; a < 3; a++)
+                    rel[a] = ((double)(ix[a] << VL_BRICK_SHIFT) + half - 0.5) * sp[a] -
+                             r->cam.eye[a];
+                for (int a = 0; a < 3; a++) {
+                    sx += rel[a] * r->cam.right[a];
+                    sy += rel[a] * r->cam.up[a];
+                }
+                double px = sx / r->cam.pixel - 0.5 + 0.5 * r->rs.width;
+                double py = 0.5 * r->rs.height - 0.5 - sy / r->cam.pixel;
+                double x0 = floor_fast((px - rad) / COVER), x1 = floor_fast((px + rad) / COVER);
+                double y0 = floor_fast((py - rad) / COVER), y1 = floor_fast((py + rad) / COVER);
+                if (x1 < 0 || y1 < 0 || x0 >= cw || y0 >= ch)
+                    continue;
+                uint32_t bx0 = x0 < 0 ? 0 : (uint32_t)x0, by0 = y0 < 0 ? 0 : (uint32_t)y0;
+                uint32_t bx1 = x1 >= cw ? cw - 1 : (uint32_t)x1, by1 = y1 >= ch ? ch - 1 : (uint32_t)y1;
+                for (uint32_t j = by0; j <= by1; j++)
+                    memset(r->cover + (size_t)j * cw + bx0, 1, bx1 - bx0 + 1);
+            }
+    r->cover_on = 1;
+}
+
+/* Whether pixel (x, y)'s ray may see anything at all. */
+static int covered(const vl_renderer *r, uint32_t x, uint32_t y)
+{
+    return !r->cover_on || r->cover[(size_t)(y / COVER) * r->cover_w + x / COVER];
+}
+
 int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
 {
     const vl_scene_render *rs = &s->render;
@@ -283,6 +368,7 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
     for (int c = 0; c < 3; c++)
         r->ctx.background_q30[c] = unit_to_q30(rs->background[c]);
     mark_empty_bricks(r, kind.compositor, rs->skip_empty);
+    compute_cover(r);
     return VL_OK;
 }
 
@@ -305,21 +391,6 @@ vl_area vl_renderer_tile_area(const vl_renderer *r, uint32_t tile)
 static vl_accum *tile_accum(const vl_renderer *r, const vl_area *a)
 {
     return r->accum + (size_t)a->y * r->rs.width + (size_t)a->x * a->height;
-}
-
-/* floor() and ceil() without a library call (exact: below 2^52 the conversion is exact,
- * and beyond it every double is an integer already). */
-static double floor_fast(double x)
-{
-    if (!(x > -4503599627370496.0 && x < 4503599627370496.0))
-        return x;
-    double t = (double)(int64_t)x;
-    return t > x ? t - 1 : t;
-}
-
-static double ceil_fast(double x)
-{
-    return -floor_fast(-x);
 }
 
 static int64_t to_q32(double x)
@@ -456,7 +527,7 @@ static uint64_t render_tile_shells(vl_renderer *r, const vl_area *a)
     vl_ray_fx *rays = r->rays + offset;
     for (uint32_t y = 0, i = 0; y < a->height; y++)
         for (uint32_t x = 0; x < a->width; x++, i++)
-            if (!setup_ray(r, a->x + x, a->y + y, &rays[i]))
+            if (!covered(r, a->x + x, a->y + y) || !setup_ray(r, a->x + x, a->y + y, &rays[i]))
                 memset(&rays[i], 0, sizeof rays[i]); /* a miss: no samples, background */
     return r->shells(&r->ctx, rays, (uint32_t)n, r->shell_state + offset, acc);
 }
@@ -471,7 +542,7 @@ uint64_t vl_renderer_render_tile(vl_renderer *r, uint32_t tile)
     vl_ray_fx ray;
     for (uint32_t y = 0; y < a.height; y++)
         for (uint32_t x = 0; x < a.width; x++, acc++) {
-            if (setup_ray(r, a.x + x, a.y + y, &ray))
+            if (covered(r, a.x + x, a.y + y) && setup_ray(r, a.x + x, a.y + y, &ray))
                 taken += r->loop(&r->ctx, &ray, acc);
             else
                 background_pixel(r, acc);
