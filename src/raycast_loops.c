@@ -101,11 +101,13 @@ ALWAYS_INLINE void jump(int64_t p[3], const int64_t d[3], uint32_t k)
 }
 
 /* Samples taken at a time in a visible brick (whether they stay in it or not: an
- * invisible sample changes nothing). */
-#define VL_CHUNK 8
+ * invisible sample changes nothing). Sixteen rather than eight: two independent chains
+ * of loads and multiplies per call keep the core busier (measured: 10-25 % faster on
+ * dense data; 32 gained nothing more and lost on sparse data). */
+#define VL_CHUNK 16
 
 typedef struct {
-    int64_t jd[3][VL_CHUNK];     /* j * step, j = 0..7, per axis */
+    int64_t jd[3][VL_CHUNK];     /* j * step, j = 0 .. VL_CHUNK - 1, per axis */
     uint32_t jd_lo[3][VL_CHUNK]; /* their low 32 bits */
 } chunk_steps;
 
@@ -119,7 +121,7 @@ ALWAYS_INLINE void chunk_setup(chunk_steps *c, const int64_t d[3])
 }
 
 /*
- * Eight consecutive samples of one ray at once, for x86-64 CPUs with AVX2 (chosen at run
+ * Consecutive samples of one ray eight at once, for x86-64 CPUs with AVX2 (chosen at run
  * time). Positions p + j d stay 64-bit (four lanes); the voxel rows are gathered 32 bits
  * at a time, which brings each x-neighbour pair in one load; the weights come from the
  * positions' low 32 bits, and the seven lerps run on eight 32-bit lanes. It is the
@@ -168,11 +170,11 @@ AVX2 __m256i lerp8(__m256i a, __m256i b, __m256i w, int q8)
 }
 
 AVX2 void sample8_avx2(const vl_voxels *v, const int64_t p[3], const chunk_steps *c, int q8,
-                       uint32_t out[VL_CHUNK])
+                       uint32_t *out, int base)
 {
     __m128i lo[4], hi[4];
-    gather_rows(v, p, c, 0, lo);
-    gather_rows(v, p, c, 1, hi);
+    gather_rows(v, p, c, base / 4, lo);
+    gather_rows(v, p, c, base / 4 + 1, hi);
     __m256i lo16 = _mm256_set1_epi32(0xffff), x0[4], x1[4];
     for (int r = 0; r < 4; r++) {
         __m256i g = _mm256_inserti128_si256(_mm256_castsi128_si256(lo[r]), hi[r], 1);
@@ -183,26 +185,28 @@ AVX2 void sample8_avx2(const vl_voxels *v, const int64_t p[3], const chunk_steps
     for (int a = 0; a < 3; a++) {
         __m256i f = _mm256_add_epi32(
             _mm256_set1_epi32((int)(uint32_t)p[a]),
-            _mm256_loadu_si256((const __m256i *)(const void *)c->jd_lo[a]));
+            _mm256_loadu_si256((const __m256i *)(const void *)(c->jd_lo[a] + base)));
         w[a] = q8 ? _mm256_srli_epi32(f, 24) : _mm256_srli_epi32(f, VL_WEIGHT_SHIFT);
     }
     __m256i a0 = lerp8(x0[0], x1[0], w[0], q8), a1 = lerp8(x0[1], x1[1], w[0], q8);
     __m256i b0 = lerp8(x0[2], x1[2], w[0], q8), b1 = lerp8(x0[3], x1[3], w[0], q8);
     __m256i val = lerp8(lerp8(a0, a1, w[1], q8), lerp8(b0, b1, w[1], q8), w[2], q8);
-    _mm256_storeu_si256((__m256i *)(void *)out, val);
+    _mm256_storeu_si256((__m256i *)(void *)(out + base), val);
 }
 
 /* Out of line, so that the loops calling them need no AVX2 themselves. */
 __attribute__((target("avx2"), noinline)) static void
 sample8_q15(const vl_voxels *v, const int64_t p[3], const chunk_steps *c, uint32_t out[VL_CHUNK])
 {
-    sample8_avx2(v, p, c, 0, out);
+    for (int base = 0; base < VL_CHUNK; base += 8)
+        sample8_avx2(v, p, c, 0, out, base);
 }
 
 __attribute__((target("avx2"), noinline)) static void
 sample8_q8(const vl_voxels *v, const int64_t p[3], const chunk_steps *c, uint32_t out[VL_CHUNK])
 {
-    sample8_avx2(v, p, c, 1, out);
+    for (int base = 0; base < VL_CHUNK; base += 8)
+        sample8_avx2(v, p, c, 1, out, base);
 }
 #endif
 
@@ -368,7 +372,7 @@ ALWAYS_INLINE int end_visible(const vl_loop_ctx *ctx, const vl_ray_fx *ray, int 
 
 /* ---- one ray at a time -------------------------------------------------------------- */
 
-/* Eight samples from p on, by AVX2 (when simd is set and the sampler has such a path:
+/* VL_CHUNK samples from p on, by AVX2 (when simd is set and the sampler has such a path:
  * then 1) or not at all (0). */
 ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const chunk_steps *c,
                                vl_sampler sm, int simd, uint32_t out[VL_CHUNK])
@@ -391,7 +395,7 @@ ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const
 /*
  * One step of a front-to-back ray at p with `left` interior samples to go (and T above
  * the stop level): a run of samples in empty bricks skipped at once, or up to VL_CHUNK
- * samples composited (eight by SIMD where there is a path, stopping after the sample
+ * samples composited (by SIMD where there is a path, stopping after the sample
  * that makes the ray opaque). Returns how many samples it passed; p follows.
  */
 ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3],
@@ -586,7 +590,7 @@ ALWAYS_INLINE void shells_finish(const vl_loop_ctx *ctx, const vl_ray_fx *rays, 
  * The k-th samples of all rays lie on one sphere around the eye (a plane, orthographic).
  * The loop runs over the shells front to back, VL_CHUNK of them at a time: in each pass
  * every pixel of the tile whose next sample lies on those shells takes its step there
- * (eight samples, or a jump over empty bricks, which can put it several passes ahead),
+ * (VL_CHUNK samples, or a jump over empty bricks, which can put it passes ahead),
  * and the tile's accumulators hold each pixel's brightness between passes. So the tile
  * reads the volume one slab of shells after the other. Each pixel sees its samples in
  * the same order, through the same steps and arithmetic as in ray_ftb, so the image is
