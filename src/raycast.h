@@ -29,8 +29,25 @@ typedef struct {
     uint32_t t_q30;             /* transmittance left */
 } vl_accum;
 
+/* Samples taken at a time in a visible brick (whether they stay in it or not: an
+ * invisible sample changes nothing). Sixteen rather than eight: two independent chains
+ * of loads and multiplies per call keep the core busier (measured: 10-25 % faster on
+ * dense data; 32 gained nothing more and lost on sparse data). */
+#define VL_CHUNK 16
+
+/* The offsets j * step of a chunk's samples, for a direction shared by many rays. */
+typedef struct {
+    int64_t d[3];
+    int64_t jd[3][VL_CHUNK];
+    uint32_t jd_lo[3][VL_CHUNK]; /* their low 32 bits */
+    int valid;
+} vl_chunk_steps;
+
+void vl_chunk_steps_set(vl_chunk_steps *c, const int64_t d[3]);
+
 typedef struct {
     vl_voxels vox;
+    vl_chunk_steps steps;           /* an orthographic view's direction (else not valid) */
     const vl_tf_table *tf;
     const vl_tf_step_entry *preint; /* VL_PREINT_SIZE^2, when pre-integrating */
     const uint8_t *brick_skip;      /* per brick: 0 where a sample inside can be visible;
@@ -74,6 +91,11 @@ int vl_simd_available(void);
 /* The specialised loops; NULL for a combination that does not exist (shells are
  * front to back only). */
 vl_ray_loop vl_raycast_loop(vl_loop_kind kind);
+/* Composites two rays at once, each as the ray loop would (the same bits). NULL where the
+ * kind has none (back to front, pre-integrated). */
+typedef uint32_t (*vl_ray_pair_loop)(const vl_loop_ctx *ctx, const vl_ray_fx *a, vl_accum *acc_a,
+                                     const vl_ray_fx *b, vl_accum *acc_b);
+vl_ray_pair_loop vl_raycast_pair_loop(vl_loop_kind kind);
 vl_shell_loop vl_shells_loop(vl_loop_kind kind);
 
 #endif

@@ -100,25 +100,6 @@ ALWAYS_INLINE void jump(int64_t p[3], const int64_t d[3], uint32_t k)
     p[2] += (int64_t)k * d[2];
 }
 
-/* Samples taken at a time in a visible brick (whether they stay in it or not: an
- * invisible sample changes nothing). Sixteen rather than eight: two independent chains
- * of loads and multiplies per call keep the core busier (measured: 10-25 % faster on
- * dense data; 32 gained nothing more and lost on sparse data). */
-#define VL_CHUNK 16
-
-typedef struct {
-    int64_t jd[3][VL_CHUNK];     /* j * step, j = 0 .. VL_CHUNK - 1, per axis */
-    uint32_t jd_lo[3][VL_CHUNK]; /* their low 32 bits */
-} chunk_steps;
-
-ALWAYS_INLINE void chunk_setup(chunk_steps *c, const int64_t d[3])
-{
-    for (int a = 0; a < 3; a++)
-        for (int j = 0; j < VL_CHUNK; j++) {
-            c->jd[a][j] = (int64_t)((uint64_t)d[a] * (uint64_t)j);
-            c->jd_lo[a][j] = (uint32_t)(uint64_t)c->jd[a][j];
-        }
-}
 
 /*
  * Consecutive samples of one ray eight at once, for x86-64 CPUs with AVX2 (chosen at run
@@ -133,22 +114,15 @@ ALWAYS_INLINE void chunk_setup(chunk_steps *c, const int64_t d[3])
 
 #define AVX2 __attribute__((target("avx2"), always_inline)) static inline
 
-/* The four rows a trilinear sample reads, for four samples: 32 bits at each (the voxel
- * and its x-neighbour). */
-AVX2 void gather_rows(const vl_voxels *v, const int64_t p[3], const chunk_steps *c, int h,
-                      __m128i rows[4])
+/* The four rows a trilinear sample reads, for the four samples at pos: 32 bits at each
+ * (the voxel and its x-neighbour). */
+AVX2 void gather_rows(const vl_voxels *v, const __m256i pos[3], __m128i rows[4])
 {
-    __m256i jx = _mm256_loadu_si256((const __m256i *)(const void *)(c->jd[0] + 4 * h));
-    __m256i jy = _mm256_loadu_si256((const __m256i *)(const void *)(c->jd[1] + 4 * h));
-    __m256i jz = _mm256_loadu_si256((const __m256i *)(const void *)(c->jd[2] + 4 * h));
-    __m256i x = _mm256_add_epi64(_mm256_set1_epi64x(p[0]), jx);
-    __m256i y = _mm256_add_epi64(_mm256_set1_epi64x(p[1]), jy);
-    __m256i z = _mm256_add_epi64(_mm256_set1_epi64x(p[2]), jz);
     __m256i idx = _mm256_add_epi64(
-        _mm256_srli_epi64(x, 32),
-        _mm256_add_epi64(_mm256_mul_epu32(_mm256_srli_epi64(y, 32),
+        _mm256_srli_epi64(pos[0], 32),
+        _mm256_add_epi64(_mm256_mul_epu32(_mm256_srli_epi64(pos[1], 32),
                                           _mm256_set1_epi64x((long long)v->stride_y)),
-                         _mm256_mul_epu32(_mm256_srli_epi64(z, 32),
+                         _mm256_mul_epu32(_mm256_srli_epi64(pos[2], 32),
                                           _mm256_set1_epi64x((long long)v->stride_z))));
     const uint16_t *q = v->q16;
     size_t sy = v->stride_y, sz = v->stride_z, off[4] = {0, sy, sz, sy + sz};
@@ -162,6 +136,14 @@ AVX2 void gather_rows(const vl_voxels *v, const int64_t p[3], const chunk_steps 
     }
 }
 
+/* The low 32 bits of the eight 64-bit lanes of a and b, in order. */
+AVX2 __m256i low_dwords(__m256i a, __m256i b)
+{
+    const __m256i even = _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6);
+    return _mm256_blend_epi32(_mm256_permutevar8x32_epi32(a, even),
+                              _mm256_permutevar8x32_epi32(b, even), 0xf0);
+}
+
 AVX2 __m256i lerp8(__m256i a, __m256i b, __m256i w, int q8)
 {
     __m256i round = _mm256_set1_epi32(q8 ? 128 : VL_ROUND_NEAREST_Q15);
@@ -169,44 +151,72 @@ AVX2 __m256i lerp8(__m256i a, __m256i b, __m256i w, int q8)
     return _mm256_add_epi32(a, q8 ? _mm256_srai_epi32(t, 8) : _mm256_srai_epi32(t, 15));
 }
 
-AVX2 void sample8_avx2(const vl_voxels *v, const int64_t p[3], const chunk_steps *c, int q8,
-                       uint32_t *out, int base)
+/* The samples at p + j d, j = 0..7, into out[0..7]; the offsets j d from the table c
+ * when it holds d (the shared direction of an orthographic view), else computed. */
+AVX2 void sample8_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                       const vl_chunk_steps *c, int base, int q8, uint32_t *out)
 {
+    __m256i pos[2][3], w[3];
+    for (int a = 0; a < 3; a++) {
+        __m256i f, pa = _mm256_set1_epi64x(p[a]);
+        if (c) {
+            const int64_t *jd = c->jd[a] + base;
+            pos[0][a] = _mm256_add_epi64(pa, _mm256_loadu_si256((const __m256i *)(const void *)jd));
+            pos[1][a] = _mm256_add_epi64(pa, _mm256_loadu_si256((const __m256i *)(const void *)(jd + 4)));
+            f = _mm256_add_epi32(_mm256_set1_epi32((int)(uint32_t)p[a]),
+                                 _mm256_loadu_si256((const __m256i *)(const void *)(c->jd_lo[a] + base)));
+        } else {
+            uint64_t u = (uint64_t)d[a], b0 = (uint64_t)base * u;
+            pos[0][a] = _mm256_add_epi64(pa, _mm256_setr_epi64x((long long)b0, (long long)(b0 + u),
+                                                                (long long)(b0 + 2 * u),
+                                                                (long long)(b0 + 3 * u)));
+            pos[1][a] = _mm256_add_epi64(pos[0][a], _mm256_set1_epi64x((long long)(4 * u)));
+            f = low_dwords(pos[0][a], pos[1][a]);
+        }
+        w[a] = q8 ? _mm256_srli_epi32(f, 24) : _mm256_srli_epi32(f, VL_WEIGHT_SHIFT);
+    }
     __m128i lo[4], hi[4];
-    gather_rows(v, p, c, base / 4, lo);
-    gather_rows(v, p, c, base / 4 + 1, hi);
+    gather_rows(v, pos[0], lo);
+    gather_rows(v, pos[1], hi);
     __m256i lo16 = _mm256_set1_epi32(0xffff), x0[4], x1[4];
     for (int r = 0; r < 4; r++) {
         __m256i g = _mm256_inserti128_si256(_mm256_castsi128_si256(lo[r]), hi[r], 1);
         x0[r] = _mm256_and_si256(g, lo16);
         x1[r] = _mm256_srli_epi32(g, 16);
     }
-    __m256i w[3];
-    for (int a = 0; a < 3; a++) {
-        __m256i f = _mm256_add_epi32(
-            _mm256_set1_epi32((int)(uint32_t)p[a]),
-            _mm256_loadu_si256((const __m256i *)(const void *)(c->jd_lo[a] + base)));
-        w[a] = q8 ? _mm256_srli_epi32(f, 24) : _mm256_srli_epi32(f, VL_WEIGHT_SHIFT);
-    }
     __m256i a0 = lerp8(x0[0], x1[0], w[0], q8), a1 = lerp8(x0[1], x1[1], w[0], q8);
     __m256i b0 = lerp8(x0[2], x1[2], w[0], q8), b1 = lerp8(x0[3], x1[3], w[0], q8);
     __m256i val = lerp8(lerp8(a0, a1, w[1], q8), lerp8(b0, b1, w[1], q8), w[2], q8);
-    _mm256_storeu_si256((__m256i *)(void *)(out + base), val);
+    _mm256_storeu_si256((__m256i *)(void *)out, val);
 }
 
-/* Out of line, so that the loops calling them need no AVX2 themselves. */
-__attribute__((target("avx2"), noinline)) static void
-sample8_q15(const vl_voxels *v, const int64_t p[3], const chunk_steps *c, uint32_t out[VL_CHUNK])
+/* VL_CHUNK samples from p on, eight at a time. Out of line, so that the loops calling it
+ * need no AVX2 themselves. */
+AVX2 void sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                            const vl_chunk_steps *steps, int q8, uint32_t out[VL_CHUNK])
 {
-    for (int base = 0; base < VL_CHUNK; base += 8)
-        sample8_avx2(v, p, c, 0, out, base);
+    /* two loops, so that each is compiled for its own kind of offsets */
+    if (steps->valid && steps->d[0] == d[0] && steps->d[1] == d[1] && steps->d[2] == d[2]) {
+        for (int base = 0; base < VL_CHUNK; base += 8)
+            sample8_avx2(v, p, d, steps, base, q8, out + base);
+    } else {
+        for (int base = 0; base < VL_CHUNK; base += 8)
+            sample8_avx2(v, p, d, NULL, base, q8, out + base);
+    }
 }
 
 __attribute__((target("avx2"), noinline)) static void
-sample8_q8(const vl_voxels *v, const int64_t p[3], const chunk_steps *c, uint32_t out[VL_CHUNK])
+sample_chunk_q15(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                 const vl_chunk_steps *steps, uint32_t out[VL_CHUNK])
 {
-    for (int base = 0; base < VL_CHUNK; base += 8)
-        sample8_avx2(v, p, c, 1, out, base);
+    sample_chunk_avx2(v, p, d, steps, 0, out);
+}
+
+__attribute__((target("avx2"), noinline)) static void
+sample_chunk_q8(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                const vl_chunk_steps *steps, uint32_t out[VL_CHUNK])
+{
+    sample_chunk_avx2(v, p, d, steps, 1, out);
 }
 #endif
 
@@ -374,20 +384,20 @@ ALWAYS_INLINE int end_visible(const vl_loop_ctx *ctx, const vl_ray_fx *ray, int 
 
 /* VL_CHUNK samples from p on, by AVX2 (when simd is set and the sampler has such a path:
  * then 1) or not at all (0). */
-ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const chunk_steps *c,
+ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const int64_t d[3],
                                vl_sampler sm, int simd, uint32_t out[VL_CHUNK])
 {
 #if VL_HAVE_AVX2
     if (simd && sm == VL_SAMPLE_TRILINEAR) {
-        sample8_q15(&ctx->vox, p, c, out);
+        sample_chunk_q15(&ctx->vox, p, d, &ctx->steps, out);
         return 1;
     }
     if (simd && sm == VL_SAMPLE_TRILINEAR_Q8) {
-        sample8_q8(&ctx->vox, p, c, out);
+        sample_chunk_q8(&ctx->vox, p, d, &ctx->steps, out);
         return 1;
     }
 #else
-    (void)ctx, (void)p, (void)c, (void)sm, (void)simd, (void)out;
+    (void)ctx, (void)p, (void)d, (void)sm, (void)simd, (void)out;
 #endif
     return 0;
 }
@@ -399,7 +409,7 @@ ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const
  * that makes the ray opaque). Returns how many samples it passed; p follows.
  */
 ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3],
-                                const int64_t d[3], const run_axes *ra, const chunk_steps *cs,
+                                const int64_t d[3], const run_axes *ra,
                                 uint32_t left, uint32_t stop, uint64_t *taken, vl_sampler sm,
                                 vl_compositor m, int simd, int g)
 {
@@ -410,7 +420,7 @@ ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3],
         return k;
     }
     uint32_t q[VL_CHUNK], j = 0;
-    if (left >= VL_CHUNK && chunk_values(ctx, p, cs, sm, simd, q)) {
+    if (left >= VL_CHUNK && chunk_values(ctx, p, d, sm, simd, q)) {
         while (j < VL_CHUNK) {
             interior(ctx, s, q[j++], g, m);
             if (s->t <= stop)
@@ -452,12 +462,9 @@ ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
     } else {
         const int64_t *d = ray->step_q32;
         run_axes ra = run_setup(ray, d);
-        chunk_steps cs;
-        if (simd)
-            chunk_setup(&cs, d);
         uint64_t t64 = 0;
         for (uint32_t i = 0; i < ray->n && s.t > stop;)
-            i += ray_step(ctx, &s, p, d, &ra, &cs, ray->n - i, stop, &t64, sm, m, simd, g);
+            i += ray_step(ctx, &s, p, d, &ra, ray->n - i, stop, &t64, sm, m, simd, g);
         taken += (uint32_t)t64;
     }
     if (end_visible(ctx, ray, 1) && s.t > stop) {
@@ -466,6 +473,70 @@ ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
     }
     finish(ctx, &s, acc, g, m);
     return taken;
+}
+
+/*
+ * Two rays at once: each takes its steps in turn with the other's, so
+ * the core has two independent chains of work (a ray's compositing waits on its own
+ * transmittance, sample after sample). Each ray sees exactly ray_ftb's steps, so the
+ * bits are the same. Pre-integrated segments go through ray_ftb one ray at a time.
+ */
+typedef struct {
+    state s;
+    int64_t p[3];
+    uint32_t i;
+    run_axes ra;
+} ray_walk;
+
+ALWAYS_INLINE void walk_begin(const vl_loop_ctx *ctx, const vl_ray_fx *ray, ray_walk *w,
+                              uint64_t *taken, vl_sampler sm, vl_compositor m, int g)
+{
+    start(ctx, &w->s, g, m);
+    if (end_visible(ctx, ray, 0)) {
+        partial(ctx, &w->s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], g, m);
+        (*taken)++;
+    }
+    for (int a = 0; a < 3; a++)
+        w->p[a] = ray->pos_q32[a];
+    w->i = 0;
+    w->ra = run_setup(ray, ray->step_q32);
+}
+
+ALWAYS_INLINE void walk_end(const vl_loop_ctx *ctx, const vl_ray_fx *ray, ray_walk *w,
+                            vl_accum *acc, uint64_t *taken, vl_sampler sm, vl_compositor m, int g)
+{
+    if (end_visible(ctx, ray, 1) && w->s.t > t_stop(ctx, m)) {
+        partial(ctx, &w->s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], g, m);
+        (*taken)++;
+    }
+    finish(ctx, &w->s, acc, g, m);
+}
+
+ALWAYS_INLINE uint32_t pair_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *a, vl_accum *acc_a,
+                                const vl_ray_fx *b, vl_accum *acc_b, vl_sampler sm,
+                                vl_compositor m, int simd, int g)
+{
+    uint64_t taken = 0;
+    uint32_t stop = t_stop(ctx, m);
+    const vl_ray_fx *ray[2] = {a, b};
+    vl_accum *acc[2] = {acc_a, acc_b};
+    ray_walk w[2];
+    for (int k = 0; k < 2; k++)
+        walk_begin(ctx, ray[k], &w[k], &taken, sm, m, g);
+    for (;;) {
+        int busy = 0;
+        for (int k = 0; k < 2; k++)
+            if (w[k].i < ray[k]->n && w[k].s.t > stop) {
+                w[k].i += ray_step(ctx, &w[k].s, w[k].p, ray[k]->step_q32, &w[k].ra,
+                                   ray[k]->n - w[k].i, stop, &taken, sm, m, simd, g);
+                busy = 1;
+            }
+        if (!busy)
+            break;
+    }
+    for (int k = 0; k < 2; k++)
+        walk_end(ctx, ray[k], &w[k], acc[k], &taken, sm, m, g);
+    return (uint32_t)taken;
 }
 
 ALWAYS_INLINE uint32_t ray_btf(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_accum *acc,
@@ -606,8 +677,6 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
      * comes, and the list of pixels taking samples now (16 bytes per pixel, 8 used) */
     uint32_t *order = (uint32_t *)(void *)acc, *active = order + n, n_active = 0;
     uint32_t n_order = shells_start(ctx, rays, n, st, order, &taken, sm, m, g), next = 0;
-    chunk_steps cs;
-    const int64_t *cs_d = NULL; /* the step cs was made for (one for all, orthographic) */
     int64_t k = n_order ? rays[order[0]].k0 : 0;
     while (next < n_order || n_active) {
         if (!n_active && rays[order[next]].k0 > k)
@@ -635,12 +704,8 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
                 px->k++;
                 done = --px->left == 0 || s.t <= stop;
             } else {
-                if (simd && (!cs_d || memcmp(cs_d, d, sizeof rays[i].step_q32))) {
-                    chunk_setup(&cs, d);
-                    cs_d = d;
-                }
                 run_axes ra = run_setup(&rays[i], d);
-                uint32_t passed = ray_step(ctx, &s, px->p_q32, d, &ra, &cs, px->left, stop,
+                uint32_t passed = ray_step(ctx, &s, px->p_q32, d, &ra, px->left, stop,
                                            &taken, sm, m, simd, g);
                 px->k += passed;
                 px->left -= passed;
@@ -680,6 +745,12 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
                                                      vl_accum *a)                             \
     {                                                                                         \
         return shells_ftb(c, r, n, st, a, SM, M, SIMD, G);                                    \
+    }                                                                                         \
+    static uint32_t pair##PFX##_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r0, \
+                                                   vl_accum *a0, const vl_ray_fx *r1,         \
+                                                   vl_accum *a1)                              \
+    {                                                                                         \
+        return pair_ftb(c, r0, a0, r1, a1, SM, M, SIMD, G);                                   \
     }
 
 #define RAY_LOOPS(SM, SMNAME, M, MNAME)                                                      \
@@ -705,6 +776,18 @@ FOR_COMPOSITORS(VL_SAMPLE_NEAREST, near)
 
 #define ROW(DIR, SMNAME) {DIR##_##SMNAME##_q30, DIR##_##SMNAME##_q15, DIR##_##SMNAME##_q15fast, DIR##_##SMNAME##_preint}
 #define TABLE(DIR) {ROW(DIR, tri), ROW(DIR, tri8), ROW(DIR, near)}
+
+void vl_chunk_steps_set(vl_chunk_steps *c, const int64_t d[3])
+{
+    for (int a = 0; a < 3; a++) {
+        c->d[a] = d[a];
+        for (int j = 0; j < VL_CHUNK; j++) {
+            c->jd[a][j] = (int64_t)((uint64_t)d[a] * (uint64_t)j);
+            c->jd_lo[a][j] = (uint32_t)(uint64_t)c->jd[a][j];
+        }
+    }
+    c->valid = 1;
+}
 
 int vl_simd_available(void)
 {
@@ -734,6 +817,16 @@ vl_ray_loop vl_raycast_loop(vl_loop_kind k)
     if (k.back_to_front)
         return btf[k.sampler][k.compositor];
     return ftb[ftb_variant(k)][k.sampler][k.compositor];
+}
+
+vl_ray_pair_loop vl_raycast_pair_loop(vl_loop_kind k)
+{
+    static const vl_ray_pair_loop rays[4][3][4] = {TABLE(pair), TABLE(pair8), TABLE(pairg),
+                                                   TABLE(pair8g)};
+    if (k.back_to_front || k.compositor == VL_COMPOSITE_PREINT || (unsigned)k.sampler > 2 ||
+        (unsigned)k.compositor > 3)
+        return NULL;
+    return rays[ftb_variant(k)][k.sampler][k.compositor];
 }
 
 vl_shell_loop vl_shells_loop(vl_loop_kind k)

@@ -51,6 +51,7 @@ struct vl_renderer {
     uint32_t dir_run_r[3];
     vl_loop_ctx ctx;
     vl_ray_loop loop;
+    vl_ray_pair_loop pair_loop; /* front to back: two rays at a time */
     vl_shell_loop shells;       /* non-NULL when the scene asks for shells */
 };
 
@@ -324,6 +325,10 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
     r->inv_step = 1.0 / r->step_phys;
     r->inv_vox_len = 1.0 / r->cam.vox_len;
     direction_terms(r, r->dir, r->dir_step_q32, r->dir_run_r, r->inv_dir);
+    if (r->cam.projection == VL_ORTHOGRAPHIC)
+        vl_chunk_steps_set(&r->ctx.steps, r->dir_step_q32);
+    else
+        r->ctx.steps.valid = 0;
 
     /* the transfer function speaks data units: slope * stored + intercept */
     vl_value_map map = vl_volume_map(r->vol);
@@ -357,6 +362,7 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
                       : rs->precision == VL_PRECISION_BALANCED ? VL_COMPOSITE_Q15
                                                                : VL_COMPOSITE_Q30;
     r->loop = vl_raycast_loop(kind);
+    r->pair_loop = vl_raycast_pair_loop(kind);
     r->shells = rs->algorithm == VL_SHELLS ? vl_shells_loop(kind) : NULL;
     if (!r->loop || (rs->algorithm == VL_SHELLS && !r->shells))
         return VL_ERR_UNSUPPORTED; /* shells composite front to back only */
@@ -520,15 +526,22 @@ static void background_pixel(const vl_renderer *r, vl_accum *acc)
     acc->t_q30 = VL_ONE_Q30;
 }
 
-static uint64_t render_tile_shells(vl_renderer *r, const vl_area *a)
+/* Every ray of a tile, laid out like its accumulators; a miss has no samples. */
+static vl_ray_fx *tile_rays(vl_renderer *r, const vl_area *a, const vl_accum *acc)
 {
-    vl_accum *acc = tile_accum(r, a);
-    size_t offset = (size_t)(acc - r->accum), n = (size_t)a->width * a->height;
-    vl_ray_fx *rays = r->rays + offset;
+    vl_ray_fx *rays = r->rays + (acc - r->accum);
     for (uint32_t y = 0, i = 0; y < a->height; y++)
         for (uint32_t x = 0; x < a->width; x++, i++)
             if (!covered(r, a->x + x, a->y + y) || !setup_ray(r, a->x + x, a->y + y, &rays[i]))
                 memset(&rays[i], 0, sizeof rays[i]); /* a miss: no samples, background */
+    return rays;
+}
+
+static uint64_t render_tile_shells(vl_renderer *r, const vl_area *a)
+{
+    vl_accum *acc = tile_accum(r, a);
+    size_t offset = (size_t)(acc - r->accum), n = (size_t)a->width * a->height;
+    vl_ray_fx *rays = tile_rays(r, a, acc);
     return r->shells(&r->ctx, rays, (uint32_t)n, r->shell_state + offset, acc);
 }
 
@@ -537,16 +550,27 @@ uint64_t vl_renderer_render_tile(vl_renderer *r, uint32_t tile)
     vl_area a = vl_renderer_tile_area(r, tile);
     if (r->shells)
         return render_tile_shells(r, &a);
-    vl_accum *acc = tile_accum(r, &a);
+    vl_accum *acc = tile_accum(r, &a), *held_acc = NULL;
     uint64_t taken = 0;
-    vl_ray_fx ray;
+    vl_ray_fx ray[2];
+    int held = 0; /* a ray set up in ray[0], waiting for a second one to pair with */
     for (uint32_t y = 0; y < a.height; y++)
         for (uint32_t x = 0; x < a.width; x++, acc++) {
-            if (covered(r, a.x + x, a.y + y) && setup_ray(r, a.x + x, a.y + y, &ray))
-                taken += r->loop(&r->ctx, &ray, acc);
-            else
+            vl_ray_fx *next = &ray[held];
+            if (!covered(r, a.x + x, a.y + y) || !setup_ray(r, a.x + x, a.y + y, next)) {
                 background_pixel(r, acc);
+            } else if (!r->pair_loop) {
+                taken += r->loop(&r->ctx, next, acc);
+            } else if (!held) {
+                held = 1;
+                held_acc = acc;
+            } else {
+                taken += r->pair_loop(&r->ctx, &ray[0], held_acc, &ray[1], acc);
+                held = 0;
+            }
         }
+    if (held)
+        taken += r->loop(&r->ctx, &ray[0], held_acc);
     return taken;
 }
 
