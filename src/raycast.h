@@ -91,11 +91,12 @@ int vl_simd_available(void);
 /* The specialised loops; NULL for a combination that does not exist (shells are
  * front to back only). */
 vl_ray_loop vl_raycast_loop(vl_loop_kind kind);
-/* Composites two rays at once, each as the ray loop would (the same bits). NULL where the
- * kind has none (back to front, pre-integrated). */
-typedef uint32_t (*vl_ray_pair_loop)(const vl_loop_ctx *ctx, const vl_ray_fx *a, vl_accum *acc_a,
-                                     const vl_ray_fx *b, vl_accum *acc_b);
-vl_ray_pair_loop vl_raycast_pair_loop(vl_loop_kind kind);
+/* Composites VL_GROUP rays at once, each as the ray loop would (the same bits), ray k into
+ * *acc[k]. NULL where the kind has none (back to front, pre-integrated). */
+#define VL_GROUP 4
+typedef uint32_t (*vl_ray_group_loop)(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
+                                      vl_accum *const *acc);
+vl_ray_group_loop vl_raycast_group_loop(vl_loop_kind kind);
 vl_shell_loop vl_shells_loop(vl_loop_kind kind);
 
 #endif

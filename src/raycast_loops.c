@@ -476,7 +476,7 @@ ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
 }
 
 /*
- * Two rays at once: each takes its steps in turn with the other's, so
+ * VL_GROUP rays at once: each takes its steps in turn with the others', so
  * the core has two independent chains of work (a ray's compositing waits on its own
  * transmittance, sample after sample). Each ray sees exactly ray_ftb's steps, so the
  * bits are the same. Pre-integrated segments go through ray_ftb one ray at a time.
@@ -512,30 +512,28 @@ ALWAYS_INLINE void walk_end(const vl_loop_ctx *ctx, const vl_ray_fx *ray, ray_wa
     finish(ctx, &w->s, acc, g, m);
 }
 
-ALWAYS_INLINE uint32_t pair_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *a, vl_accum *acc_a,
-                                const vl_ray_fx *b, vl_accum *acc_b, vl_sampler sm,
-                                vl_compositor m, int simd, int g)
+ALWAYS_INLINE uint32_t group_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
+                                 vl_accum *const *acc, vl_sampler sm, vl_compositor m, int simd,
+                                 int g)
 {
     uint64_t taken = 0;
     uint32_t stop = t_stop(ctx, m);
-    const vl_ray_fx *ray[2] = {a, b};
-    vl_accum *acc[2] = {acc_a, acc_b};
-    ray_walk w[2];
-    for (int k = 0; k < 2; k++)
-        walk_begin(ctx, ray[k], &w[k], &taken, sm, m, g);
+    ray_walk w[VL_GROUP];
+    for (int k = 0; k < VL_GROUP; k++)
+        walk_begin(ctx, &rays[k], &w[k], &taken, sm, m, g);
     for (;;) {
         int busy = 0;
-        for (int k = 0; k < 2; k++)
-            if (w[k].i < ray[k]->n && w[k].s.t > stop) {
-                w[k].i += ray_step(ctx, &w[k].s, w[k].p, ray[k]->step_q32, &w[k].ra,
-                                   ray[k]->n - w[k].i, stop, &taken, sm, m, simd, g);
+        for (int k = 0; k < VL_GROUP; k++)
+            if (w[k].i < rays[k].n && w[k].s.t > stop) {
+                w[k].i += ray_step(ctx, &w[k].s, w[k].p, rays[k].step_q32, &w[k].ra,
+                                   rays[k].n - w[k].i, stop, &taken, sm, m, simd, g);
                 busy = 1;
             }
         if (!busy)
             break;
     }
-    for (int k = 0; k < 2; k++)
-        walk_end(ctx, ray[k], &w[k], acc[k], &taken, sm, m, g);
+    for (int k = 0; k < VL_GROUP; k++)
+        walk_end(ctx, &rays[k], &w[k], acc[k], &taken, sm, m, g);
     return (uint32_t)taken;
 }
 
@@ -746,11 +744,10 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
     {                                                                                         \
         return shells_ftb(c, r, n, st, a, SM, M, SIMD, G);                                    \
     }                                                                                         \
-    static uint32_t pair##PFX##_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r0, \
-                                                   vl_accum *a0, const vl_ray_fx *r1,         \
-                                                   vl_accum *a1)                              \
+    static uint32_t group##PFX##_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r, \
+                                                    vl_accum *const *a)                       \
     {                                                                                         \
-        return pair_ftb(c, r0, a0, r1, a1, SM, M, SIMD, G);                                   \
+        return group_ftb(c, r, a, SM, M, SIMD, G);                                            \
     }
 
 #define RAY_LOOPS(SM, SMNAME, M, MNAME)                                                      \
@@ -819,10 +816,10 @@ vl_ray_loop vl_raycast_loop(vl_loop_kind k)
     return ftb[ftb_variant(k)][k.sampler][k.compositor];
 }
 
-vl_ray_pair_loop vl_raycast_pair_loop(vl_loop_kind k)
+vl_ray_group_loop vl_raycast_group_loop(vl_loop_kind k)
 {
-    static const vl_ray_pair_loop rays[4][3][4] = {TABLE(pair), TABLE(pair8), TABLE(pairg),
-                                                   TABLE(pair8g)};
+    static const vl_ray_group_loop rays[4][3][4] = {TABLE(group), TABLE(group8), TABLE(groupg),
+                                                    TABLE(group8g)};
     if (k.back_to_front || k.compositor == VL_COMPOSITE_PREINT || (unsigned)k.sampler > 2 ||
         (unsigned)k.compositor > 3)
         return NULL;

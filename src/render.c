@@ -51,7 +51,7 @@ struct vl_renderer {
     uint32_t dir_run_r[3];
     vl_loop_ctx ctx;
     vl_ray_loop loop;
-    vl_ray_pair_loop pair_loop; /* front to back: two rays at a time */
+    vl_ray_group_loop group_loop; /* front to back: VL_GROUP rays at a time */
     vl_shell_loop shells;       /* non-NULL when the scene asks for shells */
 };
 
@@ -362,7 +362,7 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
                       : rs->precision == VL_PRECISION_BALANCED ? VL_COMPOSITE_Q15
                                                                : VL_COMPOSITE_Q30;
     r->loop = vl_raycast_loop(kind);
-    r->pair_loop = vl_raycast_pair_loop(kind);
+    r->group_loop = vl_raycast_group_loop(kind);
     r->shells = rs->algorithm == VL_SHELLS ? vl_shells_loop(kind) : NULL;
     if (!r->loop || (rs->algorithm == VL_SHELLS && !r->shells))
         return VL_ERR_UNSUPPORTED; /* shells composite front to back only */
@@ -550,27 +550,27 @@ uint64_t vl_renderer_render_tile(vl_renderer *r, uint32_t tile)
     vl_area a = vl_renderer_tile_area(r, tile);
     if (r->shells)
         return render_tile_shells(r, &a);
-    vl_accum *acc = tile_accum(r, &a), *held_acc = NULL;
+    vl_accum *acc = tile_accum(r, &a), *held_acc[VL_GROUP];
     uint64_t taken = 0;
-    vl_ray_fx ray[2];
-    int held = 0; /* a ray set up in ray[0], waiting for a second one to pair with */
+    vl_ray_fx ray[VL_GROUP];
+    int held = 0; /* rays set up in ray[], waiting for a full group */
     for (uint32_t y = 0; y < a.height; y++)
         for (uint32_t x = 0; x < a.width; x++, acc++) {
             vl_ray_fx *next = &ray[held];
             if (!covered(r, a.x + x, a.y + y) || !setup_ray(r, a.x + x, a.y + y, next)) {
                 background_pixel(r, acc);
-            } else if (!r->pair_loop) {
+            } else if (!r->group_loop) {
                 taken += r->loop(&r->ctx, next, acc);
-            } else if (!held) {
-                held = 1;
-                held_acc = acc;
             } else {
-                taken += r->pair_loop(&r->ctx, &ray[0], held_acc, &ray[1], acc);
-                held = 0;
+                held_acc[held++] = acc;
+                if (held == VL_GROUP) {
+                    taken += r->group_loop(&r->ctx, ray, held_acc);
+                    held = 0;
+                }
             }
         }
-    if (held)
-        taken += r->loop(&r->ctx, &ray[0], held_acc);
+    for (int k = 0; k < held; k++)
+        taken += r->loop(&r->ctx, &ray[k], held_acc[k]);
     return taken;
 }
 
