@@ -54,6 +54,7 @@ typedef struct {
                                      * d > 0 where no sample within d - 1 bricks can be */
     size_t brick_stride_y, brick_stride_z;
     uint32_t t_stop_q30;        /* front-to-back stops once transmittance is at or below this */
+    uint32_t invisible_below_q16;   /* values below this are invisible (0 when not skipping) */
     uint32_t background_q30[3];
 } vl_loop_ctx;
 

@@ -153,8 +153,8 @@ AVX2 __m256i lerp8(__m256i a, __m256i b, __m256i w, int q8)
 
 /* The samples at p + j d, j = 0..7, into out[0..7]; the offsets j d from the table c
  * when it holds d (the shared direction of an orthographic view), else computed. */
-AVX2 void sample8_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                       const vl_chunk_steps *c, int base, int q8, uint32_t *out)
+AVX2 __m256i sample8_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                          const vl_chunk_steps *c, int base, int q8, uint32_t *out)
 {
     __m256i pos[2][3], w[3];
     for (int a = 0; a < 3; a++) {
@@ -188,35 +188,42 @@ AVX2 void sample8_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3
     __m256i b0 = lerp8(x0[2], x1[2], w[0], q8), b1 = lerp8(x0[3], x1[3], w[0], q8);
     __m256i val = lerp8(lerp8(a0, a1, w[1], q8), lerp8(b0, b1, w[1], q8), w[2], q8);
     _mm256_storeu_si256((__m256i *)(void *)out, val);
+    return val;
 }
 
 /* VL_CHUNK samples from p on, eight at a time. Out of line, so that the loops calling it
  * need no AVX2 themselves. */
-AVX2 void sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                            const vl_chunk_steps *steps, int q8, uint32_t out[VL_CHUNK])
+/* Returns the largest of the values. */
+AVX2 uint32_t sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                                const vl_chunk_steps *steps, int q8, uint32_t out[VL_CHUNK])
 {
+    __m256i top = _mm256_setzero_si256();
     /* two loops, so that each is compiled for its own kind of offsets */
     if (steps->valid && steps->d[0] == d[0] && steps->d[1] == d[1] && steps->d[2] == d[2]) {
         for (int base = 0; base < VL_CHUNK; base += 8)
-            sample8_avx2(v, p, d, steps, base, q8, out + base);
+            top = _mm256_max_epu32(top, sample8_avx2(v, p, d, steps, base, q8, out + base));
     } else {
         for (int base = 0; base < VL_CHUNK; base += 8)
-            sample8_avx2(v, p, d, NULL, base, q8, out + base);
+            top = _mm256_max_epu32(top, sample8_avx2(v, p, d, NULL, base, q8, out + base));
     }
+    __m128i m = _mm_max_epu32(_mm256_castsi256_si128(top), _mm256_extracti128_si256(top, 1));
+    m = _mm_max_epu32(m, _mm_shuffle_epi32(m, 0x4e));
+    m = _mm_max_epu32(m, _mm_shuffle_epi32(m, 0xb1));
+    return (uint32_t)_mm_cvtsi128_si32(m);
 }
 
-__attribute__((target("avx2"), noinline)) static void
+__attribute__((target("avx2"), noinline)) static uint32_t
 sample_chunk_q15(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
                  const vl_chunk_steps *steps, uint32_t out[VL_CHUNK])
 {
-    sample_chunk_avx2(v, p, d, steps, 0, out);
+    return sample_chunk_avx2(v, p, d, steps, 0, out);
 }
 
-__attribute__((target("avx2"), noinline)) static void
+__attribute__((target("avx2"), noinline)) static uint32_t
 sample_chunk_q8(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
                 const vl_chunk_steps *steps, uint32_t out[VL_CHUNK])
 {
-    sample_chunk_avx2(v, p, d, steps, 1, out);
+    return sample_chunk_avx2(v, p, d, steps, 1, out);
 }
 #endif
 
@@ -385,19 +392,19 @@ ALWAYS_INLINE int end_visible(const vl_loop_ctx *ctx, const vl_ray_fx *ray, int 
 /* VL_CHUNK samples from p on, by AVX2 (when simd is set and the sampler has such a path:
  * then 1) or not at all (0). */
 ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const int64_t d[3],
-                               vl_sampler sm, int simd, uint32_t out[VL_CHUNK])
+                               vl_sampler sm, int simd, uint32_t out[VL_CHUNK], uint32_t *top)
 {
 #if VL_HAVE_AVX2
     if (simd && sm == VL_SAMPLE_TRILINEAR) {
-        sample_chunk_q15(&ctx->vox, p, d, &ctx->steps, out);
+        *top = sample_chunk_q15(&ctx->vox, p, d, &ctx->steps, out);
         return 1;
     }
     if (simd && sm == VL_SAMPLE_TRILINEAR_Q8) {
-        sample_chunk_q8(&ctx->vox, p, d, &ctx->steps, out);
+        *top = sample_chunk_q8(&ctx->vox, p, d, &ctx->steps, out);
         return 1;
     }
 #else
-    (void)ctx, (void)p, (void)d, (void)sm, (void)simd, (void)out;
+    (void)ctx, (void)p, (void)d, (void)sm, (void)simd, (void)out, (void)top;
 #endif
     return 0;
 }
@@ -419,8 +426,14 @@ ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3],
         jump(p, d, k);
         return k;
     }
-    uint32_t q[VL_CHUNK], j = 0;
-    if (left >= VL_CHUNK && chunk_values(ctx, p, d, sm, simd, q)) {
+    uint32_t q[VL_CHUNK], j = 0, top;
+    if (left >= VL_CHUNK && chunk_values(ctx, p, d, sm, simd, q, &top)) {
+        if (top < ctx->invisible_below_q16) {
+            /* every value of the chunk is below the first visible one: nothing to add */
+            jump(p, d, VL_CHUNK);
+            *taken += VL_CHUNK;
+            return VL_CHUNK;
+        }
         while (j < VL_CHUNK) {
             interior(ctx, s, q[j++], g, m);
             if (s->t <= stop)

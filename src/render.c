@@ -217,6 +217,7 @@ static void mark_empty_bricks(vl_renderer *r, vl_compositor m, int enabled)
     r->ctx.brick_skip = r->brick_skip;
     r->ctx.brick_stride_y = b.n[0];
     r->ctx.brick_stride_z = (size_t)b.n[0] * b.n[1];
+    r->ctx.invisible_below_q16 = 0;
     if (!enabled || m == VL_COMPOSITE_PREINT) {
         memset(r->brick_empty, 0, n);
     } else {
@@ -226,7 +227,12 @@ static void mark_empty_bricks(vl_renderer *r, vl_compositor m, int enabled)
         for (uint32_t i = 0; i < entries; i++)
             r->visible_prefix[i + 1] =
                 r->visible_prefix[i] + (uint32_t)visible_entry(r->tf, i, m);
-        uint32_t round = 1u << (shift - 1);
+        uint32_t round = 1u << (shift - 1), first = 0;
+        while (first < entries && r->visible_prefix[first + 1] == 0)
+            first++;
+        /* q16 looks up entry (q16 + round) >> shift: below the first visible entry's range
+         * every value is invisible */
+        r->ctx.invisible_below_q16 = first == entries ? 65536u : first ? (first << shift) - round : 0;
         for (size_t i = 0; i < n; i++) {
             uint32_t lo = (b.min_q16[i] + round) >> shift, hi = (b.max_q16[i] + round) >> shift;
             r->brick_empty[i] = r->visible_prefix[hi + 1] == r->visible_prefix[lo];
