@@ -442,7 +442,9 @@ ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3],
         jump(p, d, j);
     } else {
         for (uint32_t end = left < VL_CHUNK ? left : VL_CHUNK; j < end && s->t > stop; j++) {
-            interior(ctx, s, sample(&ctx->vox, p, sm), g, m);
+            uint32_t v = sample(&ctx->vox, p, sm);
+            if (v >= ctx->invisible_below_q16) /* below it, nothing to add */
+                interior(ctx, s, v, g, m);
             advance(p, d);
         }
     }
