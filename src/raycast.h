@@ -62,6 +62,7 @@ typedef struct {
 typedef struct {
     int64_t p_q32[3];
     int64_t k;                  /* the shell of the next interior sample */
+    uint32_t next;              /* the next pixel waiting for the same pass */
     uint32_t left;              /* interior samples still to take */
     uint32_t front;             /* pre-integration: the value at the segment's front */
     uint32_t t, c[3];           /* in the preset's format */

@@ -680,64 +680,89 @@ ALWAYS_INLINE void shells_finish(const vl_loop_ctx *ctx, const vl_ray_fx *rays, 
  * the same order, through the same steps and arithmetic as in ray_ftb, so the image is
  * bit for bit the ray caster's. The tile stops as soon as every pixel is opaque or done.
  */
+/* Passes ahead a pixel can wait in (further jumps wait at the last and are put back). */
+#define SHELL_RING 64
+#define NO_PIXEL UINT32_MAX
+
 ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
                                   vl_shell_pixel *st, vl_accum *acc, vl_sampler sm,
                                   vl_compositor m, int simd, int g)
 {
     uint64_t taken = 0;
     uint32_t stop = t_stop(ctx, m);
-    /* acc is free until the end: it holds the pixels in the order their first shell
-     * comes, and the list of pixels taking samples now (16 bytes per pixel, 8 used) */
-    uint32_t *order = (uint32_t *)(void *)acc, *active = order + n, n_active = 0;
+    /* acc is free until the end: it holds the pixels in the order their first shell comes */
+    uint32_t *order = (uint32_t *)(void *)acc;
     uint32_t n_order = shells_start(ctx, rays, n, st, order, &taken, sm, m, g), next = 0;
-    int64_t k = n_order ? rays[order[0]].k0 : 0;
-    while (next < n_order || n_active) {
-        if (!n_active && rays[order[next]].k0 > k)
-            k = rays[order[next]].k0; /* nothing in between: go straight to the next entry */
-        while (next < n_order && rays[order[next]].k0 < k + VL_CHUNK)
-            active[n_active++] = order[next++];
-        int64_t soonest = INT64_MAX;
-        for (uint32_t j = 0; j < n_active; j++) {
-            uint32_t i = active[j];
+    /* the pixels waiting for pass q are a list from wait[q % SHELL_RING], linked by next */
+    uint32_t wait[SHELL_RING], waiting = 0;
+    for (int b = 0; b < SHELL_RING; b++)
+        wait[b] = NO_PIXEL;
+    int64_t base = n_order ? rays[order[0]].k0 : 0, q = 0;
+    while (next < n_order || waiting) {
+        if (!waiting) /* nothing in between: go straight to the next entry */
+            q = (rays[order[next]].k0 - base) / VL_CHUNK;
+        int64_t k = base + q * VL_CHUNK; /* this pass takes the samples of shells k .. k + 15 */
+        uint32_t list = wait[q % SHELL_RING];
+        wait[q % SHELL_RING] = NO_PIXEL;
+        for (; next < n_order && rays[order[next]].k0 < k + VL_CHUNK; next++, waiting++) {
+            st[order[next]].next = list;
+            list = order[next];
+        }
+        while (list != NO_PIXEL) {
+            uint32_t i = list;
             vl_shell_pixel *px = &st[i];
-            if (px->k >= k + VL_CHUNK) {
-                soonest = px->k < soonest ? px->k : soonest;
+            list = px->next;
+            waiting--;
+            if (px->k < k + VL_CHUNK) {
+                const int64_t *d = rays[i].step_q32;
+                int done;
+                state s = {px->t, {px->c[0], px->c[1], px->c[2]}};
+                if (m == VL_COMPOSITE_PREINT) {
+                    /* pre-integrated segments span two samples: a shell at a time, no skipping */
+                    advance(px->p_q32, d);
+                    uint32_t back = sample(&ctx->vox, px->p_q32, sm);
+                    segment(ctx, &s, px->front, back, 0);
+                    px->front = back;
+                    taken++;
+                    px->k++;
+                    done = --px->left == 0 || s.t <= stop;
+                } else {
+                    run_axes ra = run_setup(&rays[i], d);
+                    uint32_t passed = ray_step(ctx, &s, px->p_q32, d, &ra, px->left, stop,
+                                               &taken, sm, m, simd, g);
+                    px->k += passed;
+                    px->left -= passed;
+                    done = px->left == 0 || s.t <= stop;
+                }
+                px->t = s.t;
+                for (int c = 0; c < 3; c++)
+                    px->c[c] = s.c[c];
+                if (done) {
+                    px->left = 0;
+                    continue;
+                }
+            }
+            /* wait for the pass of the next sample: this one again, or a later one */
+            waiting++;
+            int64_t due = (px->k - base) / VL_CHUNK;
+            if (due <= q) {
+                px->next = list;
+                list = i;
                 continue;
             }
-            const int64_t *d = rays[i].step_q32;
-            int done;
-            state s = {px->t, {px->c[0], px->c[1], px->c[2]}};
-            if (m == VL_COMPOSITE_PREINT) {
-                /* pre-integrated segments span two samples: one shell at a time, no skipping */
-                advance(px->p_q32, d);
-                uint32_t back = sample(&ctx->vox, px->p_q32, sm);
-                segment(ctx, &s, px->front, back, 0);
-                px->front = back;
-                taken++;
-                px->k++;
-                done = --px->left == 0 || s.t <= stop;
-            } else {
-                run_axes ra = run_setup(&rays[i], d);
-                uint32_t passed = ray_step(ctx, &s, px->p_q32, d, &ra, px->left, stop,
-                                           &taken, sm, m, simd, g);
-                px->k += passed;
-                px->left -= passed;
-                done = px->left == 0 || s.t <= stop;
-            }
-            px->t = s.t;
-            for (int c = 0; c < 3; c++)
-                px->c[c] = s.c[c];
-            if (done) {
-                px->left = 0;
-                active[j--] = active[--n_active];
-            } else {
-                soonest = px->k < soonest ? px->k : soonest;
-            }
+            if (due > q + SHELL_RING - 1)
+                due = q + SHELL_RING - 1;
+            px->next = wait[due % SHELL_RING];
+            wait[due % SHELL_RING] = i;
         }
-        k += VL_CHUNK;
-        /* every pixel jumped ahead: go on where the first of them is due */
-        if (n_active && soonest > k && (next == n_order || rays[order[next]].k0 > soonest))
-            k = soonest;
+        q++;
+        if (waiting && next == n_order) {
+            /* skip the passes nobody waits for */
+            int64_t empty = 0;
+            while (empty < SHELL_RING - 1 && wait[(q + empty) % SHELL_RING] == NO_PIXEL)
+                empty++;
+            q += empty;
+        }
     }
     shells_finish(ctx, rays, n, st, acc, &taken, sm, m, g);
     return taken;

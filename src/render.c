@@ -532,6 +532,17 @@ static void background_pixel(const vl_renderer *r, vl_accum *acc)
     acc->t_q30 = VL_ONE_Q30;
 }
 
+/* A miss: no samples, no partial segments, so the pixel is the background. (What the
+ * shells loop reads of a ray; the rest is never read when n is 0.) */
+static void no_ray(vl_ray_fx *ray)
+{
+    ray->n = 0;
+    ray->k0 = 0;
+    ray->end_len_q16[0] = ray->end_len_q16[1] = 0;
+    for (int a = 0; a < 3; a++)
+        ray->pos_q32[a] = ray->step_q32[a] = 0;
+}
+
 /* Every ray of a tile, laid out like its accumulators; a miss has no samples. */
 static vl_ray_fx *tile_rays(vl_renderer *r, const vl_area *a, const vl_accum *acc)
 {
@@ -539,7 +550,7 @@ static vl_ray_fx *tile_rays(vl_renderer *r, const vl_area *a, const vl_accum *ac
     for (uint32_t y = 0, i = 0; y < a->height; y++)
         for (uint32_t x = 0; x < a->width; x++, i++)
             if (!covered(r, a->x + x, a->y + y) || !setup_ray(r, a->x + x, a->y + y, &rays[i]))
-                memset(&rays[i], 0, sizeof rays[i]); /* a miss: no samples, background */
+                no_ray(&rays[i]);
     return rays;
 }
 
