@@ -193,37 +193,41 @@ AVX2 __m256i sample8_avx2(const vl_voxels *v, const int64_t p[3], const int64_t 
 
 /* VL_CHUNK samples from p on, eight at a time. Out of line, so that the loops calling it
  * need no AVX2 themselves. */
-/* Returns the largest of the values. */
-AVX2 uint32_t sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                                const vl_chunk_steps *steps, int q8, uint32_t out[VL_CHUNK])
+AVX2 uint32_t max8(__m256i v)
 {
-    __m256i top = _mm256_setzero_si256();
-    /* two loops, so that each is compiled for its own kind of offsets */
-    if (steps->valid && steps->d[0] == d[0] && steps->d[1] == d[1] && steps->d[2] == d[2]) {
-        for (int base = 0; base < VL_CHUNK; base += 8)
-            top = _mm256_max_epu32(top, sample8_avx2(v, p, d, steps, base, q8, out + base));
-    } else {
-        for (int base = 0; base < VL_CHUNK; base += 8)
-            top = _mm256_max_epu32(top, sample8_avx2(v, p, d, NULL, base, q8, out + base));
-    }
-    __m128i m = _mm_max_epu32(_mm256_castsi256_si128(top), _mm256_extracti128_si256(top, 1));
+    __m128i m = _mm_max_epu32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
     m = _mm_max_epu32(m, _mm_shuffle_epi32(m, 0x4e));
     m = _mm_max_epu32(m, _mm_shuffle_epi32(m, 0xb1));
     return (uint32_t)_mm_cvtsi128_si32(m);
 }
 
-__attribute__((target("avx2"), noinline)) static uint32_t
-sample_chunk_q15(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                 const vl_chunk_steps *steps, uint32_t out[VL_CHUNK])
+/* Also gives the largest value of each eight. */
+AVX2 void sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                            const vl_chunk_steps *steps, int q8, uint32_t out[VL_CHUNK],
+                            uint32_t top[VL_CHUNK / 8])
 {
-    return sample_chunk_avx2(v, p, d, steps, 0, out);
+    /* two loops, so that each is compiled for its own kind of offsets */
+    if (steps->valid && steps->d[0] == d[0] && steps->d[1] == d[1] && steps->d[2] == d[2]) {
+        for (int base = 0; base < VL_CHUNK; base += 8)
+            top[base / 8] = max8(sample8_avx2(v, p, d, steps, base, q8, out + base));
+    } else {
+        for (int base = 0; base < VL_CHUNK; base += 8)
+            top[base / 8] = max8(sample8_avx2(v, p, d, NULL, base, q8, out + base));
+    }
 }
 
-__attribute__((target("avx2"), noinline)) static uint32_t
-sample_chunk_q8(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                const vl_chunk_steps *steps, uint32_t out[VL_CHUNK])
+__attribute__((target("avx2"), noinline)) static void
+sample_chunk_q15(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                 const vl_chunk_steps *steps, uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])
 {
-    return sample_chunk_avx2(v, p, d, steps, 1, out);
+    sample_chunk_avx2(v, p, d, steps, 0, out, top);
+}
+
+__attribute__((target("avx2"), noinline)) static void
+sample_chunk_q8(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                const vl_chunk_steps *steps, uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])
+{
+    sample_chunk_avx2(v, p, d, steps, 1, out, top);
 }
 #endif
 
@@ -392,15 +396,16 @@ ALWAYS_INLINE int end_visible(const vl_loop_ctx *ctx, const vl_ray_fx *ray, int 
 /* VL_CHUNK samples from p on, by AVX2 (when simd is set and the sampler has such a path:
  * then 1) or not at all (0). */
 ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const int64_t d[3],
-                               vl_sampler sm, int simd, uint32_t out[VL_CHUNK], uint32_t *top)
+                               vl_sampler sm, int simd, uint32_t out[VL_CHUNK],
+                               uint32_t top[VL_CHUNK / 8])
 {
 #if VL_HAVE_AVX2
     if (simd && sm == VL_SAMPLE_TRILINEAR) {
-        *top = sample_chunk_q15(&ctx->vox, p, d, &ctx->steps, out);
+        sample_chunk_q15(&ctx->vox, p, d, &ctx->steps, out, top);
         return 1;
     }
     if (simd && sm == VL_SAMPLE_TRILINEAR_Q8) {
-        *top = sample_chunk_q8(&ctx->vox, p, d, &ctx->steps, out);
+        sample_chunk_q8(&ctx->vox, p, d, &ctx->steps, out, top);
         return 1;
     }
 #else
@@ -426,18 +431,19 @@ ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3],
         jump(p, d, k);
         return k;
     }
-    uint32_t q[VL_CHUNK], j = 0, top;
-    if (left >= VL_CHUNK && chunk_values(ctx, p, d, sm, simd, q, &top)) {
-        if (top < ctx->invisible_below_q16) {
-            /* every value of the chunk is below the first visible one: nothing to add */
-            jump(p, d, VL_CHUNK);
-            *taken += VL_CHUNK;
-            return VL_CHUNK;
-        }
-        while (j < VL_CHUNK) {
-            interior(ctx, s, q[j++], g, m);
-            if (s->t <= stop)
-                break;
+    uint32_t q[VL_CHUNK], j = 0, top[VL_CHUNK / 8];
+    if (left >= VL_CHUNK && chunk_values(ctx, p, d, sm, simd, q, top)) {
+        /* eight values all below the first visible one add nothing */
+        for (int h = 0; h < VL_CHUNK / 8 && s->t > stop; h++) {
+            if (top[h] < ctx->invisible_below_q16) {
+                j += 8;
+                continue;
+            }
+            for (uint32_t end = j + 8; j < end;) {
+                interior(ctx, s, q[j++], g, m);
+                if (s->t <= stop)
+                    break;
+            }
         }
         jump(p, d, j);
     } else {
