@@ -296,20 +296,25 @@ ALWAYS_INLINE void blend_q15(state *s, uint32_t alpha, const uint32_t c[3], int 
 }
 
 /* An interior sample of value q16: one table lookup. */
-ALWAYS_INLINE void interior(const vl_loop_ctx *ctx, state *s, uint32_t q16, int btf,
+ALWAYS_INLINE void interior(const vl_loop_ctx *ctx, state *s, uint32_t q16, int f,
                             vl_compositor m)
 {
     const vl_tf_table *tf = ctx->tf;
+    if (!is_q15(m) && (f & GREY)) {
+        uint32_t i = (q16 + VL_TF_ROUND) >> VL_TF_SHIFT, ca[3] = {tf->grey_step[i].ca_q30, 0, 0};
+        blend_q30(s, tf->grey_step[i].alpha_q30, ca, f);
+        return;
+    }
     if (!is_q15(m)) {
         const vl_tf_step_entry *e = &tf->step[(q16 + VL_TF_ROUND) >> VL_TF_SHIFT];
-        blend_q30(s, e->alpha_q30, e->ca_q30, btf);
+        blend_q30(s, e->alpha_q30, e->ca_q30, f);
         return;
     }
     const vl_tf_step16_entry *e =
         m == VL_COMPOSITE_Q15 ? &tf->step16[(q16 + VL_TF_ROUND) >> VL_TF_SHIFT]
                               : &tf->fast16[(q16 + (1u << (VL_FAST_TF_SHIFT - 1))) >> VL_FAST_TF_SHIFT];
     uint32_t c[3] = {e->c_q15[0], e->c_q15[1], e->c_q15[2]};
-    blend_q15(s, e->alpha_q15, c, btf);
+    blend_q15(s, e->alpha_q15, c, f);
 }
 
 /* A pre-integrated segment from value front to value back. */

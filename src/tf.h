@@ -47,6 +47,9 @@ typedef struct {
     vl_tf_step16_entry step16[VL_TF_ENTRIES];
     vl_tf_step16_entry fast16[VL_FAST_TF_ENTRIES];
     vl_tf_rho_entry rho[VL_TF_ENTRIES];
+    struct {
+        uint32_t alpha_q30, ca_q30;
+    } grey_step[VL_TF_ENTRIES]; /* step[] with one channel, when grey (half the size) */
     double step_vox;        /* the step the table was built for */
     int grey;               /* every entry's three colour channels are equal */
 } vl_tf_table;
