@@ -178,6 +178,15 @@ void vl_camera_ray(const vl_camera *cam, double px, double py, double origin[3],
 int vl_box_clip(const double box[3], const double o[3], const double d[3], double t_min,
                 double *t_in, double *t_out)
 {
+    double inv_d[3];
+    for (int i = 0; i < 3; i++)
+        inv_d[i] = d[i] != 0 ? 1.0 / d[i] : 0;
+    return vl_box_clip_inv(box, o, d, inv_d, t_min, t_in, t_out);
+}
+
+int vl_box_clip_inv(const double box[3], const double o[3], const double d[3],
+                    const double inv_d[3], double t_min, double *t_in, double *t_out)
+{
     double lo = t_min, hi = HUGE_VAL;
     for (int i = 0; i < 3; i++) {
         if (d[i] == 0) {
@@ -186,7 +195,7 @@ int vl_box_clip(const double box[3], const double o[3], const double d[3], doubl
                 return 0;
             continue;
         }
-        double a = (0 - o[i]) / d[i], b = (box[i] - o[i]) / d[i];
+        double a = (0 - o[i]) * inv_d[i], b = (box[i] - o[i]) * inv_d[i];
         if (a > b) {
             double t = a;
             a = b;

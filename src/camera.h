@@ -40,6 +40,9 @@ void vl_camera_ray(const vl_camera *cam, double px, double py, double origin[3],
 /* Clip o + t d (t >= t_min) to the box; 1 and [t_in, t_out] if it crosses, else 0. */
 int vl_box_clip(const double box[3], const double o[3], const double d[3], double t_min,
                 double *t_in, double *t_out);
+/* The same with 1 / d given (0 where d is 0), for rays that share a direction. */
+int vl_box_clip_inv(const double box[3], const double o[3], const double d[3],
+                    const double inv_d[3], double t_min, double *t_in, double *t_out);
 
 /* Deterministic sine and cosine of an angle in degrees (same bits on every target). */
 double vl_sin_deg(double deg);

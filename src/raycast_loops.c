@@ -60,7 +60,7 @@ ALWAYS_INLINE uint32_t brick_skip(const vl_loop_ctx *ctx, const int64_t p[3])
  * p's brick are at least min over axes of (distance / |step|) + 1 of them: each
  * quotient is found by one multiply, never too large. An empty run may therefore be
  * skipped at once (those samples change nothing, whatever jumps they are skipped in);
- * a visible run is sampled without looking at the bricks again.
+ * back to front, a visible run is sampled without looking at the bricks again.
  */
 #define BRICK_BITS (32 + VL_BRICK_SHIFT)
 #define BRICK_OFFSET_MASK (((int64_t)1 << BRICK_BITS) - 1)
@@ -100,11 +100,11 @@ ALWAYS_INLINE void jump(int64_t p[3], const int64_t d[3], uint32_t k)
     p[2] += (int64_t)k * d[2];
 }
 
-
 /*
  * Consecutive samples of one ray eight at once, for x86-64 CPUs with AVX2 (chosen at run
- * time). Positions p + j d stay 64-bit (four lanes); the voxel rows are gathered 32 bits
- * at a time, which brings each x-neighbour pair in one load; the weights come from the
+ * time). Positions p + j d stay 64-bit (four lanes); the voxel rows are loaded 32 bits
+ * at a time, which brings each x-neighbour pair in one load (hardware gathers measured
+ * slower); the weights come from the
  * positions' low 32 bits, and the seven lerps run on eight 32-bit lanes. It is the
  * scalar sample()'s integer arithmetic lane by lane, so the values are the same bits.
  */
@@ -151,8 +151,8 @@ AVX2 __m256i lerp8(__m256i a, __m256i b, __m256i w, int q8)
     return _mm256_add_epi32(a, q8 ? _mm256_srai_epi32(t, 8) : _mm256_srai_epi32(t, 15));
 }
 
-/* The samples at p + j d, j = 0..7, into out[0..7]; the offsets j d from the table c
- * when it holds d (the shared direction of an orthographic view), else computed. */
+/* The samples at p + j d, j = base .. base + 7, into out[0..7]; the offsets j d from the
+ * table c when given (the shared direction of an orthographic view), else computed. */
 AVX2 __m256i sample8_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
                           const vl_chunk_steps *c, int base, int q8, uint32_t *out)
 {
@@ -191,8 +191,7 @@ AVX2 __m256i sample8_avx2(const vl_voxels *v, const int64_t p[3], const int64_t 
     return val;
 }
 
-/* VL_CHUNK samples from p on, eight at a time. Out of line, so that the loops calling it
- * need no AVX2 themselves. */
+/* The largest of eight lanes. */
 AVX2 uint32_t max8(__m256i v)
 {
     __m128i m = _mm_max_epu32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
@@ -201,7 +200,7 @@ AVX2 uint32_t max8(__m256i v)
     return (uint32_t)_mm_cvtsi128_si32(m);
 }
 
-/* Also gives the largest value of each eight. */
+/* VL_CHUNK samples from p on, eight at a time, and the largest value of each eight. */
 AVX2 void sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
                             const vl_chunk_steps *steps, int q8, uint32_t out[VL_CHUNK],
                             uint32_t top[VL_CHUNK / 8])
@@ -216,6 +215,7 @@ AVX2 void sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_
     }
 }
 
+/* Out of line, so that the loops calling them need no AVX2 themselves. */
 __attribute__((target("avx2"), noinline)) static void
 sample_chunk_q15(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
                  const vl_chunk_steps *steps, uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])
@@ -396,6 +396,28 @@ ALWAYS_INLINE int end_visible(const vl_loop_ctx *ctx, const vl_ray_fx *ray, int 
     return ray->end_len_q16[e] && !brick_skip(ctx, ray->end_pos_q32[e]);
 }
 
+/* A front-to-back ray's start: empty, then its front partial segment. */
+ALWAYS_INLINE void ray_front(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state *s,
+                             uint64_t *taken, vl_sampler sm, vl_compositor m, int g)
+{
+    start(ctx, s, g, m);
+    if (end_visible(ctx, ray, 0)) {
+        partial(ctx, s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], g, m);
+        (*taken)++;
+    }
+}
+
+/* Its end: the back partial segment unless the ray is opaque, and the colour into acc. */
+ALWAYS_INLINE void ray_back(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state *s,
+                            vl_accum *acc, uint64_t *taken, vl_sampler sm, vl_compositor m, int g)
+{
+    if (end_visible(ctx, ray, 1) && s->t > t_stop(ctx, m)) {
+        partial(ctx, s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], g, m);
+        (*taken)++;
+    }
+    finish(ctx, s, acc, g, m);
+}
+
 /* ---- one ray at a time -------------------------------------------------------------- */
 
 /* VL_CHUNK samples from p on, by AVX2 (when simd is set and the sampler has such a path:
@@ -467,12 +489,9 @@ ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
                                vl_sampler sm, vl_compositor m, int simd, int g)
 {
     state s;
-    uint32_t taken = 0, stop = t_stop(ctx, m);
-    start(ctx, &s, g, m);
-    if (end_visible(ctx, ray, 0)) {
-        partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], g, m);
-        taken++;
-    }
+    uint64_t taken = 0;
+    uint32_t stop = t_stop(ctx, m);
+    ray_front(ctx, ray, &s, &taken, sm, m, g);
     int64_t p[3] = {ray->pos_q32[0], ray->pos_q32[1], ray->pos_q32[2]};
     if (m == VL_COMPOSITE_PREINT) {
         for (int a = 0; a < 3; a++)
@@ -488,23 +507,17 @@ ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
     } else {
         const int64_t *d = ray->step_q32;
         run_axes ra = run_setup(ray, d);
-        uint64_t t64 = 0;
         for (uint32_t i = 0; i < ray->n && s.t > stop;)
-            i += ray_step(ctx, &s, p, d, &ra, ray->n - i, stop, &t64, sm, m, simd, g);
-        taken += (uint32_t)t64;
+            i += ray_step(ctx, &s, p, d, &ra, ray->n - i, stop, &taken, sm, m, simd, g);
     }
-    if (end_visible(ctx, ray, 1) && s.t > stop) {
-        partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], g, m);
-        taken++;
-    }
-    finish(ctx, &s, acc, g, m);
-    return taken;
+    ray_back(ctx, ray, &s, acc, &taken, sm, m, g);
+    return (uint32_t)taken;
 }
 
 /*
- * VL_GROUP rays at once: each takes its steps in turn with the others', so
- * the core has two independent chains of work (a ray's compositing waits on its own
- * transmittance, sample after sample). Each ray sees exactly ray_ftb's steps, so the
+ * VL_GROUP rays at once: each takes its steps in turn with the others', so the core has
+ * independent chains of work (a ray's compositing waits on its own transmittance, sample
+ * after sample). Each ray sees exactly ray_ftb's steps, so the
  * bits are the same. Pre-integrated segments go through ray_ftb one ray at a time.
  */
 typedef struct {
@@ -514,30 +527,6 @@ typedef struct {
     run_axes ra;
 } ray_walk;
 
-ALWAYS_INLINE void walk_begin(const vl_loop_ctx *ctx, const vl_ray_fx *ray, ray_walk *w,
-                              uint64_t *taken, vl_sampler sm, vl_compositor m, int g)
-{
-    start(ctx, &w->s, g, m);
-    if (end_visible(ctx, ray, 0)) {
-        partial(ctx, &w->s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], g, m);
-        (*taken)++;
-    }
-    for (int a = 0; a < 3; a++)
-        w->p[a] = ray->pos_q32[a];
-    w->i = 0;
-    w->ra = run_setup(ray, ray->step_q32);
-}
-
-ALWAYS_INLINE void walk_end(const vl_loop_ctx *ctx, const vl_ray_fx *ray, ray_walk *w,
-                            vl_accum *acc, uint64_t *taken, vl_sampler sm, vl_compositor m, int g)
-{
-    if (end_visible(ctx, ray, 1) && w->s.t > t_stop(ctx, m)) {
-        partial(ctx, &w->s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], g, m);
-        (*taken)++;
-    }
-    finish(ctx, &w->s, acc, g, m);
-}
-
 ALWAYS_INLINE uint32_t group_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
                                  vl_accum *const *acc, vl_sampler sm, vl_compositor m, int simd,
                                  int g)
@@ -545,8 +534,13 @@ ALWAYS_INLINE uint32_t group_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
     uint64_t taken = 0;
     uint32_t stop = t_stop(ctx, m);
     ray_walk w[VL_GROUP];
-    for (int k = 0; k < VL_GROUP; k++)
-        walk_begin(ctx, &rays[k], &w[k], &taken, sm, m, g);
+    for (int k = 0; k < VL_GROUP; k++) {
+        ray_front(ctx, &rays[k], &w[k].s, &taken, sm, m, g);
+        for (int a = 0; a < 3; a++)
+            w[k].p[a] = rays[k].pos_q32[a];
+        w[k].i = 0;
+        w[k].ra = run_setup(&rays[k], rays[k].step_q32);
+    }
     for (;;) {
         int busy = 0;
         for (int k = 0; k < VL_GROUP; k++)
@@ -559,7 +553,7 @@ ALWAYS_INLINE uint32_t group_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
             break;
     }
     for (int k = 0; k < VL_GROUP; k++)
-        walk_end(ctx, &rays[k], &w[k], acc[k], &taken, sm, m, g);
+        ray_back(ctx, &rays[k], &w[k].s, acc[k], &taken, sm, m, g);
     return (uint32_t)taken;
 }
 
@@ -639,11 +633,7 @@ ALWAYS_INLINE uint32_t shells_start(const vl_loop_ctx *ctx, const vl_ray_fx *ray
     for (uint32_t i = 0; i < n; i++) {
         state s;
         const vl_ray_fx *ray = &rays[i];
-        start(ctx, &s, g, m);
-        if (end_visible(ctx, ray, 0)) {
-            partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], g, m);
-            (*taken)++;
-        }
+        ray_front(ctx, ray, &s, taken, sm, m, g);
         st[i].t = s.t;
         for (int c = 0; c < 3; c++)
             st[i].c[c] = s.c[c];
@@ -669,17 +659,15 @@ ALWAYS_INLINE void shells_finish(const vl_loop_ctx *ctx, const vl_ray_fx *rays, 
                                  const vl_shell_pixel *st, vl_accum *acc, uint64_t *taken,
                                  vl_sampler sm, vl_compositor m, int g)
 {
-    uint32_t stop = t_stop(ctx, m);
     for (uint32_t i = 0; i < n; i++) {
-        const vl_ray_fx *ray = &rays[i];
         state s = {st[i].t, {st[i].c[0], st[i].c[1], st[i].c[2]}};
-        if (end_visible(ctx, ray, 1) && s.t > stop) {
-            partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], g, m);
-            (*taken)++;
-        }
-        finish(ctx, &s, &acc[i], g, m);
+        ray_back(ctx, &rays[i], &s, &acc[i], taken, sm, m, g);
     }
 }
+
+/* Passes ahead a pixel can wait in (further jumps wait at the last and are put back). */
+#define SHELL_RING 64
+#define NO_PIXEL UINT32_MAX
 
 /*
  * The k-th samples of all rays lie on one sphere around the eye (a plane, orthographic).
@@ -691,10 +679,6 @@ ALWAYS_INLINE void shells_finish(const vl_loop_ctx *ctx, const vl_ray_fx *rays, 
  * the same order, through the same steps and arithmetic as in ray_ftb, so the image is
  * bit for bit the ray caster's. The tile stops as soon as every pixel is opaque or done.
  */
-/* Passes ahead a pixel can wait in (further jumps wait at the last and are put back). */
-#define SHELL_RING 64
-#define NO_PIXEL UINT32_MAX
-
 ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
                                   vl_shell_pixel *st, vl_accum *acc, vl_sampler sm,
                                   vl_compositor m, int simd, int g)
@@ -712,7 +696,7 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
     while (next < n_order || waiting) {
         if (!waiting) /* nothing in between: go straight to the next entry */
             q = (rays[order[next]].k0 - base) / VL_CHUNK;
-        int64_t k = base + q * VL_CHUNK; /* this pass takes the samples of shells k .. k + 15 */
+        int64_t k = base + q * VL_CHUNK; /* this pass: shells k .. k + VL_CHUNK - 1 */
         uint32_t list = wait[q % SHELL_RING];
         wait[q % SHELL_RING] = NO_PIXEL;
         for (; next < n_order && rays[order[next]].k0 < k + VL_CHUNK; next++, waiting++) {

@@ -46,7 +46,7 @@ struct vl_renderer {
     /* per-frame constants of the ray setup: reciprocals, and an orthographic camera's
      * direction, whose step and clipping terms every ray shares */
     double inv_spacing[3], inv_step, inv_vox_len;
-    double dir[3], inv_dir[3];
+    double inv_dir[3];
     int64_t dir_step_q32[3];
     uint32_t dir_run_r[3];
     vl_loop_ctx ctx;
@@ -324,17 +324,15 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
     r->tiles_y = (rs->height + rs->tile - 1) / rs->tile;
     r->step_phys = rs->step_vox * r->cam.vox_len;
     const double *sp = vl_volume_spacing(r->vol);
-    for (int a = 0; a < 3; a++) {
+    for (int a = 0; a < 3; a++)
         r->inv_spacing[a] = 1.0 / sp[a];
-        r->dir[a] = r->cam.forward[a];
-    }
     r->inv_step = 1.0 / r->step_phys;
     r->inv_vox_len = 1.0 / r->cam.vox_len;
-    direction_terms(r, r->dir, r->dir_step_q32, r->dir_run_r, r->inv_dir);
-    if (r->cam.projection == VL_ORTHOGRAPHIC)
+    r->ctx.steps.valid = 0;
+    if (r->cam.projection == VL_ORTHOGRAPHIC) {
+        direction_terms(r, r->cam.forward, r->dir_step_q32, r->dir_run_r, r->inv_dir);
         vl_chunk_steps_set(&r->ctx.steps, r->dir_step_q32);
-    else
-        r->ctx.steps.valid = 0;
+    }
 
     /* the transfer function speaks data units: slope * stored + intercept */
     vl_value_map map = vl_volume_map(r->vol);
@@ -451,33 +449,6 @@ static void direction_terms(const vl_renderer *r, const double d[3], int64_t ste
     }
 }
 
-/* Clips o + t d (t >= t_min) to the volume's box, as vl_box_clip does, with 1 / d given. */
-static int clip_ray(const vl_renderer *r, const double o[3], const double d[3],
-                    const double inv_d[3], double *t_in, double *t_out)
-{
-    double lo = r->cam.t_min, hi = HUGE_VAL;
-    for (int i = 0; i < 3; i++) {
-        if (d[i] == 0) {
-            if (o[i] < 0 || o[i] > r->cam.box[i])
-                return 0;
-            continue;
-        }
-        double a = (0 - o[i]) * inv_d[i], b = (r->cam.box[i] - o[i]) * inv_d[i];
-        if (a > b) {
-            double t = a;
-            a = b;
-            b = t;
-        }
-        lo = a > lo ? a : lo;
-        hi = b < hi ? b : hi;
-    }
-    if (!(hi > lo))
-        return 0;
-    *t_in = lo;
-    *t_out = hi;
-    return 1;
-}
-
 /* Splits pixel (px, py)'s ray into partial and interior segments. 0 if it misses. */
 static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *ray)
 {
@@ -493,7 +464,7 @@ static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *
     } else {
         direction_terms(r, d, step_q32, run_r, inv_d);
     }
-    if (!clip_ray(r, o, d, inv_d, &t_in, &t_out))
+    if (!vl_box_clip_inv(r->cam.box, o, d, inv_d, r->cam.t_min, &t_in, &t_out))
         return 0;
     double h = r->step_phys, j = r->rs.jitter ? jitter_offset(px, py) : 0.0;
     /* interior samples k sit at (k + j) h and own [(k + j - 1/2) h, (k + j + 1/2) h],

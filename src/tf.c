@@ -117,7 +117,7 @@ void vl_tf_table_build(vl_tf_table *t, const vl_scene_transfer *tf, vl_value_map
         const uint16_t *c16 = t->fast16[i].c_q15;
         t->grey = c16[0] == c16[1] && c16[0] == c16[2];
     }
-    for (uint32_t i = 0; i < VL_TF_ENTRIES; i++) {
+    for (uint32_t i = 0; i < VL_TF_ENTRIES && t->grey; i++) {
         t->grey_step[i].alpha_q30 = t->step[i].alpha_q30;
         t->grey_step[i].ca_q30 = t->step[i].ca_q30[0];
     }

@@ -49,7 +49,7 @@ typedef struct {
     vl_tf_rho_entry rho[VL_TF_ENTRIES];
     struct {
         uint32_t alpha_q30, ca_q30;
-    } grey_step[VL_TF_ENTRIES]; /* step[] with one channel, when grey (half the size) */
+    } grey_step[VL_TF_ENTRIES]; /* step[] with one channel, built when grey (half the size) */
     double step_vox;        /* the step the table was built for */
     int grey;               /* every entry's three colour channels are equal */
 } vl_tf_table;
