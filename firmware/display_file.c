@@ -18,27 +18,6 @@ typedef struct {
     uint8_t *out;               /* the same as 8-bit grey or RGB for the file */
 } file_display;
 
-/* One %d, %i or %0Nd (and %% as a literal), nothing else printf would read. */
-static int count_conversions(const char *p)
-{
-    int n = 0;
-    for (; *p; p++) {
-        if (*p != '%')
-            continue;
-        if (p[1] == '%') {
-            p++;
-            continue;
-        }
-        p++;
-        while (*p >= '0' && *p <= '9')
-            p++;
-        if (*p != 'd' && *p != 'i')
-            return -1;
-        n++;
-    }
-    return n;
-}
-
 static void frame_path(const file_display *f, uint64_t frame, char *buf, size_t len)
 {
     if (!f->numbered) {
@@ -104,7 +83,7 @@ int vl_display_file_open(vl_display **out, const char *pattern, uint32_t frame_w
                          uint32_t frame_h, vl_format format, char *err, size_t err_len)
 {
     *out = NULL;
-    int conv = count_conversions(pattern);
+    int conv = vl_int_pattern_count(pattern);
     if (conv < 0 || conv > 1 || strlen(pattern) >= VL_PATH_MAX) {
         snprintf(err, err_len, "display file:%s: the pattern may hold one %%d (or %%0Nd) "
                  "and nothing else with %%", pattern);

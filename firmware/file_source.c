@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "file_source.h"
+#include "vl_io.h"
 #include "vl_volume.h"
 #include "vl_error.h"
 
@@ -75,22 +76,10 @@ int vl_file_source_open_volume(vl_file_source **out, const vl_scene_volume *sv,
 /* The pattern must hold exactly one integer conversion and nothing else printf reads. */
 static int check_pattern(const char *pattern, vl_err *err)
 {
-    int conversions = 0;
-    for (const char *p = pattern; *p; p++) {
-        if (*p != '%')
-            continue;
-        if (p[1] == '%') {
-            p++;
-            continue;
-        }
-        p++;
-        while (*p >= '0' && *p <= '9')
-            p++;
-        if (*p != 'd')
-            return vl_fail(err, VL_ERR_ARG, "%s: a series pattern takes one %%d (or %%0Nd)",
-                           pattern);
-        conversions++;
-    }
+    int conversions = vl_int_pattern_count(pattern);
+    if (conversions < 0)
+        return vl_fail(err, VL_ERR_ARG, "%s: a series pattern takes one %%d (or %%0Nd)",
+                       pattern);
     if (conversions != 1)
         return vl_fail(err, VL_ERR_ARG, "%s: a series pattern takes exactly one %%d", pattern);
     return VL_OK;

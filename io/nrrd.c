@@ -404,31 +404,6 @@ static int nrrd_parse_subdim(nrrd_header *h, const char *tok)
     return VL_OK;
 }
 
-/* The format goes to snprintf, so it may hold exactly one %d or %i (flags and width
- * allowed) and %% escapes; anything else could read arguments that are not there. */
-static int nrrd_check_pattern(const char *fmt)
-{
-    int conversions = 0;
-    for (const char *p = fmt; *p; p++) {
-        if (*p != '%')
-            continue;
-        if (p[1] == '%') {
-            p++;
-            continue;
-        }
-        p++;
-        while (*p && strchr("-+ 0", *p))
-            p++;
-        for (int w = 0; isdigit((unsigned char)*p); p++)
-            if (++w > 3)
-                return -1;
-        if (*p != 'd' && *p != 'i')
-            return -1;
-        conversions++;
-    }
-    return conversions == 1 ? 0 : -1;
-}
-
 static int nrrd_parse_pattern(nrrd_header *h, char *value)
 {
     char *fmt = nrrd_token(&value);
@@ -436,7 +411,7 @@ static int nrrd_parse_pattern(nrrd_header *h, char *value)
     for (int i = 0; i < 3; i++)
         if (nrrd_parse_ll(nrrd_token(&value), &v[i]) != 0 || v[i] < INT_MIN || v[i] > INT_MAX)
             return nrrd_fail(h, VL_ERR_FORMAT, "data file: expected 'format min max step'");
-    if (nrrd_check_pattern(fmt) != 0)
+    if (vl_int_pattern_count(fmt) != 1) /* it goes to snprintf */
         return nrrd_fail(h, VL_ERR_FORMAT, "data file: format '%s' must hold one %%d", fmt);
     if (v[2] == 0 || (v[1] - v[0]) / v[2] < 0)
         return nrrd_fail(h, VL_ERR_FORMAT, "data file: step %lld does not lead from %lld to %lld",

@@ -31,6 +31,10 @@ typedef struct {
 
 /* NRRD: attached or detached header, raw or gzip, see io/nrrd.c for what is supported. */
 int vl_nrrd_load(const char *path, vl_raw_volume *out, vl_err *err);
+/* How many integer conversions (%d or %i, with flags "-+ 0" and a width of at most 3
+ * digits) a printf pattern for numbered file names holds, %% being a literal; -1 if it
+ * holds any other conversion, which snprintf would read an argument that is not there for. */
+int vl_int_pattern_count(const char *fmt);
 /* Headerless raw file. */
 int vl_rawfile_load(const char *path, const uint32_t dims[3], vl_sample_type type,
                     vl_endian endian, uint64_t byte_skip, const double spacing[3],
