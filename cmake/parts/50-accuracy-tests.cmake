@@ -34,7 +34,7 @@ if(NOT VL_CORE_ONLY AND TARGET voxlum)
     add_test(NAME accuracy.cli_${name}
              COMMAND ${CMAKE_COMMAND} -DVOXLUM=$<TARGET_FILE:voxlum> -DARGS=${args}
                      -DRC=${rc} -DOUT=${out} -DERR=${err}
-                     -P ${CMAKE_SOURCE_DIR}/tests/accuracy/run_cli.cmake)
+                     -P ${CMAKE_SOURCE_DIR}/tests/image/run_cli.cmake)
   endfunction()
   set(one_line "^voxlum accuracy: [^\n]*\n$")
   vl_accuracy_cli_test(help 0 "^usage: voxlum accuracy SCENE" "^$" accuracy --help)
