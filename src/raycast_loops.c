@@ -114,20 +114,25 @@ ALWAYS_INLINE void jump(int64_t p[3], const int64_t d[3], uint32_t k)
 
 #define AVX2 __attribute__((target("avx2"), always_inline)) static inline
 
-/* The four rows a trilinear sample reads, for the four samples at pos: 32 bits at each
- * (the voxel and its x-neighbour). */
-AVX2 void gather_rows(const vl_voxels *v, const __m256i pos[3], __m128i rows[4])
+/* The padded voxel indices of the four samples at pos. */
+AVX2 __m256i voxel_index(const vl_voxels *v, const __m256i pos[3])
 {
-    __m256i idx = _mm256_add_epi64(
+    return _mm256_add_epi64(
         _mm256_srli_epi64(pos[0], 32),
         _mm256_add_epi64(_mm256_mul_epu32(_mm256_srli_epi64(pos[1], 32),
                                           _mm256_set1_epi64x((long long)v->stride_y)),
                          _mm256_mul_epu32(_mm256_srli_epi64(pos[2], 32),
                                           _mm256_set1_epi64x((long long)v->stride_z))));
+}
+
+/* The four rows a trilinear sample reads, for the four samples at pos: 32 bits at each
+ * (the voxel and its x-neighbour). */
+AVX2 void gather_rows(const vl_voxels *v, const __m256i pos[3], __m128i rows[4])
+{
     const uint16_t *q = v->q16;
     size_t sy = v->stride_y, sz = v->stride_z, off[4] = {0, sy, sz, sy + sz};
     uint64_t at[4];
-    _mm256_storeu_si256((__m256i *)(void *)at, idx);
+    _mm256_storeu_si256((__m256i *)(void *)at, voxel_index(v, pos));
     for (int r = 0; r < 4; r++) {
         uint32_t g[4];
         for (int l = 0; l < 4; l++)
@@ -144,6 +149,27 @@ AVX2 __m256i low_dwords(__m256i a, __m256i b)
                               _mm256_permutevar8x32_epi32(b, even), 0xf0);
 }
 
+/*
+ * The same from the z-pairs (vl_voxels.zpair) for eight samples: bytes 0 1 2 3 of the
+ * 32 bits at a row are voxels (x, z), (x, z + 1), (x + 1, z), (x + 1, z + 1), so two
+ * gathers bring all eight voxels of eight samples (here gathers measured faster than
+ * loads one by one; on the 16-bit rows, slower). pairs[r] gets row r as gather_rows has
+ * it: the voxel's q16 in the low half, its x-neighbour's in the high half.
+ */
+AVX2 void zpair_rows(const vl_voxels *v, const __m256i pos[2][3], __m256i pairs[4])
+{
+    /* the padded volume has fewer than 2^31 voxels */
+    __m256i at = low_dwords(voxel_index(v, pos[0]), voxel_index(v, pos[1]));
+    const int *base = (const int *)(const void *)v->zpair;
+    const __m256i low = _mm256_set1_epi32(0x00ff00ff), high = _mm256_set1_epi32((int)0xff00ff00u);
+    for (int y = 0; y < 2; y++) {
+        __m256i row = _mm256_i32gather_epi32(base, at, 2);
+        at = _mm256_add_epi32(at, _mm256_set1_epi32((int)v->stride_y));
+        pairs[y] = _mm256_slli_epi32(_mm256_and_si256(row, low), 8); /* at z */
+        pairs[2 + y] = _mm256_and_si256(row, high);                 /* at z + 1 */
+    }
+}
+
 AVX2 __m256i lerp8(__m256i a, __m256i b, __m256i w, int q8)
 {
     __m256i round = _mm256_set1_epi32(q8 ? 128 : VL_ROUND_NEAREST_Q15);
@@ -154,7 +180,7 @@ AVX2 __m256i lerp8(__m256i a, __m256i b, __m256i w, int q8)
 /* The samples at p + j d, j = base .. base + 7, into out[0..7]; the offsets j d from the
  * table c when given (the shared direction of an orthographic view), else computed. */
 AVX2 __m256i sample8_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                          const vl_chunk_steps *c, int base, int q8, uint32_t *out)
+                          const vl_chunk_steps *c, int base, int q8, int zpair, uint32_t *out)
 {
     __m256i pos[2][3], w[3];
     for (int a = 0; a < 3; a++) {
@@ -175,14 +201,19 @@ AVX2 __m256i sample8_avx2(const vl_voxels *v, const int64_t p[3], const int64_t 
         }
         w[a] = q8 ? _mm256_srli_epi32(f, 24) : _mm256_srli_epi32(f, VL_WEIGHT_SHIFT);
     }
-    __m128i lo[4], hi[4];
-    gather_rows(v, pos[0], lo);
-    gather_rows(v, pos[1], hi);
-    __m256i lo16 = _mm256_set1_epi32(0xffff), x0[4], x1[4];
+    __m256i lo16 = _mm256_set1_epi32(0xffff), x0[4], x1[4], g[4];
+    if (zpair) {
+        zpair_rows(v, pos, g);
+    } else {
+        __m128i lo[4], hi[4];
+        gather_rows(v, pos[0], lo);
+        gather_rows(v, pos[1], hi);
+        for (int r = 0; r < 4; r++)
+            g[r] = _mm256_inserti128_si256(_mm256_castsi128_si256(lo[r]), hi[r], 1);
+    }
     for (int r = 0; r < 4; r++) {
-        __m256i g = _mm256_inserti128_si256(_mm256_castsi128_si256(lo[r]), hi[r], 1);
-        x0[r] = _mm256_and_si256(g, lo16);
-        x1[r] = _mm256_srli_epi32(g, 16);
+        x0[r] = _mm256_and_si256(g[r], lo16);
+        x1[r] = _mm256_srli_epi32(g[r], 16);
     }
     __m256i a0 = lerp8(x0[0], x1[0], w[0], q8), a1 = lerp8(x0[1], x1[1], w[0], q8);
     __m256i b0 = lerp8(x0[2], x1[2], w[0], q8), b1 = lerp8(x0[3], x1[3], w[0], q8);
@@ -202,33 +233,31 @@ AVX2 uint32_t max8(__m256i v)
 
 /* VL_CHUNK samples from p on, eight at a time, and the largest value of each eight. */
 AVX2 void sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                            const vl_chunk_steps *steps, int q8, uint32_t out[VL_CHUNK],
-                            uint32_t top[VL_CHUNK / 8])
+                            const vl_chunk_steps *steps, int q8, int zpair,
+                            uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])
 {
     /* two loops, so that each is compiled for its own kind of offsets */
     if (steps->valid && steps->d[0] == d[0] && steps->d[1] == d[1] && steps->d[2] == d[2]) {
         for (int base = 0; base < VL_CHUNK; base += 8)
-            top[base / 8] = max8(sample8_avx2(v, p, d, steps, base, q8, out + base));
+            top[base / 8] = max8(sample8_avx2(v, p, d, steps, base, q8, zpair, out + base));
     } else {
         for (int base = 0; base < VL_CHUNK; base += 8)
-            top[base / 8] = max8(sample8_avx2(v, p, d, NULL, base, q8, out + base));
+            top[base / 8] = max8(sample8_avx2(v, p, d, NULL, base, q8, zpair, out + base));
     }
 }
 
 /* Out of line, so that the loops calling them need no AVX2 themselves. */
-__attribute__((target("avx2"), noinline)) static void
-sample_chunk_q15(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                 const vl_chunk_steps *steps, uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])
-{
-    sample_chunk_avx2(v, p, d, steps, 0, out, top);
-}
-
-__attribute__((target("avx2"), noinline)) static void
-sample_chunk_q8(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                const vl_chunk_steps *steps, uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])
-{
-    sample_chunk_avx2(v, p, d, steps, 1, out, top);
-}
+#define SAMPLE_CHUNK(NAME, Q8, ZPAIR)                                                      \
+    __attribute__((target("avx2"), noinline)) static void NAME(                           \
+        const vl_voxels *v, const int64_t p[3], const int64_t d[3],                       \
+        const vl_chunk_steps *steps, uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])  \
+    {                                                                                     \
+        sample_chunk_avx2(v, p, d, steps, Q8, ZPAIR, out, top);                            \
+    }
+SAMPLE_CHUNK(sample_chunk_q15, 0, 0)
+SAMPLE_CHUNK(sample_chunk_q8, 1, 0)
+SAMPLE_CHUNK(sample_chunk_q15_zpair, 0, 1)
+SAMPLE_CHUNK(sample_chunk_q8_zpair, 1, 1)
 #endif
 
 /* ---- compositing, in the preset's format ---------------------------------------------- */
@@ -428,11 +457,13 @@ ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const
 {
 #if VL_HAVE_AVX2
     if (simd && sm == VL_SAMPLE_TRILINEAR) {
-        sample_chunk_q15(&ctx->vox, p, d, &ctx->steps, out, top);
+        (ctx->vox.zpair ? sample_chunk_q15_zpair : sample_chunk_q15)(&ctx->vox, p, d, &ctx->steps,
+                                                                   out, top);
         return 1;
     }
     if (simd && sm == VL_SAMPLE_TRILINEAR_Q8) {
-        sample_chunk_q8(&ctx->vox, p, d, &ctx->steps, out, top);
+        (ctx->vox.zpair ? sample_chunk_q8_zpair : sample_chunk_q8)(&ctx->vox, p, d, &ctx->steps,
+                                                                 out, top);
         return 1;
     }
 #else

@@ -49,9 +49,15 @@ vl_volume_counters vl_volume_get_counters(const vl_volume *v);
 uint64_t vl_volume_slice_generation(const vl_volume *v, uint32_t z);
 
 /* The padded voxel array the sample loops read: (dims + 2) on each axis, the border
- * replicating the edge voxels, so clamping to the edge costs nothing per sample. */
+ * replicating the edge voxels, so clamping to the edge costs nothing per sample. Planes
+ * are stride_z voxels apart, which can be a little more than a plane (see volume.c).
+ * For 8-bit values (every q16 a multiple of 256) on a CPU with the SIMD sampler, zpair
+ * holds a second copy indexed like q16: voxel (x, y, z)'s high byte, and above it that
+ * of (x, y, z + 1), so one 32-bit load brings the four voxels of a row pair a trilinear
+ * sample reads (x and x + 1 at z and z + 1), and two loads all eight. */
 typedef struct {
     const uint16_t *q16;        /* points at padded voxel (0, 0, 0) */
+    const uint16_t *zpair;      /* NULL when there is none */
     size_t stride_y, stride_z;  /* in samples */
     uint32_t dims[3];           /* unpadded */
 } vl_voxels;

@@ -145,6 +145,11 @@ int main(void)
     vl_bricks a = vl_volume_bricks(v), b = vl_volume_bricks(w);
     size_t n = (size_t)a.n[0] * a.n[1] * a.n[2];
     CHECK(!memcmp(a.min_q16, b.min_q16, n * 2) && !memcmp(a.max_q16, b.max_q16, n * 2));
+    /* so must the z-pairs the SIMD sampler reads (8-bit data, where it has them) */
+    vl_voxels xa = vl_volume_voxels(v), xb = vl_volume_voxels(w);
+    CHECK((xa.zpair != NULL) == vl_simd_available());
+    if (xa.zpair && xb.zpair)
+        CHECK(!memcmp(xa.zpair, xb.zpair, xa.stride_z * (dims[2] + 2) * sizeof *xa.zpair));
     /* and the renderer sees the new slice, skipping or not */
     s.render.algorithm = VL_RAYCAST;
     s.render.preintegrated = 0; /* pre-integrated segments never skip */
