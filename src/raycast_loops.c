@@ -114,39 +114,45 @@ ALWAYS_INLINE void jump(int64_t p[3], const int64_t d[3], uint32_t k)
 
 #define AVX2 __attribute__((target("avx2"), always_inline)) static inline
 
-/* The padded voxel indices of the four samples at pos. */
-AVX2 __m256i voxel_index(const vl_voxels *v, const __m256i pos[3])
-{
-    return _mm256_add_epi64(
-        _mm256_srli_epi64(pos[0], 32),
-        _mm256_add_epi64(_mm256_mul_epu32(_mm256_srli_epi64(pos[1], 32),
-                                          _mm256_set1_epi64x((long long)v->stride_y)),
-                         _mm256_mul_epu32(_mm256_srli_epi64(pos[2], 32),
-                                          _mm256_set1_epi64x((long long)v->stride_z))));
-}
-
-/* The four rows a trilinear sample reads, for the four samples at pos: 32 bits at each
- * (the voxel and its x-neighbour). */
-AVX2 void gather_rows(const vl_voxels *v, const __m256i pos[3], __m128i rows[4])
-{
-    const uint16_t *q = v->q16;
-    size_t sy = v->stride_y, sz = v->stride_z, off[4] = {0, sy, sz, sy + sz};
-    uint64_t at[4];
-    _mm256_storeu_si256((__m256i *)(void *)at, voxel_index(v, pos));
-    for (int r = 0; r < 4; r++) {
-        uint32_t g[4];
-        for (int l = 0; l < 4; l++)
-            memcpy(&g[l], q + at[l] + off[r], 4);
-        rows[r] = _mm_set_epi32((int)g[3], (int)g[2], (int)g[1], (int)g[0]);
-    }
-}
-
 /* The low 32 bits of the eight 64-bit lanes of a and b, in order. */
 AVX2 __m256i low_dwords(__m256i a, __m256i b)
 {
     const __m256i even = _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6);
     return _mm256_blend_epi32(_mm256_permutevar8x32_epi32(a, even),
                               _mm256_permutevar8x32_epi32(b, even), 0xf0);
+}
+
+/* The padded voxel indices of the eight samples at pos, clamped to last_corner: a chunk
+ * may run past the end of its ray (those samples are never composited) and must still
+ * read inside the volume (the padded volume has fewer than 2^31 voxels). */
+AVX2 __m256i voxel_index(const vl_voxels *v, const __m256i pos[2][3])
+{
+    __m256i at[2];
+    for (int h = 0; h < 2; h++)
+        at[h] = _mm256_add_epi64(
+            _mm256_srli_epi64(pos[h][0], 32),
+            _mm256_add_epi64(_mm256_mul_epu32(_mm256_srli_epi64(pos[h][1], 32),
+                                              _mm256_set1_epi64x((long long)v->stride_y)),
+                             _mm256_mul_epu32(_mm256_srli_epi64(pos[h][2], 32),
+                                              _mm256_set1_epi64x((long long)v->stride_z))));
+    return _mm256_min_epu32(low_dwords(at[0], at[1]), _mm256_set1_epi32((int)v->last_corner));
+}
+
+/* The four rows a trilinear sample reads, for the eight samples at pos: 32 bits at each
+ * (the voxel and its x-neighbour). */
+AVX2 void gather_rows(const vl_voxels *v, const __m256i pos[2][3], __m256i rows[4])
+{
+    const uint16_t *q = v->q16;
+    size_t sy = v->stride_y, sz = v->stride_z, off[4] = {0, sy, sz, sy + sz};
+    uint32_t at[8];
+    _mm256_storeu_si256((__m256i *)(void *)at, voxel_index(v, pos));
+    for (int r = 0; r < 4; r++) {
+        uint32_t g[8];
+        for (int l = 0; l < 8; l++)
+            memcpy(&g[l], q + at[l] + off[r], 4);
+        rows[r] = _mm256_setr_epi32((int)g[0], (int)g[1], (int)g[2], (int)g[3], (int)g[4],
+                                    (int)g[5], (int)g[6], (int)g[7]);
+    }
 }
 
 /*
@@ -158,8 +164,7 @@ AVX2 __m256i low_dwords(__m256i a, __m256i b)
  */
 AVX2 void zpair_rows(const vl_voxels *v, const __m256i pos[2][3], __m256i pairs[4])
 {
-    /* the padded volume has fewer than 2^31 voxels */
-    __m256i at = low_dwords(voxel_index(v, pos[0]), voxel_index(v, pos[1]));
+    __m256i at = voxel_index(v, pos);
     const int *base = (const int *)(const void *)v->zpair;
     const __m256i low = _mm256_set1_epi32(0x00ff00ff), high = _mm256_set1_epi32((int)0xff00ff00u);
     for (int y = 0; y < 2; y++) {
@@ -202,15 +207,10 @@ AVX2 __m256i sample8_avx2(const vl_voxels *v, const int64_t p[3], const int64_t 
         w[a] = q8 ? _mm256_srli_epi32(f, 24) : _mm256_srli_epi32(f, VL_WEIGHT_SHIFT);
     }
     __m256i lo16 = _mm256_set1_epi32(0xffff), x0[4], x1[4], g[4];
-    if (zpair) {
+    if (zpair)
         zpair_rows(v, pos, g);
-    } else {
-        __m128i lo[4], hi[4];
-        gather_rows(v, pos[0], lo);
-        gather_rows(v, pos[1], hi);
-        for (int r = 0; r < 4; r++)
-            g[r] = _mm256_inserti128_si256(_mm256_castsi128_si256(lo[r]), hi[r], 1);
-    }
+    else
+        gather_rows(v, pos, g);
     for (int r = 0; r < 4; r++) {
         x0[r] = _mm256_and_si256(g[r], lo16);
         x1[r] = _mm256_srli_epi32(g[r], 16);
@@ -490,14 +490,18 @@ ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3],
         return k;
     }
     uint32_t q[VL_CHUNK], j = 0, top[VL_CHUNK / 8];
-    if (left >= VL_CHUNK && chunk_values(ctx, p, d, sm, simd, q, top)) {
-        /* eight values all below the first visible one add nothing */
-        for (int h = 0; h < VL_CHUNK / 8 && s->t > stop; h++) {
+    if (chunk_values(ctx, p, d, sm, simd, q, top)) {
+        /* the ray's last chunk may be short: only its first `left` values are the ray's */
+        uint32_t n = left < VL_CHUNK ? left : VL_CHUNK;
+        for (int h = 0; j < n && s->t > stop; h++) {
+            /* eight values all below the first visible one add nothing (beyond n, the
+             * values only make the largest larger) */
+            uint32_t end = j + 8 < n ? j + 8 : n;
             if (top[h] < ctx->invisible_below_q16) {
-                j += 8;
+                j = end;
                 continue;
             }
-            for (uint32_t end = j + 8; j < end;) {
+            while (j < end) {
                 interior(ctx, s, q[j++], g, m);
                 if (s->t <= stop)
                     break;

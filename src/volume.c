@@ -327,6 +327,7 @@ vl_voxels vl_volume_voxels(const vl_volume *v)
     x.zpair = v->zpair;
     x.stride_y = v->stride_y;
     x.stride_z = v->stride_z;
+    x.last_corner = (uint32_t)(v->stride_z * (v->dims[2] + 1) - v->stride_y - 2);
     memcpy(x.dims, v->dims, sizeof x.dims);
     return x;
 }

@@ -59,6 +59,7 @@ typedef struct {
     const uint16_t *q16;        /* points at padded voxel (0, 0, 0) */
     const uint16_t *zpair;      /* NULL when there is none */
     size_t stride_y, stride_z;  /* in samples */
+    uint32_t last_corner;       /* the largest index whose trilinear reads stay inside */
     uint32_t dims[3];           /* unpadded */
 } vl_voxels;
 vl_voxels vl_volume_voxels(const vl_volume *v);
