@@ -408,11 +408,12 @@ static int64_t to_q32(double x)
     return (int64_t)floor_fast(x * 4294967296.0 + 0.5);
 }
 
-/* Padded voxel-index coordinate of a physical point: voxel i's centre is at i + 1. */
-static void to_index_q32(const vl_renderer *r, const double o[3], const double d[3], double t,
-                         int64_t out[3])
+/* Padded voxel-index coordinate of a physical point: voxel i's centre is at i + 1. (Inlined:
+ * three per ray, a fifth of a sparse view's time went into ray setup.) */
+static inline __attribute__((always_inline)) void
+to_index_q32(const vl_renderer *r, const double o[3], const double d[3], double t, int64_t out[3])
 {
-    const uint32_t *dims = vl_volume_dims(r->vol);
+    const uint32_t *dims = r->ctx.vox.dims;
     for (int a = 0; a < 3; a++) {
         double u = (o[a] + t * d[a]) * r->inv_spacing[a] + 0.5;
         /* the box spans [0.5, dims + 0.5]: rounding must not leave the padding */
