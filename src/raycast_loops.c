@@ -449,6 +449,18 @@ ALWAYS_INLINE void ray_back(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state 
 
 /* ---- one ray at a time -------------------------------------------------------------- */
 
+/*
+ * Whether a ray with step d reads the z-pairs (where there are any) rather than the 16-bit
+ * rows: measured faster unless the ray runs mostly along x, where the gathers' lanes fall
+ * close together and were up to half as slow again (sparse sampling at elevation 0: 87
+ * against 104 ms at azimuth 0, 121 against 81 at 90, crossing near 37 degrees).
+ */
+ALWAYS_INLINE int zpairs_suit(const int64_t d[3])
+{
+    int64_t ax = d[0] < 0 ? -d[0] : d[0], ay = d[1] < 0 ? -d[1] : d[1], az = d[2] < 0 ? -d[2] : d[2];
+    return 4 * ax < 3 * (ay > az ? ay : az);
+}
+
 /* VL_CHUNK samples from p on, by AVX2 (when simd is set and the sampler has such a path:
  * then 1) or not at all (0). */
 ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const int64_t d[3],
@@ -456,14 +468,13 @@ ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const
                                uint32_t top[VL_CHUNK / 8])
 {
 #if VL_HAVE_AVX2
+    int zpair = ctx->vox.zpair && zpairs_suit(d);
     if (simd && sm == VL_SAMPLE_TRILINEAR) {
-        (ctx->vox.zpair ? sample_chunk_q15_zpair : sample_chunk_q15)(&ctx->vox, p, d, &ctx->steps,
-                                                                   out, top);
+        (zpair ? sample_chunk_q15_zpair : sample_chunk_q15)(&ctx->vox, p, d, &ctx->steps, out, top);
         return 1;
     }
     if (simd && sm == VL_SAMPLE_TRILINEAR_Q8) {
-        (ctx->vox.zpair ? sample_chunk_q8_zpair : sample_chunk_q8)(&ctx->vox, p, d, &ctx->steps,
-                                                                 out, top);
+        (zpair ? sample_chunk_q8_zpair : sample_chunk_q8)(&ctx->vox, p, d, &ctx->steps, out, top);
         return 1;
     }
 #else
