@@ -488,47 +488,74 @@ ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const
  * the stop level): a run of samples in empty bricks skipped at once, or up to VL_CHUNK
  * samples composited (by SIMD where there is a path, stopping after the sample
  * that makes the ray opaque). Returns how many samples it passed; p follows.
+ * It comes in two halves, so that several rays can take their samples before any of
+ * them composites (see group_ftb): step_begin jumps (returning the samples passed), or
+ * takes the SIMD chunk's values into q and top (setting *sampled, returning 0), or where
+ * there is no SIMD path takes the whole step; step_end composites a sampled chunk.
  */
-ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3],
-                                const int64_t d[3], const run_axes *ra,
-                                uint32_t left, uint32_t stop, uint64_t *taken, vl_sampler sm,
-                                vl_compositor m, int simd, int g)
+ALWAYS_INLINE uint32_t step_begin(const vl_loop_ctx *ctx, state *s, int64_t p[3],
+                                  const int64_t d[3], const run_axes *ra, uint32_t left,
+                                  uint32_t stop, uint64_t *taken, vl_sampler sm,
+                                  vl_compositor m, int simd, int g, uint32_t q[VL_CHUNK],
+                                  uint32_t top[VL_CHUNK / 8], int *sampled)
 {
+    *sampled = 0;
     uint32_t e = brick_skip(ctx, p);
     if (e) {
         uint32_t k = run_length(p, ra, e, left);
         jump(p, d, k);
         return k;
     }
-    uint32_t q[VL_CHUNK], j = 0, top[VL_CHUNK / 8];
     if (chunk_values(ctx, p, d, sm, simd, q, top)) {
-        /* the ray's last chunk may be short: only its first `left` values are the ray's */
-        uint32_t n = left < VL_CHUNK ? left : VL_CHUNK;
-        for (int h = 0; j < n && s->t > stop; h++) {
-            /* eight values all below the first visible one add nothing (beyond n, the
-             * values only make the largest larger) */
-            uint32_t end = j + 8 < n ? j + 8 : n;
-            if (top[h] < ctx->invisible_below_q16) {
-                j = end;
-                continue;
-            }
-            while (j < end) {
-                interior(ctx, s, q[j++], g, m);
-                if (s->t <= stop)
-                    break;
-            }
-        }
-        jump(p, d, j);
-    } else {
-        for (uint32_t end = left < VL_CHUNK ? left : VL_CHUNK; j < end && s->t > stop; j++) {
-            uint32_t v = sample(&ctx->vox, p, sm);
-            if (v >= ctx->invisible_below_q16) /* below it, nothing to add */
-                interior(ctx, s, v, g, m);
-            advance(p, d);
-        }
+        *sampled = 1;
+        return 0;
+    }
+    uint32_t j = 0;
+    for (uint32_t end = left < VL_CHUNK ? left : VL_CHUNK; j < end && s->t > stop; j++) {
+        uint32_t v = sample(&ctx->vox, p, sm);
+        if (v >= ctx->invisible_below_q16) /* below it, nothing to add */
+            interior(ctx, s, v, g, m);
+        advance(p, d);
     }
     *taken += j;
     return j;
+}
+
+ALWAYS_INLINE uint32_t step_end(const vl_loop_ctx *ctx, state *s, int64_t p[3],
+                                const int64_t d[3], uint32_t left, uint32_t stop,
+                                uint64_t *taken, vl_compositor m, int g,
+                                const uint32_t q[VL_CHUNK], const uint32_t top[VL_CHUNK / 8])
+{
+    /* the ray's last chunk may be short: only its first `left` values are the ray's */
+    uint32_t n = left < VL_CHUNK ? left : VL_CHUNK, j = 0;
+    for (int h = 0; j < n && s->t > stop; h++) {
+        /* eight values all below the first visible one add nothing (beyond n, the
+         * values only make the largest larger) */
+        uint32_t end = j + 8 < n ? j + 8 : n;
+        if (top[h] < ctx->invisible_below_q16) {
+            j = end;
+            continue;
+        }
+        while (j < end) {
+            interior(ctx, s, q[j++], g, m);
+            if (s->t <= stop)
+                break;
+        }
+    }
+    jump(p, d, j);
+    *taken += j;
+    return j;
+}
+
+ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3],
+                                const int64_t d[3], const run_axes *ra,
+                                uint32_t left, uint32_t stop, uint64_t *taken, vl_sampler sm,
+                                vl_compositor m, int simd, int g)
+{
+    uint32_t q[VL_CHUNK], top[VL_CHUNK / 8];
+    int sampled;
+    uint32_t k = step_begin(ctx, s, p, d, ra, left, stop, taken, sm, m, simd, g, q, top, &sampled);
+    return sampled ? step_end(ctx, s, p, d, left, stop, taken, m, g, q, top) : k;
 }
 
 ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_accum *acc,
@@ -588,15 +615,25 @@ ALWAYS_INLINE uint32_t group_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
         w[k].ra = run_setup(&rays[k], rays[k].step_q32);
     }
     for (;;) {
-        int busy = 0;
-        for (int k = 0; k < VL_GROUP; k++)
+        /* every ray's samples first, then their compositing: the loads and multiplies of
+         * the four chunks can then overlap, and so can the four transmittance chains */
+        int busy = 0, sampled[VL_GROUP];
+        uint32_t q[VL_GROUP][VL_CHUNK], top[VL_GROUP][VL_CHUNK / 8];
+        for (int k = 0; k < VL_GROUP; k++) {
+            sampled[k] = 0;
             if (w[k].i < rays[k].n && w[k].s.t > stop) {
-                w[k].i += ray_step(ctx, &w[k].s, w[k].p, rays[k].step_q32, &w[k].ra,
-                                   rays[k].n - w[k].i, stop, &taken, sm, m, simd, g);
+                w[k].i += step_begin(ctx, &w[k].s, w[k].p, rays[k].step_q32, &w[k].ra,
+                                     rays[k].n - w[k].i, stop, &taken, sm, m, simd, g, q[k],
+                                     top[k], &sampled[k]);
                 busy = 1;
             }
+        }
         if (!busy)
             break;
+        for (int k = 0; k < VL_GROUP; k++)
+            if (sampled[k])
+                w[k].i += step_end(ctx, &w[k].s, w[k].p, rays[k].step_q32, rays[k].n - w[k].i,
+                                   stop, &taken, m, g, q[k], top[k]);
     }
     for (int k = 0; k < VL_GROUP; k++)
         ray_back(ctx, &rays[k], &w[k].s, acc[k], &taken, sm, m, g);
