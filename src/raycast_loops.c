@@ -102,11 +102,12 @@ ALWAYS_INLINE void jump(int64_t p[3], const int64_t d[3], uint32_t k)
 
 /*
  * Consecutive samples of one ray eight at once, for x86-64 CPUs with AVX2 (chosen at run
- * time). Positions p + j d stay 64-bit (four lanes); the voxel rows are loaded 32 bits
- * at a time, which brings each x-neighbour pair in one load (hardware gathers measured
- * slower); the weights come from the
- * positions' low 32 bits, and the seven lerps run on eight 32-bit lanes. It is the
- * scalar sample()'s integer arithmetic lane by lane, so the values are the same bits.
+ * time). Positions p + j d stay 64-bit (four lanes); the voxels come 32 bits at a time,
+ * each bringing an x-neighbour pair: from the 16-bit rows one load each (gathers
+ * measured slower there), or from an 8-bit volume's z-pairs by two gathers per eight
+ * samples (a pair at z and z + 1 in each lane). The weights come from the positions'
+ * low 32 bits, and the seven lerps run on eight 32-bit lanes. It is the scalar sample()'s
+ * integer arithmetic lane by lane, so the values are the same bits.
  */
 #if defined(__x86_64__) && !defined(VL_NO_AVX2)
 #define VL_HAVE_AVX2 1
