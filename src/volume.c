@@ -98,12 +98,10 @@ int vl_volume_create(vl_volume **out, const uint32_t dims[3], const double spaci
     v->q16 = vl_calloc((size_t)padded, sizeof *v->q16);
     if (!v->q16)
         goto fail_volume;
-    /* 8-bit values (every q16 a multiple of 256) for a CPU with the SIMD sampler */
-    if (map.shift >= 8 && vl_simd_available()) {
+    /* 8-bit values (every q16 a multiple of 256) for a CPU with the SIMD sampler; without
+     * the memory for them the sampler reads the 16-bit voxels instead (the same bits) */
+    if (map.shift >= 8 && vl_simd_available())
         v->zpair = vl_calloc((size_t)padded, sizeof *v->zpair);
-        if (!v->zpair)
-            goto fail_voxels;
-    }
     v->slice_generation = vl_calloc(dims[2], sizeof *v->slice_generation);
     if (!v->slice_generation)
         goto fail_voxels;

@@ -6,6 +6,7 @@
 #include "vl_test.h"
 #include "render.h"
 #include "raycast.h"
+#include "vl_alloc.h"
 
 #define W 53
 #define H 47
@@ -34,6 +35,18 @@ static void fill(uint8_t *v, const uint32_t d[3])
                 int val = r2 < 64 ? 220 - 3 * r2 : s2 < 36 ? 120 + (int)((x * 7 + y * 13) % 60) : 0;
                 v[x + d[0] * (y + d[1] * z)] = (uint8_t)val;
             }
+}
+
+/* An allocator that refuses the second block of one size (a volume's z-pairs are as
+ * large as its 16-bit voxels, allocated right after them). */
+static size_t refused_size;
+static int refused_seen;
+
+static void *refusing_calloc(size_t n, size_t size)
+{
+    if (n * size == refused_size && refused_seen++ == 1)
+        return NULL;
+    return calloc(n, size);
 }
 
 int main(void)
@@ -162,6 +175,29 @@ int main(void)
     printf("samples without skipping %llu, with %llu\n", (unsigned long long)all,
            (unsigned long long)skipped);
     CHECK(skipped < all / 2);
+
+    /* Without the memory for z-pairs a volume still works, and renders the same bits:
+     * the sampler reads the 16-bit voxels. */
+    vl_voxels vx = vl_volume_voxels(w);
+    refused_size = vx.stride_z * (dims[2] + 2) * sizeof *vx.q16;
+    vl_allocator refusing = {refusing_calloc, free};
+    vl_set_allocator(&refusing);
+    vl_volume *u = NULL;
+    CHECK(vl_volume_create(&u, dims, spacing, vl_value_map_for_range(VL_U8, 0, 255)) == 0);
+    vl_set_allocator(NULL);
+    CHECK(refused_seen == (vl_simd_available() ? 2 : 1));
+    vl_volume_put_all(u, data, VL_U8);
+    CHECK(vl_volume_voxels(u).zpair == NULL);
+    vl_renderer *ru = NULL;
+    CHECK(vl_renderer_create(&ru, u, W, H) == 0);
+    for (int cam = 0; cam < 3; cam++) {
+        s.camera.azimuth_deg = 25 + 40 * cam; /* both kinds of SIMD reads where there are z-pairs */
+        render(r, &s, base);
+        render(ru, &s, img);
+        CHECK(!memcmp(base, img, sizeof img));
+    }
+    vl_renderer_destroy(ru);
+    vl_volume_destroy(u);
 
     vl_volume_destroy(w);
     vl_renderer_destroy(r);
