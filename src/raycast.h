@@ -31,8 +31,10 @@ typedef struct {
 
 /* Samples taken at a time in a visible brick (whether they stay in it or not: an
  * invisible sample changes nothing). Sixteen rather than eight: two independent chains
- * of loads and multiplies per call keep the core busier (measured: 10-25 % faster on
- * dense data; 32 gained nothing more and lost on sparse data). */
+ * of loads and multiplies per call keep the core busier (measured 10-25 % faster on
+ * dense data with one ray sampled at a time; with a group's samples taken first, eight
+ * is as fast for the ray caster but the shells algorithm then takes twice the passes,
+ * 15 % slower; 32 is slower for both). */
 #define VL_CHUNK 16
 
 /* The offsets j * step of a chunk's samples, for a direction shared by many rays. */

@@ -589,9 +589,10 @@ ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
 }
 
 /*
- * VL_GROUP rays at once: each takes its steps in turn with the others', so the core has
- * independent chains of work (a ray's compositing waits on its own transmittance, sample
- * after sample). Each ray sees exactly ray_ftb's steps, so the
+ * VL_GROUP rays at once: each takes its steps in turn with the others', every ray's
+ * samples of a round before any ray's compositing, so the core has independent chains
+ * of work (the interpolation's loads and multiplies; a ray's compositing waits on its
+ * own transmittance, sample after sample). Each ray sees exactly ray_ftb's steps, so the
  * bits are the same. Pre-integrated segments go through ray_ftb one ray at a time.
  */
 typedef struct {

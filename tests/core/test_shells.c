@@ -37,6 +37,15 @@ static void fill(uint8_t *v, const uint32_t d[3])
             }
 }
 
+/* How many channels of an image are lit: comparisons must be of pictures, not blanks. */
+static int lit_channels(const float *img)
+{
+    int n = 0;
+    for (size_t i = 0; i < W * H * 3; i++)
+        n += img[i] > 0.01f;
+    return n;
+}
+
 /* An allocator that refuses the second block of one size (a volume's z-pairs are as
  * large as its 16-bit voxels, allocated right after them). */
 static size_t refused_size;
@@ -163,7 +172,10 @@ int main(void)
     CHECK((xa.zpair != NULL) == vl_simd_available());
     if (xa.zpair && xb.zpair)
         CHECK(!memcmp(xa.zpair, xb.zpair, xa.stride_z * (dims[2] + 2) * sizeof *xa.zpair));
-    /* and the renderer sees the new slice, skipping or not */
+    /* and the renderer sees the new slice, skipping or not (in a view that shows it) */
+    s.render.simd = 1;
+    s.camera.projection = VL_ORTHOGRAPHIC;
+    s.camera.distance_fit = 1;
     s.render.algorithm = VL_RAYCAST;
     s.render.preintegrated = 0; /* pre-integrated segments never skip */
     s.render.skip_empty = 0;
@@ -171,6 +183,7 @@ int main(void)
     s.render.skip_empty = 1;
     uint64_t skipped = render(r, &s, img);
     CHECK(!memcmp(base, img, sizeof img));
+    CHECK(lit_channels(base) > 100);
     /* and skipping does skip: most of this volume is empty */
     printf("samples without skipping %llu, with %llu\n", (unsigned long long)all,
            (unsigned long long)skipped);
@@ -195,6 +208,7 @@ int main(void)
         render(r, &s, base);
         render(ru, &s, img);
         CHECK(!memcmp(base, img, sizeof img));
+        CHECK(lit_channels(base) > 100);
     }
     vl_renderer_destroy(ru);
     vl_volume_destroy(u);
