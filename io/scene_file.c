@@ -608,7 +608,13 @@ static int set_render_skip(vl_scene *s, char *value, const struct where *w)
 
 static int set_render_simd(vl_scene *s, char *value, const struct where *w)
 {
-    return get_switch(w, value, &s->render.simd);
+    /* a switch, or avx2: the 8-lane path even where the 16-lane one could run */
+    static const char *const names[] = {"0", "1", "off", "on", "false", "true", "no", "yes",
+                                        "avx2"};
+    int i = 0, rc = get_enum(w, value, names, 9, &i);
+    if (rc == 0)
+        s->render.simd = i == 8 ? VL_SIMD_AVX2 : i & 1;
+    return rc;
 }
 
 static int set_camera_roll(vl_scene *s, char *value, const struct where *w)
@@ -1017,7 +1023,7 @@ static void format_render(struct writer *o, const vl_scene_render *r)
     put(o, "algorithm = %s\n", enum_name((int)r->algorithm, algorithms, 2));
     put(o, "precision = %s\n", enum_name((int)r->precision, precisions, 3));
     put(o, "jitter = %s\npreintegrated = %s\nskip = %s\nsimd = %s\n", r->jitter ? "on" : "off",
-        r->preintegrated ? "on" : "off", r->skip_empty ? "on" : "off", r->simd ? "on" : "off");
+        r->preintegrated ? "on" : "off", r->skip_empty ? "on" : "off", r->simd == VL_SIMD_AVX2 ? "avx2" : r->simd ? "on" : "off");
 }
 
 int vl_scene_format(const vl_scene *s, char *buf, size_t len)

@@ -153,28 +153,6 @@ int vl_camera_setup(vl_camera *cam, const vl_scene_camera *sc, const uint32_t di
     return VL_OK;
 }
 
-void vl_camera_ray(const vl_camera *cam, double px, double py, double origin[3], double dir[3])
-{
-    double sx = (px + 0.5 - 0.5 * cam->width) * cam->pixel;
-    double sy = (0.5 * cam->height - py - 0.5) * cam->pixel;
-    if (cam->projection == VL_ORTHOGRAPHIC) {
-        for (int i = 0; i < 3; i++) {
-            origin[i] = cam->eye[i] + sx * cam->right[i] + sy * cam->up[i];
-            dir[i] = cam->forward[i];
-        }
-        return;
-    }
-    double len2 = 0;
-    for (int i = 0; i < 3; i++) {
-        origin[i] = cam->eye[i];
-        dir[i] = cam->forward[i] + sx * cam->right[i] + sy * cam->up[i];
-        len2 += dir[i] * dir[i];
-    }
-    double inv = 1.0 / vl_sqrt(len2);
-    for (int i = 0; i < 3; i++)
-        dir[i] *= inv;
-}
-
 int vl_box_clip(const double box[3], const double o[3], const double d[3], double t_min,
                 double *t_in, double *t_out)
 {
@@ -184,31 +162,3 @@ int vl_box_clip(const double box[3], const double o[3], const double d[3], doubl
     return vl_box_clip_inv(box, o, d, inv_d, t_min, t_in, t_out);
 }
 
-int vl_box_clip_inv(const double box[3], const double o[3], const double d[3],
-                    const double inv_d[3], double t_min, double *t_in, double *t_out)
-{
-    double lo = t_min, hi = HUGE_VAL;
-    for (int i = 0; i < 3; i++) {
-        if (d[i] == 0) {
-            /* parallel to the slab: inside it (faces included) or never */
-            if (o[i] < 0 || o[i] > box[i])
-                return 0;
-            continue;
-        }
-        double a = (0 - o[i]) * inv_d[i], b = (box[i] - o[i]) * inv_d[i];
-        if (a > b) {
-            double t = a;
-            a = b;
-            b = t;
-        }
-        if (a > lo)
-            lo = a;
-        if (b < hi)
-            hi = b;
-    }
-    if (!(hi > lo))
-        return 0;
-    *t_in = lo;
-    *t_out = hi;
-    return 1;
-}

@@ -2,6 +2,7 @@
 #ifndef VL_CAMERA_H
 #define VL_CAMERA_H
 
+#include <math.h>
 #include <stdint.h>
 #include "scene.h"
 
@@ -35,18 +36,67 @@ typedef struct {
 
 int vl_camera_setup(vl_camera *cam, const vl_scene_camera *sc, const uint32_t dims[3],
                     const double spacing[3], uint32_t width, uint32_t height);
-/* Ray of pixel (px, py): origin and unit direction, physical units. */
-void vl_camera_ray(const vl_camera *cam, double px, double py, double origin[3], double dir[3]);
 /* Clip o + t d (t >= t_min) to the box; 1 and [t_in, t_out] if it crosses, else 0. */
 int vl_box_clip(const double box[3], const double o[3], const double d[3], double t_min,
                 double *t_in, double *t_out);
-/* The same with 1 / d given (0 where d is 0), for rays that share a direction. */
-int vl_box_clip_inv(const double box[3], const double o[3], const double d[3],
-                    const double inv_d[3], double t_min, double *t_in, double *t_out);
 
 /* Deterministic sine and cosine of an angle in degrees (same bits on every target). */
 double vl_sin_deg(double deg);
 double vl_cos_deg(double deg);
 double vl_sqrt(double x);
+
+/* Ray of pixel (px, py): origin and unit direction, physical units. (Inline, like the
+ * clip below: they run once per ray, and a sparse view's time is largely ray set-up.) */
+static inline void vl_camera_ray(const vl_camera *cam, double px, double py, double origin[3], double dir[3])
+{
+    double sx = (px + 0.5 - 0.5 * cam->width) * cam->pixel;
+    double sy = (0.5 * cam->height - py - 0.5) * cam->pixel;
+    if (cam->projection == VL_ORTHOGRAPHIC) {
+        for (int i = 0; i < 3; i++) {
+            origin[i] = cam->eye[i] + sx * cam->right[i] + sy * cam->up[i];
+            dir[i] = cam->forward[i];
+        }
+        return;
+    }
+    double len2 = 0;
+    for (int i = 0; i < 3; i++) {
+        origin[i] = cam->eye[i];
+        dir[i] = cam->forward[i] + sx * cam->right[i] + sy * cam->up[i];
+        len2 += dir[i] * dir[i];
+    }
+    double inv = 1.0 / vl_sqrt(len2);
+    for (int i = 0; i < 3; i++)
+        dir[i] *= inv;
+}
+
+/* The same clip with 1 / d given (0 where d is 0), for rays that share a direction. */
+static inline int vl_box_clip_inv(const double box[3], const double o[3], const double d[3],
+                    const double inv_d[3], double t_min, double *t_in, double *t_out)
+{
+    double lo = t_min, hi = HUGE_VAL;
+    for (int i = 0; i < 3; i++) {
+        if (d[i] == 0) {
+            /* parallel to the slab: inside it (faces included) or never */
+            if (o[i] < 0 || o[i] > box[i])
+                return 0;
+            continue;
+        }
+        double a = (0 - o[i]) * inv_d[i], b = (box[i] - o[i]) * inv_d[i];
+        if (a > b) {
+            double t = a;
+            a = b;
+            b = t;
+        }
+        if (a > lo)
+            lo = a;
+        if (b < hi)
+            hi = b;
+    }
+    if (!(hi > lo))
+        return 0;
+    *t_in = lo;
+    *t_out = hi;
+    return 1;
+}
 
 #endif

@@ -58,6 +58,7 @@ typedef struct {
     uint32_t t_stop_q30;        /* front-to-back stops once transmittance is at or below this */
     uint32_t invisible_below_q16;   /* values below this are invisible (0 when not skipping) */
     uint32_t background_q30[3];
+    int wide;                       /* the z-pairs sampled 16 at once (AVX-512) */
 } vl_loop_ctx;
 
 /* Where the shells compositor keeps a pixel between shells. */
@@ -91,6 +92,8 @@ typedef struct {
 
 /* Whether this CPU has the SIMD sample path (x86-64 with AVX2). */
 int vl_simd_available(void);
+/* Whether it also has the 16-lane one for the z-pairs (AVX-512 F and DQ). */
+int vl_simd_wide_available(void);
 
 /* The specialised loops; NULL for a combination that does not exist (shells are
  * front to back only). */

@@ -247,6 +247,91 @@ AVX2 void sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_
     }
 }
 
+/*
+ * A chunk in one call on CPUs with AVX-512: sample8_avx2's arithmetic on sixteen lanes (so
+ * the same bits), for the z-pairs only, which are what dense 8-bit data reads. About a
+ * tenth fewer instructions per sample than two 8-lane calls, and a few per cent faster.
+ */
+#define AVX512 __attribute__((target("avx512f,avx512dq"), always_inline)) static inline
+_Static_assert(VL_CHUNK == 16, "the 16-lane sampler takes a chunk at once");
+
+AVX512 __m512i lerp16(__m512i a, __m512i b, __m512i w, int q8)
+{
+    __m512i round = _mm512_set1_epi32(q8 ? 128 : VL_ROUND_NEAREST_Q15);
+    __m512i t = _mm512_add_epi32(_mm512_mullo_epi32(_mm512_sub_epi32(b, a), w), round);
+    return _mm512_add_epi32(a, q8 ? _mm512_srai_epi32(t, 8) : _mm512_srai_epi32(t, 15));
+}
+
+/* The chunk's samples from p on, from the z-pairs, with the offsets from the table c
+ * (an orthographic view's) or computed; the largest of each eight into top. */
+AVX512 void chunk16_avx512(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                           const vl_chunk_steps *c, int q8, uint32_t out[VL_CHUNK],
+                           uint32_t top[VL_CHUNK / 8])
+{
+    __m512i at64[2] = {_mm512_setzero_si512(), _mm512_setzero_si512()}, w[3];
+    const long long stride[3] = {1, (long long)v->stride_y, (long long)v->stride_z};
+    /* positions in 64-bit lanes, two vectors per axis; indices and weights in 32-bit ones */
+    for (int a = 0; a < 3; a++) {
+        __m512i pa = _mm512_set1_epi64(p[a]), pos[2], f;
+        if (c) {
+            pos[0] = _mm512_add_epi64(pa, _mm512_loadu_si512((const void *)c->jd[a]));
+            pos[1] = _mm512_add_epi64(pa, _mm512_loadu_si512((const void *)(c->jd[a] + 8)));
+            f = _mm512_add_epi32(_mm512_set1_epi32((int)(uint32_t)p[a]),
+                                 _mm512_loadu_si512((const void *)c->jd_lo[a]));
+        } else {
+            long long u = d[a];
+            pos[0] = _mm512_add_epi64(pa, _mm512_mullo_epi64(_mm512_set1_epi64(u),
+                                      _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7)));
+            pos[1] = _mm512_add_epi64(pos[0], _mm512_set1_epi64(8 * u));
+            f = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvtepi64_epi32(pos[0])),
+                                   _mm512_cvtepi64_epi32(pos[1]), 1);
+        }
+        w[a] = q8 ? _mm512_srli_epi32(f, 24) : _mm512_srli_epi32(f, VL_WEIGHT_SHIFT);
+        for (int h = 0; h < 2; h++) {
+            __m512i i = _mm512_srli_epi64(pos[h], 32);
+            at64[h] = _mm512_add_epi64(
+                at64[h], a ? _mm512_mul_epu32(i, _mm512_set1_epi64(stride[a])) : i);
+        }
+    }
+    __m512i at = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvtepi64_epi32(at64[0])),
+                                    _mm512_cvtepi64_epi32(at64[1]), 1);
+    at = _mm512_min_epu32(at, _mm512_set1_epi32((int)v->last_corner));
+    const __m512i low = _mm512_set1_epi32(0x00ff00ff), high = _mm512_set1_epi32((int)0xff00ff00u);
+    const __m512i lo16 = _mm512_set1_epi32(0xffff);
+    __m512i x0[4], x1[4];
+    for (int y = 0; y < 2; y++) {
+        __m512i row = _mm512_i32gather_epi32(at, (const void *)v->zpair, 2);
+        at = _mm512_add_epi32(at, _mm512_set1_epi32((int)v->stride_y));
+        __m512i zlo = _mm512_slli_epi32(_mm512_and_si512(row, low), 8); /* at z */
+        __m512i zhi = _mm512_and_si512(row, high);                      /* at z + 1 */
+        x0[y] = _mm512_and_si512(zlo, lo16);
+        x1[y] = _mm512_srli_epi32(zlo, 16);
+        x0[2 + y] = _mm512_and_si512(zhi, lo16);
+        x1[2 + y] = _mm512_srli_epi32(zhi, 16);
+    }
+    __m512i a0 = lerp16(x0[0], x1[0], w[0], q8), a1 = lerp16(x0[1], x1[1], w[0], q8);
+    __m512i b0 = lerp16(x0[2], x1[2], w[0], q8), b1 = lerp16(x0[3], x1[3], w[0], q8);
+    __m512i val = lerp16(lerp16(a0, a1, w[1], q8), lerp16(b0, b1, w[1], q8), w[2], q8);
+    _mm512_storeu_si512((void *)out, val);
+    top[0] = _mm512_mask_reduce_max_epu32(0x00ff, val);
+    top[1] = _mm512_mask_reduce_max_epu32(0xff00, val);
+}
+
+#define SAMPLE_CHUNK16(NAME, Q8)                                                          \
+    __attribute__((target("avx512f,avx512dq"), noinline)) static void NAME(              \
+        const vl_voxels *v, const int64_t p[3], const int64_t d[3],                      \
+        const vl_chunk_steps *steps, uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8]) \
+    {                                                                                    \
+        int shared = steps->valid && steps->d[0] == d[0] && steps->d[1] == d[1] &&      \
+                     steps->d[2] == d[2];                                                \
+        if (shared) /* two calls, so that each is compiled for its own kind of offsets */ \
+            chunk16_avx512(v, p, d, steps, Q8, out, top);                                \
+        else                                                                             \
+            chunk16_avx512(v, p, d, NULL, Q8, out, top);                                 \
+    }
+SAMPLE_CHUNK16(sample16_q15_zpair, 0)
+SAMPLE_CHUNK16(sample16_q8_zpair, 1)
+
 /* Out of line, so that the loops calling them need no AVX2 themselves. */
 #define SAMPLE_CHUNK(NAME, Q8, ZPAIR)                                                      \
     __attribute__((target("avx2"), noinline)) static void NAME(                           \
@@ -470,6 +555,11 @@ ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const
 {
 #if VL_HAVE_AVX2
     int zpair = ctx->vox.zpair && zpairs_suit(d);
+    if (simd && zpair && ctx->wide && sm != VL_SAMPLE_NEAREST) {
+        (sm == VL_SAMPLE_TRILINEAR ? sample16_q15_zpair : sample16_q8_zpair)(&ctx->vox, p, d,
+                                                                             &ctx->steps, out, top);
+        return 1;
+    }
     if (simd && sm == VL_SAMPLE_TRILINEAR) {
         (zpair ? sample_chunk_q15_zpair : sample_chunk_q15)(&ctx->vox, p, d, &ctx->steps, out, top);
         return 1;
@@ -904,6 +994,16 @@ void vl_chunk_steps_set(vl_chunk_steps *c, const int64_t d[3])
         }
     }
     c->valid = 1;
+}
+
+int vl_simd_wide_available(void)
+{
+#if VL_HAVE_AVX2
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+#else
+    return 0;
+#endif
 }
 
 int vl_simd_available(void)

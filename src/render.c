@@ -372,6 +372,7 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
         return VL_ERR_UNSUPPORTED; /* shells composite front to back only */
 
     r->ctx.vox = vl_volume_voxels(r->vol);
+    r->ctx.wide = rs->simd == 1 && vl_simd_wide_available();
     r->ctx.tf = r->tf;
     r->ctx.preint = r->preint;
     r->ctx.t_stop_q30 = (uint32_t)(rs->termination * VL_ONE_Q30);
@@ -450,6 +451,19 @@ static void direction_terms(const vl_renderer *r, const double d[3], int64_t ste
     }
 }
 
+/* A miss: no samples, no partial segments, so the pixel is the background. (What the
+ * shells loop reads of a ray; the rest is never read when n is 0.) */
+static void no_ray(vl_ray_fx *ray)
+{
+    ray->n = 0;
+    ray->k0 = 0;
+    ray->end_len_q16[0] = ray->end_len_q16[1] = 0;
+    for (int a = 0; a < 3; a++) {
+        ray->pos_q32[a] = ray->step_q32[a] = 0;
+        ray->run_r[a] = 0;
+    }
+}
+
 /* Splits pixel (px, py)'s ray into partial and interior segments. 0 if it misses. */
 static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *ray)
 {
@@ -457,7 +471,6 @@ static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *
     int64_t step_q32[3];
     uint32_t run_r[3];
     vl_camera_ray(&r->cam, px, py, o, d);
-    memset(ray, 0, sizeof *ray);
     if (r->cam.projection == VL_ORTHOGRAPHIC) {
         memcpy(step_q32, r->dir_step_q32, sizeof step_q32);
         memcpy(run_r, r->dir_run_r, sizeof run_r);
@@ -481,10 +494,10 @@ static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *
         to_index_q32(r, o, d, (ka + j) * h, ray->pos_q32);
         memcpy(ray->step_q32, step_q32, sizeof step_q32);
         memcpy(ray->run_r, run_r, sizeof run_r);
-    } else if (kb == ka - 1) {
-        front_end = back_start = (ka + j - 0.5) * h; /* one cell boundary inside */
     } else {
-        front_end = back_start = t_out;          /* the whole ray within one cell */
+        /* no interior sample: one cell boundary inside, or the whole ray within a cell */
+        front_end = back_start = kb == ka - 1 ? (ka + j - 0.5) * h : t_out;
+        no_ray(ray);
     }
     if (front_end > t_out)
         front_end = t_out;
@@ -502,17 +515,6 @@ static void background_pixel(const vl_renderer *r, vl_accum *acc)
     for (int c = 0; c < 3; c++)
         acc->c_q30[c] = r->ctx.background_q30[c];
     acc->t_q30 = VL_ONE_Q30;
-}
-
-/* A miss: no samples, no partial segments, so the pixel is the background. (What the
- * shells loop reads of a ray; the rest is never read when n is 0.) */
-static void no_ray(vl_ray_fx *ray)
-{
-    ray->n = 0;
-    ray->k0 = 0;
-    ray->end_len_q16[0] = ray->end_len_q16[1] = 0;
-    for (int a = 0; a < 3; a++)
-        ray->pos_q32[a] = ray->step_q32[a] = 0;
 }
 
 /* Every ray of a tile, laid out like its accumulators; a miss has no samples. */

@@ -13,6 +13,7 @@ typedef enum { VL_FRONT_TO_BACK, VL_BACK_TO_FRONT } vl_order;
 typedef enum { VL_GREY8, VL_RGB888, VL_RGB565, VL_XRGB8888 } vl_format;
 typedef enum { VL_RAYCAST, VL_SHELLS } vl_algorithm;
 /* Fixed-point presets; their formats are documented in src/precision.h. */
+#define VL_SIMD_AVX2 2 /* render.simd: SIMD, but 8 lanes at most */
 typedef enum { VL_PRECISION_FAST, VL_PRECISION_BALANCED, VL_PRECISION_HIGH } vl_precision;
 
 typedef struct {
@@ -70,7 +71,8 @@ typedef struct {
     int jitter;                 /* interleaved 4x4 sample offsets against wood grain; default 0 */
     int preintegrated;          /* pre-integrated transfer function; default 0 */
     int skip_empty;             /* empty-space skipping by brick; default 1 */
-    int simd;                   /* SIMD sample path where the CPU has one; default 1 */
+    int simd;                   /* SIMD sample path where the CPU has one: 0 off, 1 (the
+                                 * default) the widest, VL_SIMD_AVX2 at most 8 lanes */
 } vl_scene_render;
 
 typedef struct {

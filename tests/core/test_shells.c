@@ -102,12 +102,12 @@ int main(void)
                 render(r, &s, base);
                 for (int alg = 0; alg < 2; alg++)
                     for (int skip = 0; skip < 2; skip++)
-                        for (int simd = 0; simd < 2; simd++) {
+                        for (int simd = 0; simd < 3; simd++) { /* off, widest, avx2 */
                             if (!alg && !skip && !simd)
                                 continue;
                             s.render.algorithm = alg ? VL_SHELLS : VL_RAYCAST;
                             s.render.skip_empty = skip;
-                            s.render.simd = simd;
+                            s.render.simd = simd == 2 ? VL_SIMD_AVX2 : simd;
                             render(r, &s, img);
                             if (memcmp(base, img, sizeof img)) {
                                 fprintf(stderr, "differs: camera %d precision %d option %d "
@@ -120,8 +120,9 @@ int main(void)
                 for (size_t i = 0; i < W * H * 3; i++)
                     lit += base[i] > 0.05f;
             }
-    CHECK(compared == 3 * 3 * 4 * 7);
-    printf("SIMD sample path on this CPU: %s\n", vl_simd_available() ? "yes" : "no");
+    CHECK(compared == 3 * 3 * 4 * 11);
+    printf("SIMD sample path on this CPU: %s; 16 lanes: %s\n", vl_simd_available() ? "yes" : "no",
+           vl_simd_wide_available() ? "yes" : "no");
     CHECK(lit > 36 * W * H / 10); /* the comparisons are of real pictures, not blanks */
 
     /* A grey table composites one channel and copies it: the red and green channels must
@@ -129,10 +130,10 @@ int main(void)
     int grey_compared = 0;
     for (int prec = 0; prec < 3; prec++)
         for (int alg = 0; alg < 2; alg++)
-            for (int simd = 0; simd < 2; simd++) {
+            for (int simd = 0; simd < 3; simd++) {
                 s.render.precision = (vl_precision)prec;
                 s.render.algorithm = alg ? VL_SHELLS : VL_RAYCAST;
-                s.render.simd = simd;
+                s.render.simd = simd == 2 ? VL_SIMD_AVX2 : simd;
                 s.render.skip_empty = 1;
                 s.render.interpolation = VL_TRILINEAR;
                 s.render.jitter = 0;
@@ -154,7 +155,7 @@ int main(void)
                     }
                 grey_compared++;
             }
-    CHECK(grey_compared == 12);
+    CHECK(grey_compared == 18);
 
     /* Writing one slice updates its bricks: after changing slice 9, the bricks must equal
      * those of a volume built whole from the changed data. */
