@@ -52,6 +52,7 @@ struct vl_renderer {
     vl_loop_ctx ctx;
     vl_ray_loop loop;
     vl_ray_group_loop group_loop; /* front to back: VL_GROUP rays at a time */
+    int setup_avx2;             /* rays set up with AVX2 (the same bits) */
     vl_shell_loop shells;       /* non-NULL when the scene asks for shells */
 };
 
@@ -373,6 +374,7 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
 
     r->ctx.vox = vl_volume_voxels(r->vol);
     r->ctx.wide = rs->simd == 1 && vl_simd_wide_available();
+    r->setup_avx2 = rs->simd && vl_simd_available();
     r->ctx.tf = r->tf;
     r->ctx.preint = r->preint;
     r->ctx.t_stop_q30 = (uint32_t)(rs->termination * VL_ONE_Q30);
@@ -424,6 +426,34 @@ to_index_q32(const vl_renderer *r, const double o[3], const double d[3], double 
     }
 }
 
+#if defined(__x86_64__) && !defined(VL_NO_AVX2)
+#include <immintrin.h>
+#define VL_SETUP_AVX2 1
+#define SETUP_AVX2 __attribute__((target("avx2"), always_inline)) static inline
+
+/* to_index_q32 on the three axes at once (a fourth lane idle): the same IEEE operations
+ * lane by lane, a product and sums, the clamp and the floor, so the same bits. After
+ * the clamp, u 2^32 + 0.5 lies in [2^31, 2^47), where adding 2^52 to its floor leaves
+ * the integer in the double's low bits. */
+SETUP_AVX2 void to_index_q32_avx2(const vl_renderer *r, const double op[3], const double dp[3],
+                                  double t, int64_t out[3])
+{
+    __m256d o = _mm256_setr_pd(op[0], op[1], op[2], 0), d = _mm256_setr_pd(dp[0], dp[1], dp[2], 0);
+    const uint32_t *dims = r->ctx.vox.dims;
+    const __m256d half = _mm256_set1_pd(0.5), magic = _mm256_set1_pd(4503599627370496.0);
+    __m256d hi = _mm256_setr_pd(dims[0] + 0.5, dims[1] + 0.5, dims[2] + 0.5, 0.5);
+    __m256d inv = _mm256_setr_pd(r->inv_spacing[0], r->inv_spacing[1], r->inv_spacing[2], 0);
+    __m256d u = _mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(o, _mm256_mul_pd(_mm256_set1_pd(t), d)), inv),
+                              half);
+    u = _mm256_min_pd(_mm256_max_pd(u, half), hi);
+    __m256d f = _mm256_floor_pd(_mm256_add_pd(_mm256_mul_pd(u, _mm256_set1_pd(4294967296.0)), half));
+    int64_t q[4];
+    _mm256_storeu_si256((__m256i *)(void *)q, _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(f, magic)),
+                                                               _mm256_castpd_si256(magic)));
+    memcpy(out, q, 3 * sizeof *out);
+}
+#endif
+
 static uint32_t len_to_q16(double len_phys, double inv_vox_len)
 {
     double q = len_phys * inv_vox_len * 65536.0 + 0.5;
@@ -464,8 +494,13 @@ static void no_ray(vl_ray_fx *ray)
     }
 }
 
-/* Splits pixel (px, py)'s ray into partial and interior segments. 0 if it misses. */
-static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *ray)
+typedef void index_fn(const vl_renderer *r, const double o[3], const double d[3], double t,
+                      int64_t out[3]);
+
+/* Splits pixel (px, py)'s ray into partial and interior segments. 0 if it misses. The
+ * voxel indices come from to_index (either kind: the same bits). */
+static inline __attribute__((always_inline)) int
+setup_ray_with(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *ray, index_fn *to_index)
 {
     double o[3], d[3], t_in, t_out, inv_d[3];
     int64_t step_q32[3];
@@ -491,7 +526,7 @@ static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *
         back_start = (kb + j + 0.5) * h;
         ray->n = (uint32_t)(kb - ka + 1);
         ray->k0 = (int64_t)ka;
-        to_index_q32(r, o, d, (ka + j) * h, ray->pos_q32);
+        to_index(r, o, d, (ka + j) * h, ray->pos_q32);
         memcpy(ray->step_q32, step_q32, sizeof step_q32);
         memcpy(ray->run_r, run_r, sizeof run_r);
     } else {
@@ -505,9 +540,26 @@ static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *
         back_start = t_in;
     ray->end_len_q16[0] = len_to_q16(front_end - t_in, r->inv_vox_len);
     ray->end_len_q16[1] = len_to_q16(t_out - back_start, r->inv_vox_len);
-    to_index_q32(r, o, d, 0.5 * (t_in + front_end), ray->end_pos_q32[0]);
-    to_index_q32(r, o, d, 0.5 * (back_start + t_out), ray->end_pos_q32[1]);
+    to_index(r, o, d, 0.5 * (t_in + front_end), ray->end_pos_q32[0]);
+    to_index(r, o, d, 0.5 * (back_start + t_out), ray->end_pos_q32[1]);
     return 1;
+}
+
+#if VL_SETUP_AVX2
+__attribute__((target("avx2"))) static int setup_ray_avx2(const vl_renderer *r, uint32_t px,
+                                                        uint32_t py, vl_ray_fx *ray)
+{
+    return setup_ray_with(r, px, py, ray, to_index_q32_avx2);
+}
+#endif
+
+static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *ray)
+{
+#if VL_SETUP_AVX2
+    if (r->setup_avx2)
+        return setup_ray_avx2(r, px, py, ray);
+#endif
+    return setup_ray_with(r, px, py, ray, to_index_q32);
 }
 
 static void background_pixel(const vl_renderer *r, vl_accum *acc)
