@@ -43,6 +43,34 @@ ALWAYS_INLINE uint32_t sample(const vl_voxels *v, const int64_t p[3], vl_sampler
     return (uint32_t)vl_lerp_q15(vl_lerp_q15(a0, a1, wy), vl_lerp_q15(b0, b1, wy), wz);
 }
 
+/* sample() for trilinear samplers, reading an 8-bit volume's z-pairs where it has them
+ * (the same bytes: a q16 there is its byte times 256). A partial segment's sample is then
+ * read from the lines the chunks around it read, not from the 16-bit copy the SIMD
+ * sampler leaves cold: its first load was a cache miss per ray, 5 % of the time. */
+ALWAYS_INLINE uint32_t sample_near_chunks(const vl_voxels *v, const int64_t p[3], vl_sampler s)
+{
+    if (!v->zpair || s == VL_SAMPLE_NEAREST)
+        return sample(v, p, s);
+    size_t ix = (size_t)(p[0] >> 32), iy = (size_t)(p[1] >> 32), iz = (size_t)(p[2] >> 32);
+    const uint16_t *a = v->zpair + ix + iy * v->stride_y + iz * v->stride_z, *b = a + v->stride_y;
+    int32_t za[4] = {(a[0] & 0xff) << 8, (a[1] & 0xff) << 8, (b[0] & 0xff) << 8, (b[1] & 0xff) << 8};
+    int32_t zb[4] = {a[0] & 0xff00, a[1] & 0xff00, b[0] & 0xff00, b[1] & 0xff00};
+    if (s == VL_SAMPLE_TRILINEAR_Q8) {
+        int32_t wx = (int32_t)((uint64_t)p[0] >> 24) & 0xff;
+        int32_t wy = (int32_t)((uint64_t)p[1] >> 24) & 0xff;
+        int32_t wz = (int32_t)((uint64_t)p[2] >> 24) & 0xff;
+        int32_t a0 = lerp_q8(za[0], za[1], wx), a1 = lerp_q8(za[2], za[3], wx);
+        int32_t b0 = lerp_q8(zb[0], zb[1], wx), b1 = lerp_q8(zb[2], zb[3], wx);
+        return (uint32_t)lerp_q8(lerp_q8(a0, a1, wy), lerp_q8(b0, b1, wy), wz);
+    }
+    int32_t wx = (int32_t)((uint64_t)p[0] >> VL_WEIGHT_SHIFT) & 0x7fff;
+    int32_t wy = (int32_t)((uint64_t)p[1] >> VL_WEIGHT_SHIFT) & 0x7fff;
+    int32_t wz = (int32_t)((uint64_t)p[2] >> VL_WEIGHT_SHIFT) & 0x7fff;
+    int32_t a0 = vl_lerp_q15(za[0], za[1], wx), a1 = vl_lerp_q15(za[2], za[3], wx);
+    int32_t b0 = vl_lerp_q15(zb[0], zb[1], wx), b1 = vl_lerp_q15(zb[2], zb[3], wx);
+    return (uint32_t)vl_lerp_q15(vl_lerp_q15(a0, a1, wy), vl_lerp_q15(b0, b1, wy), wz);
+}
+
 /* The brick's skip distance at p: 0 if a sample there can be visible (see vl_loop_ctx). */
 ALWAYS_INLINE uint32_t brick_skip(const vl_loop_ctx *ctx, const int64_t p[3])
 {
@@ -517,7 +545,8 @@ ALWAYS_INLINE void ray_front(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state
 {
     start(ctx, s, g, m);
     if (end_visible(ctx, ray, 0)) {
-        partial(ctx, s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], g, m);
+        partial(ctx, s, sample_near_chunks(&ctx->vox, ray->end_pos_q32[0], sm),
+                ray->end_len_q16[0], g, m);
         (*taken)++;
     }
 }
@@ -527,7 +556,8 @@ ALWAYS_INLINE void ray_back(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state 
                             vl_accum *acc, uint64_t *taken, vl_sampler sm, vl_compositor m, int g)
 {
     if (end_visible(ctx, ray, 1) && s->t > t_stop(ctx, m)) {
-        partial(ctx, s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], g, m);
+        partial(ctx, s, sample_near_chunks(&ctx->vox, ray->end_pos_q32[1], sm),
+                ray->end_len_q16[1], g, m);
         (*taken)++;
     }
     finish(ctx, s, acc, g, m);
