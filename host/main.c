@@ -40,6 +40,7 @@ static void usage(FILE *f)
 
 int main(int argc, char **argv)
 {
+    vl_use_huge_pages();
     if (argc < 2) {
         usage(stderr);
         return 2;

@@ -83,4 +83,8 @@ int vl_image_compare(const vl_image *a, const vl_image *b, vl_image_diff *out, v
  * reading the file; the fuzzer's entry point). `name` only labels error messages. */
 int vl_image_decode(const void *buf, size_t len, const char *name, vl_image *out, vl_err *err);
 
+/* Installs an allocator for the core that asks the system for huge pages for large
+ * arrays (the voxel copies); call at start-up, before any volume is made. */
+void vl_use_huge_pages(void);
+
 #endif

@@ -1,9 +1,4 @@
 /* The volume: 16-bit quantised voxels in a padded array, written one slice at a time. */
-#if defined(__linux__)
-#define _DEFAULT_SOURCE /* madvise */
-#include <sys/mman.h>
-#endif
-#include <stdint.h>
 #include <string.h>
 #include <math.h>
 #include "volume.h"
@@ -77,22 +72,6 @@ vl_value_map vl_value_map_for_type(vl_sample_type type)
  * 4 KiB-way cache rather than two (258^2 voxels of 2 bytes are 32.5 x 4 KiB): measured
  * 5-7 % faster on 256^3 volumes.
  */
-/* Asks for 2 MiB pages over the aligned part of a large voxel array, where the system
- * gives them on request (Linux's transparent huge pages in "madvise" mode): samples
- * cross a plane, and so a 4 KiB page, nearly every step, and the small pages' TLB misses
- * cost a sparse view a few per cent. Only a hint: nothing changes if it is refused. */
-static void advise_huge_pages(void *p, size_t bytes)
-{
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    const uintptr_t huge = (uintptr_t)2 << 20;
-    uintptr_t a = ((uintptr_t)p + huge - 1) & ~(huge - 1), e = ((uintptr_t)p + bytes) & ~(huge - 1);
-    if (e > a)
-        (void)madvise((void *)a, e - a, MADV_HUGEPAGE);
-#else
-    (void)p, (void)bytes;
-#endif
-}
-
 static uint64_t plane_stride(uint64_t voxels)
 {
     if (voxels < 2048)
@@ -122,9 +101,6 @@ int vl_volume_create(vl_volume **out, const uint32_t dims[3], const double spaci
      * the memory for them the sampler reads the 16-bit voxels instead (the same bits) */
     if (map.shift >= 8 && vl_simd_available())
         v->zpair = vl_calloc((size_t)padded, sizeof *v->zpair);
-    advise_huge_pages(v->q16, (size_t)padded * sizeof *v->q16);
-    if (v->zpair)
-        advise_huge_pages(v->zpair, (size_t)padded * sizeof *v->zpair);
     v->slice_generation = vl_calloc(dims[2], sizeof *v->slice_generation);
     if (!v->slice_generation)
         goto fail_voxels;
