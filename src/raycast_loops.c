@@ -277,8 +277,9 @@ AVX2 void sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_
 
 /*
  * A chunk in one call on CPUs with AVX-512: sample8_avx2's arithmetic on sixteen lanes (so
- * the same bits), for the z-pairs only, which are what dense 8-bit data reads. About a
- * tenth fewer instructions per sample than two 8-lane calls, and a few per cent faster.
+ * the same bits), for the z-pairs only, which are what dense 8-bit data reads. Nearly
+ * half the instructions of two 8-lane calls, yet only 2-4 % faster: the loop around the
+ * sampler and the loads take as long.
  */
 #define AVX512 __attribute__((target("avx512f,avx512dq"), always_inline)) static inline
 _Static_assert(VL_CHUNK == 16, "the 16-lane sampler takes a chunk at once");
