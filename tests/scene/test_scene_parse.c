@@ -192,6 +192,12 @@ static void test_value_spellings(void)
         snprintf(text, sizeof text, "[render]\nformat = %s\n", formats[i].text);
         CHECK(parse_str(text, &s, &err) == 0 && s.render.format == formats[i].format);
     }
+    /* simd: a switch, or avx2 (SIMD at 8 lanes at most) */
+    CHECK(parse_str("[render]\nsimd = avx2 # no AVX-512\n", &s, &err) == 0 &&
+          s.render.simd == VL_SIMD_AVX2);
+    CHECK(parse_str("[render]\nsimd = off\n", &s, &err) == 0 && s.render.simd == 0);
+    CHECK(parse_str("[render]\nsimd = on\n", &s, &err) == 0 && s.render.simd == 1);
+    CHECK(parse_str("[render]\nsimd = avx512\n", &s, &err) != 0);
     /* Number spellings: signs, exponents, no leading digit. */
     CHECK(parse_str("[camera]\nazimuth = +1.5e2\nelevation = -.5\n", &s, &err) == 0);
     CHECK_EQ_DBL(s.camera.azimuth_deg, 150);

@@ -84,6 +84,7 @@ static void random_scene(vl_scene *s)
     s->render.threads = rnd_in(0, 256);
     s->render.format = (vl_format)rnd_in(0, 3);
     s->render.dither = (int)(rnd() % 2);
+    s->render.simd = (int)rnd_in(0, VL_SIMD_AVX2);
     for (int i = 0; i < 3; i++)
         s->render.background[i] = rnd_01();
 }
