@@ -43,13 +43,27 @@ ALWAYS_INLINE uint32_t sample(const vl_voxels *v, const int64_t p[3], vl_sampler
     return (uint32_t)vl_lerp_q15(vl_lerp_q15(a0, a1, wy), vl_lerp_q15(b0, b1, wy), wz);
 }
 
-/* sample() for trilinear samplers, reading an 8-bit volume's z-pairs where it has them
- * (the same bytes: a q16 there is its byte times 256). A partial segment's sample is then
- * read from the lines the chunks around it read, not from the 16-bit copy the SIMD
- * sampler leaves cold: its first load was a cache miss per ray, 5 % of the time. */
-ALWAYS_INLINE uint32_t sample_near_chunks(const vl_voxels *v, const int64_t p[3], vl_sampler s)
+/*
+ * Whether a ray with step d reads the z-pairs (where there are any) rather than the 16-bit
+ * rows: measured faster unless the ray runs mostly along x, where the gathers' lanes fall
+ * close together and were up to half as slow again (sparse sampling at elevation 0: 87
+ * against 104 ms at azimuth 0, 121 against 81 at 90, crossing near 37 degrees).
+ */
+ALWAYS_INLINE int zpairs_suit(const int64_t d[3])
 {
-    if (!v->zpair || s == VL_SAMPLE_NEAREST)
+    int64_t ax = d[0] < 0 ? -d[0] : d[0], ay = d[1] < 0 ? -d[1] : d[1], az = d[2] < 0 ? -d[2] : d[2];
+    return 4 * ax < 3 * (ay > az ? ay : az);
+}
+
+/* sample() for trilinear samplers, reading an 8-bit volume's z-pairs where it has them
+ * and a ray with step d reads them (the same bytes: a q16 there is its byte times 256).
+ * A partial segment's sample is then read from the lines the chunks around it read, not
+ * from the 16-bit copy the SIMD sampler leaves cold: its first load was a cache miss per
+ * ray, 5 % of the time. */
+ALWAYS_INLINE uint32_t sample_near_chunks(const vl_voxels *v, const int64_t p[3],
+                                          const int64_t d[3], vl_sampler s)
+{
+    if (!v->zpair || s == VL_SAMPLE_NEAREST || !zpairs_suit(d))
         return sample(v, p, s);
     size_t ix = (size_t)(p[0] >> 32), iy = (size_t)(p[1] >> 32), iz = (size_t)(p[2] >> 32);
     const uint16_t *a = v->zpair + ix + iy * v->stride_y + iz * v->stride_z, *b = a + v->stride_y;
@@ -546,7 +560,7 @@ ALWAYS_INLINE void ray_front(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state
 {
     start(ctx, s, g, m);
     if (end_visible(ctx, ray, 0)) {
-        partial(ctx, s, sample_near_chunks(&ctx->vox, ray->end_pos_q32[0], sm),
+        partial(ctx, s, sample_near_chunks(&ctx->vox, ray->end_pos_q32[0], ray->step_q32, sm),
                 ray->end_len_q16[0], g, m);
         (*taken)++;
     }
@@ -557,7 +571,7 @@ ALWAYS_INLINE void ray_back(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state 
                             vl_accum *acc, uint64_t *taken, vl_sampler sm, vl_compositor m, int g)
 {
     if (end_visible(ctx, ray, 1) && s->t > t_stop(ctx, m)) {
-        partial(ctx, s, sample_near_chunks(&ctx->vox, ray->end_pos_q32[1], sm),
+        partial(ctx, s, sample_near_chunks(&ctx->vox, ray->end_pos_q32[1], ray->step_q32, sm),
                 ray->end_len_q16[1], g, m);
         (*taken)++;
     }
@@ -566,17 +580,6 @@ ALWAYS_INLINE void ray_back(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state 
 
 /* ---- one ray at a time -------------------------------------------------------------- */
 
-/*
- * Whether a ray with step d reads the z-pairs (where there are any) rather than the 16-bit
- * rows: measured faster unless the ray runs mostly along x, where the gathers' lanes fall
- * close together and were up to half as slow again (sparse sampling at elevation 0: 87
- * against 104 ms at azimuth 0, 121 against 81 at 90, crossing near 37 degrees).
- */
-ALWAYS_INLINE int zpairs_suit(const int64_t d[3])
-{
-    int64_t ax = d[0] < 0 ? -d[0] : d[0], ay = d[1] < 0 ? -d[1] : d[1], az = d[2] < 0 ? -d[2] : d[2];
-    return 4 * ax < 3 * (ay > az ? ay : az);
-}
 
 /* VL_CHUNK samples from p on, by AVX2 (when simd is set and the sampler has such a path:
  * then 1) or not at all (0). */
