@@ -1022,8 +1022,9 @@ static void format_render(struct writer *o, const vl_scene_render *r)
     static const char *const precisions[] = {"fast", "balanced", "high"};
     put(o, "algorithm = %s\n", enum_name((int)r->algorithm, algorithms, 2));
     put(o, "precision = %s\n", enum_name((int)r->precision, precisions, 3));
+    const char *simd = r->simd == VL_SIMD_AVX2 ? "avx2" : r->simd ? "on" : "off";
     put(o, "jitter = %s\npreintegrated = %s\nskip = %s\nsimd = %s\n", r->jitter ? "on" : "off",
-        r->preintegrated ? "on" : "off", r->skip_empty ? "on" : "off", r->simd == VL_SIMD_AVX2 ? "avx2" : r->simd ? "on" : "off");
+        r->preintegrated ? "on" : "off", r->skip_empty ? "on" : "off", simd);
 }
 
 int vl_scene_format(const vl_scene *s, char *buf, size_t len)

@@ -47,7 +47,8 @@ double vl_sqrt(double x);
 
 /* Ray of pixel (px, py): origin and unit direction, physical units. (Inline, like the
  * clip below: they run once per ray, and a sparse view's time is largely ray set-up.) */
-static inline void vl_camera_ray(const vl_camera *cam, double px, double py, double origin[3], double dir[3])
+static inline void vl_camera_ray(const vl_camera *cam, double px, double py, double origin[3],
+                                 double dir[3])
 {
     double sx = (px + 0.5 - 0.5 * cam->width) * cam->pixel;
     double sy = (0.5 * cam->height - py - 0.5) * cam->pixel;
@@ -71,7 +72,8 @@ static inline void vl_camera_ray(const vl_camera *cam, double px, double py, dou
 
 /* The same clip with 1 / d given (0 where d is 0), for rays that share a direction. */
 static inline int vl_box_clip_inv(const double box[3], const double o[3], const double d[3],
-                    const double inv_d[3], double t_min, double *t_in, double *t_out)
+                                  const double inv_d[3], double t_min, double *t_in,
+                                  double *t_out)
 {
     double lo = t_min, hi = HUGE_VAL;
     for (int i = 0; i < 3; i++) {

@@ -15,6 +15,27 @@ ALWAYS_INLINE int32_t lerp_q8(int32_t a, int32_t b, int32_t w_q8)
     return a + (((b - a) * w_q8 + 128) >> 8);
 }
 
+/* The trilinear value at p from its eight voxels: row r of c0 at z, of c1 at z + 1, with
+ * the rows (x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1). */
+ALWAYS_INLINE uint32_t trilinear(const int32_t c0[4], const int32_t c1[4], const int64_t p[3],
+                                 vl_sampler s)
+{
+    if (s == VL_SAMPLE_TRILINEAR_Q8) {
+        int32_t wx = (int32_t)((uint64_t)p[0] >> 24) & 0xff;
+        int32_t wy = (int32_t)((uint64_t)p[1] >> 24) & 0xff;
+        int32_t wz = (int32_t)((uint64_t)p[2] >> 24) & 0xff;
+        int32_t a0 = lerp_q8(c0[0], c0[1], wx), a1 = lerp_q8(c0[2], c0[3], wx);
+        int32_t b0 = lerp_q8(c1[0], c1[1], wx), b1 = lerp_q8(c1[2], c1[3], wx);
+        return (uint32_t)lerp_q8(lerp_q8(a0, a1, wy), lerp_q8(b0, b1, wy), wz);
+    }
+    int32_t wx = (int32_t)((uint64_t)p[0] >> VL_WEIGHT_SHIFT) & 0x7fff;
+    int32_t wy = (int32_t)((uint64_t)p[1] >> VL_WEIGHT_SHIFT) & 0x7fff;
+    int32_t wz = (int32_t)((uint64_t)p[2] >> VL_WEIGHT_SHIFT) & 0x7fff;
+    int32_t a0 = vl_lerp_q15(c0[0], c0[1], wx), a1 = vl_lerp_q15(c0[2], c0[3], wx);
+    int32_t b0 = vl_lerp_q15(c1[0], c1[1], wx), b1 = vl_lerp_q15(c1[2], c1[3], wx);
+    return (uint32_t)vl_lerp_q15(vl_lerp_q15(a0, a1, wy), vl_lerp_q15(b0, b1, wy), wz);
+}
+
 ALWAYS_INLINE uint32_t sample(const vl_voxels *v, const int64_t p[3], vl_sampler s)
 {
     if (s == VL_SAMPLE_NEAREST) {
@@ -27,20 +48,8 @@ ALWAYS_INLINE uint32_t sample(const vl_voxels *v, const int64_t p[3], vl_sampler
     const uint16_t *a = v->q16 + ix + iy * v->stride_y + iz * v->stride_z;
     const uint16_t *b = a + v->stride_z;
     size_t sy = v->stride_y;
-    if (s == VL_SAMPLE_TRILINEAR_Q8) {
-        int32_t wx = (int32_t)((uint64_t)p[0] >> 24) & 0xff;
-        int32_t wy = (int32_t)((uint64_t)p[1] >> 24) & 0xff;
-        int32_t wz = (int32_t)((uint64_t)p[2] >> 24) & 0xff;
-        int32_t a0 = lerp_q8(a[0], a[1], wx), a1 = lerp_q8(a[sy], a[sy + 1], wx);
-        int32_t b0 = lerp_q8(b[0], b[1], wx), b1 = lerp_q8(b[sy], b[sy + 1], wx);
-        return (uint32_t)lerp_q8(lerp_q8(a0, a1, wy), lerp_q8(b0, b1, wy), wz);
-    }
-    int32_t wx = (int32_t)((uint64_t)p[0] >> VL_WEIGHT_SHIFT) & 0x7fff;
-    int32_t wy = (int32_t)((uint64_t)p[1] >> VL_WEIGHT_SHIFT) & 0x7fff;
-    int32_t wz = (int32_t)((uint64_t)p[2] >> VL_WEIGHT_SHIFT) & 0x7fff;
-    int32_t a0 = vl_lerp_q15(a[0], a[1], wx), a1 = vl_lerp_q15(a[sy], a[sy + 1], wx);
-    int32_t b0 = vl_lerp_q15(b[0], b[1], wx), b1 = vl_lerp_q15(b[sy], b[sy + 1], wx);
-    return (uint32_t)vl_lerp_q15(vl_lerp_q15(a0, a1, wy), vl_lerp_q15(b0, b1, wy), wz);
+    const int32_t c0[4] = {a[0], a[1], a[sy], a[sy + 1]}, c1[4] = {b[0], b[1], b[sy], b[sy + 1]};
+    return trilinear(c0, c1, p, s);
 }
 
 /*
@@ -67,22 +76,11 @@ ALWAYS_INLINE uint32_t sample_near_chunks(const vl_voxels *v, const int64_t p[3]
         return sample(v, p, s);
     size_t ix = (size_t)(p[0] >> 32), iy = (size_t)(p[1] >> 32), iz = (size_t)(p[2] >> 32);
     const uint16_t *a = v->zpair + ix + iy * v->stride_y + iz * v->stride_z, *b = a + v->stride_y;
-    int32_t za[4] = {(a[0] & 0xff) << 8, (a[1] & 0xff) << 8, (b[0] & 0xff) << 8, (b[1] & 0xff) << 8};
-    int32_t zb[4] = {a[0] & 0xff00, a[1] & 0xff00, b[0] & 0xff00, b[1] & 0xff00};
-    if (s == VL_SAMPLE_TRILINEAR_Q8) {
-        int32_t wx = (int32_t)((uint64_t)p[0] >> 24) & 0xff;
-        int32_t wy = (int32_t)((uint64_t)p[1] >> 24) & 0xff;
-        int32_t wz = (int32_t)((uint64_t)p[2] >> 24) & 0xff;
-        int32_t a0 = lerp_q8(za[0], za[1], wx), a1 = lerp_q8(za[2], za[3], wx);
-        int32_t b0 = lerp_q8(zb[0], zb[1], wx), b1 = lerp_q8(zb[2], zb[3], wx);
-        return (uint32_t)lerp_q8(lerp_q8(a0, a1, wy), lerp_q8(b0, b1, wy), wz);
-    }
-    int32_t wx = (int32_t)((uint64_t)p[0] >> VL_WEIGHT_SHIFT) & 0x7fff;
-    int32_t wy = (int32_t)((uint64_t)p[1] >> VL_WEIGHT_SHIFT) & 0x7fff;
-    int32_t wz = (int32_t)((uint64_t)p[2] >> VL_WEIGHT_SHIFT) & 0x7fff;
-    int32_t a0 = vl_lerp_q15(za[0], za[1], wx), a1 = vl_lerp_q15(za[2], za[3], wx);
-    int32_t b0 = vl_lerp_q15(zb[0], zb[1], wx), b1 = vl_lerp_q15(zb[2], zb[3], wx);
-    return (uint32_t)vl_lerp_q15(vl_lerp_q15(a0, a1, wy), vl_lerp_q15(b0, b1, wy), wz);
+    /* each word: the voxel's byte at z, and above it the byte at z + 1 */
+    const int32_t c0[4] = {(a[0] & 0xff) << 8, (a[1] & 0xff) << 8, (b[0] & 0xff) << 8,
+                           (b[1] & 0xff) << 8};
+    const int32_t c1[4] = {a[0] & 0xff00, a[1] & 0xff00, b[0] & 0xff00, b[1] & 0xff00};
+    return trilinear(c0, c1, p, s);
 }
 
 /* The brick's skip distance at p: 0 if a sample there can be visible (see vl_loop_ctx). */
@@ -579,7 +577,6 @@ ALWAYS_INLINE void ray_back(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state 
 }
 
 /* ---- one ray at a time -------------------------------------------------------------- */
-
 
 /* VL_CHUNK samples from p on, by AVX2 (when simd is set and the sampler has such a path:
  * then 1) or not at all (0). */

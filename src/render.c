@@ -53,6 +53,8 @@ struct vl_renderer {
     vl_ray_loop loop;
     vl_ray_group_loop group_loop; /* front to back: VL_GROUP rays at a time */
     int setup_avx2;             /* rays set up with AVX2 (the same bits) */
+    double index_hi[4], index_inv[4]; /* per axis (a fourth lane idle): the padded box's
+                                       * upper index dims + 0.5, and 1 / spacing */
     vl_shell_loop shells;       /* non-NULL when the scene asks for shells */
 };
 
@@ -375,6 +377,10 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
     r->ctx.vox = vl_volume_voxels(r->vol);
     r->ctx.wide = rs->simd == 1 && vl_simd_wide_available();
     r->setup_avx2 = rs->simd && vl_simd_available();
+    for (int a = 0; a < 4; a++) {
+        r->index_hi[a] = a < 3 ? r->ctx.vox.dims[a] + 0.5 : 0.5;
+        r->index_inv[a] = a < 3 ? r->inv_spacing[a] : 0;
+    }
     r->ctx.tf = r->tf;
     r->ctx.preint = r->preint;
     r->ctx.t_stop_q30 = (uint32_t)(rs->termination * VL_ONE_Q30);
@@ -439,18 +445,16 @@ SETUP_AVX2 void to_index_q32_avx2(const vl_renderer *r, const double op[3], cons
                                   double t, int64_t out[3])
 {
     __m256d o = _mm256_setr_pd(op[0], op[1], op[2], 0), d = _mm256_setr_pd(dp[0], dp[1], dp[2], 0);
-    const uint32_t *dims = r->ctx.vox.dims;
     const __m256d half = _mm256_set1_pd(0.5), magic = _mm256_set1_pd(4503599627370496.0);
-    __m256d hi = _mm256_setr_pd(dims[0] + 0.5, dims[1] + 0.5, dims[2] + 0.5, 0.5);
-    __m256d inv = _mm256_setr_pd(r->inv_spacing[0], r->inv_spacing[1], r->inv_spacing[2], 0);
-    __m256d u = _mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(o, _mm256_mul_pd(_mm256_set1_pd(t), d)), inv),
-                              half);
-    u = _mm256_min_pd(_mm256_max_pd(u, half), hi);
+    __m256d at = _mm256_add_pd(o, _mm256_mul_pd(_mm256_set1_pd(t), d));
+    __m256d u = _mm256_add_pd(_mm256_mul_pd(at, _mm256_loadu_pd(r->index_inv)), half);
+    u = _mm256_min_pd(_mm256_max_pd(u, half), _mm256_loadu_pd(r->index_hi));
     __m256d f = _mm256_floor_pd(_mm256_add_pd(_mm256_mul_pd(u, _mm256_set1_pd(4294967296.0)), half));
-    int64_t q[4];
-    _mm256_storeu_si256((__m256i *)(void *)q, _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(f, magic)),
-                                                               _mm256_castpd_si256(magic)));
-    memcpy(out, q, 3 * sizeof *out);
+    __m256i q = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(f, magic)),
+                                 _mm256_castpd_si256(magic));
+    int64_t lanes[4];
+    _mm256_storeu_si256((__m256i *)(void *)lanes, q);
+    memcpy(out, lanes, 3 * sizeof *out);
 }
 #endif
 

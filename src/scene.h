@@ -12,8 +12,8 @@ typedef enum { VL_TRILINEAR, VL_NEAREST } vl_interpolation;
 typedef enum { VL_FRONT_TO_BACK, VL_BACK_TO_FRONT } vl_order;
 typedef enum { VL_GREY8, VL_RGB888, VL_RGB565, VL_XRGB8888 } vl_format;
 typedef enum { VL_RAYCAST, VL_SHELLS } vl_algorithm;
-/* Fixed-point presets; their formats are documented in src/precision.h. */
 #define VL_SIMD_AVX2 2 /* render.simd: SIMD, but 8 lanes at most */
+/* Fixed-point presets; their formats are documented in src/precision.h. */
 typedef enum { VL_PRECISION_FAST, VL_PRECISION_BALANCED, VL_PRECISION_HIGH } vl_precision;
 
 typedef struct {

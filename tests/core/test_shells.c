@@ -204,13 +204,15 @@ int main(void)
     CHECK(vl_volume_voxels(u).zpair == NULL);
     vl_renderer *ru = NULL;
     CHECK(vl_renderer_create(&ru, u, W, H) == 0);
-    for (int cam = 0; cam < 3; cam++) {
-        s.camera.azimuth_deg = 25 + 40 * cam; /* both kinds of SIMD reads where there are z-pairs */
-        render(r, &s, base);
-        render(ru, &s, img);
-        CHECK(!memcmp(base, img, sizeof img));
-        CHECK(lit_channels(base) > 100);
-    }
+    for (int cam = 0; cam < 3; cam++)
+        for (int prec = 0; prec < 3; prec++) { /* the partial segments' reads, q8 and q15 */
+            s.camera.azimuth_deg = 25 + 40 * cam; /* both kinds of SIMD reads where there are z-pairs */
+            s.render.precision = (vl_precision)prec;
+            render(r, &s, base);
+            render(ru, &s, img);
+            CHECK(!memcmp(base, img, sizeof img));
+            CHECK(lit_channels(base) > 100);
+        }
     vl_renderer_destroy(ru);
     vl_volume_destroy(u);
 
