@@ -98,10 +98,10 @@ int vl_simd_wide_available(void);
 /* The specialised loops; NULL for a combination that does not exist (shells are
  * front to back only). */
 vl_ray_loop vl_raycast_loop(vl_loop_kind kind);
-/* Composites VL_GROUP rays at once, each as the ray loop would (the same bits), ray k into
- * *acc[k]. NULL where the kind has none (back to front, pre-integrated). */
+/* Composites VL_GROUP rays at once, each as the ray loop would (the same bits), ray *rays[k]
+ * into *acc[k]. NULL where the kind has none (back to front, pre-integrated). */
 #define VL_GROUP 4
-typedef uint32_t (*vl_ray_group_loop)(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
+typedef uint32_t (*vl_ray_group_loop)(const vl_loop_ctx *ctx, const vl_ray_fx *const *rays,
                                       vl_accum *const *acc);
 vl_ray_group_loop vl_raycast_group_loop(vl_loop_kind kind);
 vl_shell_loop vl_shells_loop(vl_loop_kind kind);

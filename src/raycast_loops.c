@@ -723,7 +723,7 @@ typedef struct {
     run_axes ra;
 } ray_walk;
 
-ALWAYS_INLINE uint32_t group_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
+ALWAYS_INLINE uint32_t group_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *const *rays,
                                  vl_accum *const *acc, vl_sampler sm, vl_compositor m, int simd,
                                  int g)
 {
@@ -731,11 +731,11 @@ ALWAYS_INLINE uint32_t group_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
     uint32_t stop = t_stop(ctx, m);
     ray_walk w[VL_GROUP];
     for (int k = 0; k < VL_GROUP; k++) {
-        ray_front(ctx, &rays[k], &w[k].s, &taken, sm, m, g);
+        ray_front(ctx, rays[k], &w[k].s, &taken, sm, m, g);
         for (int a = 0; a < 3; a++)
-            w[k].p[a] = rays[k].pos_q32[a];
+            w[k].p[a] = rays[k]->pos_q32[a];
         w[k].i = 0;
-        w[k].ra = run_setup(&rays[k], rays[k].step_q32);
+        w[k].ra = run_setup(rays[k], rays[k]->step_q32);
     }
     for (;;) {
         /* every ray's samples first, then their compositing: the loads and multiplies of
@@ -744,9 +744,9 @@ ALWAYS_INLINE uint32_t group_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
         uint32_t q[VL_GROUP][VL_CHUNK], top[VL_GROUP][VL_CHUNK / 8];
         for (int k = 0; k < VL_GROUP; k++) {
             sampled[k] = 0;
-            if (w[k].i < rays[k].n && w[k].s.t > stop) {
-                w[k].i += step_begin(ctx, &w[k].s, w[k].p, rays[k].step_q32, &w[k].ra,
-                                     rays[k].n - w[k].i, stop, &taken, sm, m, simd, g, q[k],
+            if (w[k].i < rays[k]->n && w[k].s.t > stop) {
+                w[k].i += step_begin(ctx, &w[k].s, w[k].p, rays[k]->step_q32, &w[k].ra,
+                                     rays[k]->n - w[k].i, stop, &taken, sm, m, simd, g, q[k],
                                      top[k], &sampled[k]);
                 busy = 1;
             }
@@ -755,11 +755,11 @@ ALWAYS_INLINE uint32_t group_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
             break;
         for (int k = 0; k < VL_GROUP; k++)
             if (sampled[k])
-                w[k].i += step_end(ctx, &w[k].s, w[k].p, rays[k].step_q32, rays[k].n - w[k].i,
+                w[k].i += step_end(ctx, &w[k].s, w[k].p, rays[k]->step_q32, rays[k]->n - w[k].i,
                                    stop, &taken, m, g, q[k], top[k]);
     }
     for (int k = 0; k < VL_GROUP; k++)
-        ray_back(ctx, &rays[k], &w[k].s, acc[k], &taken, sm, m, g);
+        ray_back(ctx, rays[k], &w[k].s, acc[k], &taken, sm, m, g);
     return (uint32_t)taken;
 }
 
@@ -985,7 +985,8 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
     {                                                                                         \
         return shells_ftb(c, r, n, st, a, SM, M, SIMD, G);                                    \
     }                                                                                         \
-    static uint32_t group##PFX##_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r, \
+    static uint32_t group##PFX##_##SMNAME##_##MNAME(const vl_loop_ctx *c,                     \
+                                                    const vl_ray_fx *const *r,                \
                                                     vl_accum *const *a)                       \
     {                                                                                         \
         return group_ftb(c, r, a, SM, M, SIMD, G);                                            \

@@ -53,6 +53,7 @@ struct vl_renderer {
     vl_ray_loop loop;
     vl_ray_group_loop group_loop; /* front to back: VL_GROUP rays at a time */
     int setup_avx2;             /* rays set up with AVX2 (the same bits) */
+    int setup4;                 /* and four at once (orthographic, no zero direction component) */
     double index_hi[4], index_inv[4]; /* per axis (a fourth lane idle): the padded box's
                                        * upper index dims + 0.5, and 1 / spacing */
     vl_shell_loop shells;       /* non-NULL when the scene asks for shells */
@@ -377,6 +378,8 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
     r->ctx.vox = vl_volume_voxels(r->vol);
     r->ctx.wide = rs->simd == 1 && vl_simd_wide_available();
     r->setup_avx2 = rs->simd && vl_simd_available();
+    r->setup4 = r->setup_avx2 && r->cam.projection == VL_ORTHOGRAPHIC && r->cam.forward[0] != 0 &&
+                r->cam.forward[1] != 0 && r->cam.forward[2] != 0;
     for (int a = 0; a < 4; a++) {
         r->index_hi[a] = a < 3 ? r->ctx.vox.dims[a] + 0.5 : 0.5;
         r->index_inv[a] = a < 3 ? r->inv_spacing[a] : 0;
@@ -557,6 +560,126 @@ __attribute__((target("avx2"))) static int setup_ray_avx2(const vl_renderer *r, 
 }
 #endif
 
+#if VL_SETUP_AVX2
+/* floor_fast and ceil_fast lane by lane: IEEE floor, except that floor_fast gives +0 for
+ * -0 (its conversion through an integer does), which adding +0 makes so here too. */
+SETUP_AVX2 __m256d floor_fast4(__m256d x)
+{
+    return _mm256_add_pd(_mm256_round_pd(x, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC),
+                         _mm256_setzero_pd());
+}
+
+SETUP_AVX2 __m256d ceil_fast4(__m256d x)
+{
+    const __m256d sign = _mm256_set1_pd(-0.0);
+    return _mm256_xor_pd(floor_fast4(_mm256_xor_pd(x, sign)), sign);
+}
+
+/* c ? b : a, lane by lane */
+SETUP_AVX2 __m256d pick(__m256d c, __m256d a, __m256d b)
+{
+    return _mm256_blendv_pd(a, b, c);
+}
+
+/* to_index_q32 for four rays (lanes) on axis a, at o + t d; o per lane, d shared. */
+SETUP_AVX2 void to_index4(const vl_renderer *r, const __m256d o[3], const double d[3], __m256d t,
+                          int64_t out[3][4])
+{
+    const __m256d half = _mm256_set1_pd(0.5), magic = _mm256_set1_pd(4503599627370496.0);
+    for (int a = 0; a < 3; a++) {
+        __m256d at = _mm256_add_pd(o[a], _mm256_mul_pd(t, _mm256_set1_pd(d[a])));
+        __m256d u = _mm256_add_pd(_mm256_mul_pd(at, _mm256_set1_pd(r->inv_spacing[a])), half);
+        __m256d hi = _mm256_set1_pd(r->index_hi[a]);
+        u = pick(_mm256_cmp_pd(u, half, _CMP_LT_OQ), pick(_mm256_cmp_pd(u, hi, _CMP_GT_OQ), u, hi),
+                 half);
+        __m256d f = floor_fast4(_mm256_add_pd(_mm256_mul_pd(u, _mm256_set1_pd(4294967296.0)), half));
+        __m256i q = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(f, magic)),
+                                     _mm256_castpd_si256(magic));
+        _mm256_storeu_si256((__m256i *)(void *)out[a], q);
+    }
+}
+
+/*
+ * setup_ray_with for the four pixels px .. px + 3 of row py of an orthographic view whose
+ * direction has no zero component (r->setup4): one pixel per lane, the same IEEE
+ * operations in the same order, so the same bits (the compare-and-select steps are
+ * the scalar code's conditionals, NaN included). Returns a bit per pixel whose ray hits.
+ */
+__attribute__((target("avx2"))) static unsigned setup4_avx2(const vl_renderer *r, uint32_t px,
+                                                           uint32_t py, vl_ray_fx *const ray[4])
+{
+    const vl_camera *cam = &r->cam;
+    const double *d = cam->forward;
+    __m256d pxd = _mm256_add_pd(_mm256_set1_pd((double)px), _mm256_setr_pd(0, 1, 2, 3));
+    __m256d sx = _mm256_mul_pd(_mm256_sub_pd(_mm256_add_pd(pxd, _mm256_set1_pd(0.5)),
+                                             _mm256_set1_pd(0.5 * cam->width)),
+                               _mm256_set1_pd(cam->pixel));
+    double sy = (0.5 * cam->height - (double)py - 0.5) * cam->pixel;
+    __m256d o[3], lo = _mm256_set1_pd(cam->t_min), hi = _mm256_set1_pd(HUGE_VAL);
+    for (int i = 0; i < 3; i++) {
+        o[i] = _mm256_add_pd(_mm256_add_pd(_mm256_set1_pd(cam->eye[i]),
+                                           _mm256_mul_pd(sx, _mm256_set1_pd(cam->right[i]))),
+                             _mm256_set1_pd(sy * cam->up[i]));
+        __m256d inv = _mm256_set1_pd(r->inv_dir[i]);
+        __m256d a = _mm256_mul_pd(_mm256_sub_pd(_mm256_setzero_pd(), o[i]), inv);
+        __m256d b = _mm256_mul_pd(_mm256_sub_pd(_mm256_set1_pd(cam->box[i]), o[i]), inv);
+        __m256d swap = _mm256_cmp_pd(a, b, _CMP_GT_OQ), a2 = pick(swap, a, b), b2 = pick(swap, b, a);
+        lo = pick(_mm256_cmp_pd(a2, lo, _CMP_GT_OQ), lo, a2);
+        hi = pick(_mm256_cmp_pd(b2, hi, _CMP_LT_OQ), hi, b2);
+    }
+    unsigned hits = (unsigned)_mm256_movemask_pd(_mm256_cmp_pd(hi, lo, _CMP_GT_OQ));
+    if (!hits)
+        return 0;
+    __m256d t_in = lo, t_out = hi, h = _mm256_set1_pd(r->step_phys), j = _mm256_setzero_pd();
+    const __m256d half = _mm256_set1_pd(0.5), inv_step = _mm256_set1_pd(r->inv_step);
+    if (r->rs.jitter)
+        j = _mm256_setr_pd(jitter_offset(px, py), jitter_offset(px + 1, py),
+                           jitter_offset(px + 2, py), jitter_offset(px + 3, py));
+    __m256d ka = ceil_fast4(_mm256_add_pd(_mm256_sub_pd(_mm256_mul_pd(t_in, inv_step), j), half));
+    __m256d kb = floor_fast4(_mm256_sub_pd(_mm256_sub_pd(_mm256_mul_pd(t_out, inv_step), j), half));
+    __m256d inside = _mm256_cmp_pd(kb, ka, _CMP_GE_OQ);
+    __m256d ka_front = _mm256_mul_pd(_mm256_sub_pd(_mm256_add_pd(ka, j), half), h);
+    __m256d kb_back = _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(kb, j), half), h);
+    __m256d one_cell = _mm256_cmp_pd(kb, _mm256_sub_pd(ka, _mm256_set1_pd(1.0)), _CMP_EQ_OQ);
+    __m256d none = pick(one_cell, t_out, ka_front);
+    __m256d front_end = pick(inside, none, ka_front), back_start = pick(inside, none, kb_back);
+    front_end = pick(_mm256_cmp_pd(front_end, t_out, _CMP_GT_OQ), front_end, t_out);
+    back_start = pick(_mm256_cmp_pd(back_start, t_in, _CMP_LT_OQ), back_start, t_in);
+    int64_t pos[3][4], front[3][4], back[3][4];
+    to_index4(r, o, d, _mm256_mul_pd(_mm256_add_pd(ka, j), h), pos);
+    to_index4(r, o, d, _mm256_mul_pd(half, _mm256_add_pd(t_in, front_end)), front);
+    to_index4(r, o, d, _mm256_mul_pd(half, _mm256_add_pd(back_start, t_out)), back);
+    double lin[4], lout[4], vka[4], vkb[4];
+    _mm256_storeu_pd(lin, _mm256_sub_pd(front_end, t_in));
+    _mm256_storeu_pd(lout, _mm256_sub_pd(t_out, back_start));
+    _mm256_storeu_pd(vka, ka);
+    _mm256_storeu_pd(vkb, kb);
+    for (int l = 0; l < 4; l++) {
+        if (!(hits >> l & 1))
+            continue;
+        vl_ray_fx *ray_l = ray[l];
+        if (vkb[l] >= vka[l]) {
+            ray_l->n = (uint32_t)(vkb[l] - vka[l] + 1);
+            ray_l->k0 = (int64_t)vka[l];
+            for (int a = 0; a < 3; a++) {
+                ray_l->pos_q32[a] = pos[a][l];
+                ray_l->step_q32[a] = r->dir_step_q32[a];
+                ray_l->run_r[a] = r->dir_run_r[a];
+            }
+        } else {
+            no_ray(ray_l);
+        }
+        ray_l->end_len_q16[0] = len_to_q16(lin[l], r->inv_vox_len);
+        ray_l->end_len_q16[1] = len_to_q16(lout[l], r->inv_vox_len);
+        for (int a = 0; a < 3; a++) {
+            ray_l->end_pos_q32[0][a] = front[a][l];
+            ray_l->end_pos_q32[1][a] = back[a][l];
+        }
+    }
+    return hits;
+}
+#endif
+
 static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *ray)
 {
 #if VL_SETUP_AVX2
@@ -573,14 +696,46 @@ static void background_pixel(const vl_renderer *r, vl_accum *acc)
     acc->t_q30 = VL_ONE_Q30;
 }
 
+#define NO_QUAD 16u
+
+/* Pixels x .. x + 3 of row y in tile a set up at once where they can be (see
+ * setup4_avx2): a bit per pixel that casts a ray (covered, and hitting the box), or
+ * NO_QUAD where they are to be set up one by one. */
+static unsigned quad_setup(const vl_renderer *r, const vl_area *a, uint32_t x, uint32_t y,
+                           vl_ray_fx *const ray[4])
+{
+#if VL_SETUP_AVX2
+    if (!r->setup4 || x + 4 > a->width)
+        return NO_QUAD;
+    unsigned cover = 0;
+    for (unsigned l = 0; l < 4; l++)
+        cover |= (unsigned)covered(r, a->x + x + l, a->y + y) << l;
+    return cover ? cover & setup4_avx2(r, a->x + x, a->y + y, ray) : 0;
+#else
+    (void)r, (void)a, (void)x, (void)y, (void)ray;
+    return NO_QUAD;
+#endif
+}
+
 /* Every ray of a tile, laid out like its accumulators; a miss has no samples. */
 static vl_ray_fx *tile_rays(vl_renderer *r, const vl_area *a, const vl_accum *acc)
 {
     vl_ray_fx *rays = r->rays + (acc - r->accum);
     for (uint32_t y = 0, i = 0; y < a->height; y++)
-        for (uint32_t x = 0; x < a->width; x++, i++)
+        for (uint32_t x = 0; x < a->width;) {
+            vl_ray_fx *const quad[4] = {&rays[i], &rays[i + 1], &rays[i + 2], &rays[i + 3]};
+            unsigned hits = quad_setup(r, a, x, y, quad);
+            if (hits != NO_QUAD) {
+                for (int l = 0; l < 4; l++)
+                    if (!(hits >> l & 1))
+                        no_ray(&rays[i + l]);
+                x += 4, i += 4;
+                continue;
+            }
             if (!covered(r, a->x + x, a->y + y) || !setup_ray(r, a->x + x, a->y + y, &rays[i]))
                 no_ray(&rays[i]);
+            x++, i++;
+        }
     return rays;
 }
 
@@ -599,26 +754,59 @@ uint64_t vl_renderer_render_tile(vl_renderer *r, uint32_t tile)
         return render_tile_shells(r, &a);
     vl_accum *acc = tile_accum(r, &a), *held_acc[VL_GROUP];
     uint64_t taken = 0;
-    vl_ray_fx ray[VL_GROUP];
-    int held = 0; /* rays set up in ray[], waiting for a full group */
+    /* rays waiting for a full group, in slots the next pixels' set-up leaves alone */
+    vl_ray_fx slot[VL_GROUP + 3];
+    const vl_ray_fx *held_ray[VL_GROUP];
+    int held = 0;
     for (uint32_t y = 0; y < a.height; y++)
-        for (uint32_t x = 0; x < a.width; x++, acc++) {
-            vl_ray_fx *next = &ray[held];
-            if (!covered(r, a.x + x, a.y + y) || !setup_ray(r, a.x + x, a.y + y, next)) {
-                background_pixel(r, acc);
-            } else if (!r->group_loop) {
-                taken += r->loop(&r->ctx, next, acc);
-            } else {
-                held_acc[held++] = acc;
-                if (held == VL_GROUP) {
-                    taken += r->group_loop(&r->ctx, ray, held_acc);
-                    held = 0;
+        for (uint32_t x = 0; x < a.width;) {
+            vl_ray_fx *free_slot[4];
+            for (int i = 0, n = 0; n < 4; i++) {
+                int busy = 0;
+                for (int k = 0; k < held; k++)
+                    busy |= held_ray[k] == &slot[i];
+                if (!busy)
+                    free_slot[n++] = &slot[i];
+            }
+            unsigned hits = quad_setup(r, &a, x, y, free_slot), lanes = 4;
+            if (hits == NO_QUAD) {
+                hits = covered(r, a.x + x, a.y + y) && setup_ray(r, a.x + x, a.y + y, free_slot[0]);
+                lanes = 1;
+            }
+            for (unsigned l = 0; l < lanes; l++, x++, acc++) {
+                if (!(hits >> l & 1)) {
+                    background_pixel(r, acc);
+                } else if (!r->group_loop) {
+                    taken += r->loop(&r->ctx, free_slot[l], acc);
+                } else {
+                    held_ray[held] = free_slot[l];
+                    held_acc[held++] = acc;
+                    if (held == VL_GROUP) {
+                        taken += r->group_loop(&r->ctx, held_ray, held_acc);
+                        held = 0;
+                    }
                 }
             }
         }
     for (int k = 0; k < held; k++)
-        taken += r->loop(&r->ctx, &ray[k], held_acc[k]);
+        taken += r->loop(&r->ctx, held_ray[k], held_acc[k]);
     return taken;
+}
+
+int vl_renderer_setup_plain(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray_fx *ray)
+{
+    return setup_ray_with(r, x, y, ray, to_index_q32);
+}
+
+int vl_renderer_setup_quad(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray_fx *const ray[4])
+{
+#if VL_SETUP_AVX2
+    if (r->setup4)
+        return (int)setup4_avx2(r, x, y, ray);
+#else
+    (void)r, (void)x, (void)y, (void)ray;
+#endif
+    return -1;
 }
 
 uint64_t vl_renderer_nominal_samples(const vl_renderer *r)

@@ -1,0 +1,101 @@
+/* Rays set up four at once (AVX2, orthographic views) are the plain C set-up's, field by
+ * field, for random views, volumes, pixel sizes and jitter, and for rays that graze the
+ * box's faces or run nearly along an axis. */
+#include <stdlib.h>
+#include <string.h>
+#include "vl_test.h"
+#include "render_internal.h"
+
+static uint32_t seed = 12345;
+
+static double uniform(double lo, double hi)
+{
+    seed = seed * 1664525u + 1013904223u;
+    return lo + (hi - lo) * (seed >> 8) / 16777216.0;
+}
+
+static int same_ray(const vl_ray_fx *a, const vl_ray_fx *b)
+{
+    int same = a->n == b->n && a->k0 == b->k0;
+    for (int e = 0; e < 2; e++) {
+        same &= a->end_len_q16[e] == b->end_len_q16[e];
+        for (int i = 0; i < 3; i++)
+            same &= a->end_pos_q32[e][i] == b->end_pos_q32[e][i];
+    }
+    for (int i = 0; i < 3; i++)
+        same &= a->pos_q32[i] == b->pos_q32[i] && a->step_q32[i] == b->step_q32[i] &&
+                a->run_r[i] == b->run_r[i];
+    return same;
+}
+
+/* Angles that put rays along the box's faces and edges, or nearly along an axis. */
+static double angle(void)
+{
+    static const double edge[] = {0.001, -0.001, 45, -45, 89.999, 90.001, 1e-9, 135, 30};
+    return uniform(0, 1) < 0.3 ? edge[(int)uniform(0, 9)] : uniform(-180, 180);
+}
+
+int main(void)
+{
+    long quads = 0, hits = 0, misses = 0, shallow = 0;
+    for (int trial = 0; trial < 400; trial++) {
+        uint32_t dims[3];
+        double spacing[3];
+        for (int a = 0; a < 3; a++) {
+            dims[a] = 1 + (uint32_t)uniform(0, trial % 7 == 0 ? 3 : 40);
+            spacing[a] = trial % 3 ? 1 : uniform(0.3, 2.5);
+        }
+        vl_volume *v = NULL;
+        CHECK(vl_volume_create(&v, dims, spacing, vl_value_map_for_range(VL_U8, 0, 255)) == 0);
+        vl_scene s;
+        vl_scene_defaults(&s);
+        s.render.width = 4 + (uint32_t)uniform(0, 60);
+        s.render.height = 1 + (uint32_t)uniform(0, 30);
+        s.render.step_vox = trial % 5 ? uniform(0.05, 3) : 1;
+        s.render.jitter = trial % 2;
+        s.camera.projection = VL_ORTHOGRAPHIC;
+        s.camera.azimuth_deg = angle();
+        s.camera.elevation_deg = angle() / 2;
+        s.camera.roll_deg = trial % 4 ? angle() : 0;
+        s.camera.pixel_size_fit = trial % 3 != 0;
+        s.camera.pixel_size_vox = uniform(0.1, 4);
+        vl_renderer *r = NULL;
+        CHECK(vl_renderer_create(&r, v, s.render.width, s.render.height) == 0);
+        CHECK(vl_renderer_prepare(r, &s) == 0);
+        for (uint32_t y = 0; y < s.render.height; y++)
+            for (uint32_t x = 0; x + 4 <= s.render.width; x += 4) {
+                vl_ray_fx quad[4], plain;
+                vl_ray_fx *const lane[4] = {&quad[0], &quad[1], &quad[2], &quad[3]};
+                int got = vl_renderer_setup_quad(r, x, y, lane);
+                if (got < 0)
+                    continue;
+                quads++;
+                for (int l = 0; l < 4; l++) {
+                    int hit = vl_renderer_setup_plain(r, x + l, y, &plain);
+                    if (hit != (got >> l & 1)) {
+                        fprintf(stderr, "trial %d pixel (%u, %u): hit %d against %d\n", trial,
+                                x + l, y, got >> l & 1, hit);
+                        vl_test_failures++;
+                        continue;
+                    }
+                    hits += hit;
+                    misses += !hit;
+                    shallow += hit && plain.n == 0;
+                    if (hit && !same_ray(&quad[l], &plain)) {
+                        fprintf(stderr, "trial %d pixel (%u, %u): the rays differ\n", trial,
+                                x + l, y);
+                        vl_test_failures++;
+                    }
+                }
+            }
+        vl_renderer_destroy(r);
+        vl_volume_destroy(v);
+    }
+    printf("%ld quads compared: %ld rays hit (%ld without interior samples), %ld miss\n", quads,
+           hits, shallow, misses);
+    /* where the CPU has the four-at-once set-up, it must have been compared, on all kinds
+     * of rays (the orthographic views with an axis-aligned direction have none) */
+    if (vl_simd_available())
+        CHECK(quads > 10000 && misses > 1000 && shallow > 10);
+    TEST_DONE();
+}
