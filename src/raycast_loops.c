@@ -288,12 +288,13 @@ AVX2 void sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_
 }
 
 /*
- * A chunk in one call on CPUs with AVX-512: sample8_avx2's arithmetic on sixteen lanes (so
- * the same bits), for the z-pairs only, which are what dense 8-bit data reads. Nearly
+ * A chunk in one call on CPUs with AVX-512 (F, DQ, BW): sample8_avx2's values on sixteen
+ * lanes (the same bits: its arithmetic, except the Q15 lerps along x, done by an exact
+ * equivalent), for the z-pairs only, which are what dense 8-bit data reads. Nearly
  * half the instructions of two 8-lane calls, yet only 2-4 % faster: the loop around the
  * sampler and the loads take as long.
  */
-#define AVX512 __attribute__((target("avx512f,avx512dq"), always_inline)) static inline
+#define AVX512 __attribute__((target("avx512f,avx512dq,avx512bw"), always_inline)) static inline
 _Static_assert(VL_CHUNK == 16, "the 16-lane sampler takes a chunk at once");
 
 AVX512 __m512i lerp16(__m512i a, __m512i b, __m512i w, int q8)
@@ -339,10 +340,30 @@ AVX512 void chunk16_avx512(const vl_voxels *v, const int64_t p[3], const int64_t
     at = _mm512_min_epu32(at, _mm512_set1_epi32((int)v->last_corner));
     const __m512i low = _mm512_set1_epi32(0x00ff00ff), high = _mm512_set1_epi32((int)0xff00ff00u);
     const __m512i lo16 = _mm512_set1_epi32(0xffff);
-    __m512i x0[4], x1[4];
+    __m512i x0[4], x1[4], lx[4];
+    /* The first lerps of Q15, along x, from the bytes: with a = 256 A and b = 256 B,
+     * ((b - a) w + 2^14) >> 15 = ((B - A) w + 64) >> 7 exactly, and (B - A) w is one
+     * multiply-add of the 16-bit pairs (A, B) and (-w, w): half the latency of a 32-bit
+     * multiply, on the chain that waits for the gathers. */
+    const __m512i wpair = _mm512_or_si512(_mm512_slli_epi32(w[0], 16),
+                                          _mm512_and_si512(_mm512_sub_epi32(_mm512_setzero_si512(),
+                                                                            w[0]),
+                                                           lo16));
     for (int y = 0; y < 2; y++) {
         __m512i row = _mm512_i32gather_epi32(at, (const void *)v->zpair, 2);
         at = _mm512_add_epi32(at, _mm512_set1_epi32((int)v->stride_y));
+        if (!q8) {
+            __m512i pz0 = _mm512_and_si512(row, low);                        /* at z */
+            __m512i pz1 = _mm512_and_si512(_mm512_srli_epi32(row, 8), low);  /* at z + 1 */
+            const __m512i r64 = _mm512_set1_epi32(64);
+            lx[y] = _mm512_add_epi32(
+                _mm512_slli_epi32(_mm512_and_si512(row, _mm512_set1_epi32(0xff)), 8),
+                _mm512_srai_epi32(_mm512_add_epi32(_mm512_madd_epi16(pz0, wpair), r64), 7));
+            lx[2 + y] = _mm512_add_epi32(
+                _mm512_and_si512(row, _mm512_set1_epi32(0xff00)),
+                _mm512_srai_epi32(_mm512_add_epi32(_mm512_madd_epi16(pz1, wpair), r64), 7));
+            continue;
+        }
         __m512i zlo = _mm512_slli_epi32(_mm512_and_si512(row, low), 8); /* at z */
         __m512i zhi = _mm512_and_si512(row, high);                      /* at z + 1 */
         x0[y] = _mm512_and_si512(zlo, lo16);
@@ -350,16 +371,17 @@ AVX512 void chunk16_avx512(const vl_voxels *v, const int64_t p[3], const int64_t
         x0[2 + y] = _mm512_and_si512(zhi, lo16);
         x1[2 + y] = _mm512_srli_epi32(zhi, 16);
     }
-    __m512i a0 = lerp16(x0[0], x1[0], w[0], q8), a1 = lerp16(x0[1], x1[1], w[0], q8);
-    __m512i b0 = lerp16(x0[2], x1[2], w[0], q8), b1 = lerp16(x0[3], x1[3], w[0], q8);
-    __m512i val = lerp16(lerp16(a0, a1, w[1], q8), lerp16(b0, b1, w[1], q8), w[2], q8);
+    if (q8)
+        for (int k = 0; k < 4; k++)
+            lx[k] = lerp16(x0[k], x1[k], w[0], q8);
+    __m512i val = lerp16(lerp16(lx[0], lx[1], w[1], q8), lerp16(lx[2], lx[3], w[1], q8), w[2], q8);
     _mm512_storeu_si512((void *)out, val);
     top[0] = _mm512_mask_reduce_max_epu32(0x00ff, val);
     top[1] = _mm512_mask_reduce_max_epu32(0xff00, val);
 }
 
 #define SAMPLE_CHUNK16(NAME, Q8)                                                          \
-    __attribute__((target("avx512f,avx512dq"), noinline)) static void NAME(              \
+    __attribute__((target("avx512f,avx512dq,avx512bw"), noinline)) static void NAME(     \
         const vl_voxels *v, const int64_t p[3], const int64_t d[3],                      \
         const vl_chunk_steps *steps, uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8]) \
     {                                                                                    \
@@ -1032,7 +1054,8 @@ int vl_simd_wide_available(void)
 {
 #if VL_HAVE_AVX2
     __builtin_cpu_init();
-    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+           __builtin_cpu_supports("avx512bw");
 #else
     return 0;
 #endif
