@@ -42,10 +42,13 @@ typedef struct {
     int64_t d[3];
     int64_t jd[3][VL_CHUNK];
     uint32_t jd_lo[3][VL_CHUNK]; /* their low 32 bits */
+    uint32_t jd_at[VL_CHUNK];    /* their high 32 bits as a voxel offset, modulo 2^32 */
     int valid;
 } vl_chunk_steps;
 
-void vl_chunk_steps_set(vl_chunk_steps *c, const int64_t d[3]);
+/* The table for steps d in a volume whose voxels have strides 1, stride_y, stride_z. */
+void vl_chunk_steps_set(vl_chunk_steps *c, const int64_t d[3], size_t stride_y,
+                        size_t stride_z);
 
 typedef struct {
     vl_voxels vox;

@@ -310,33 +310,49 @@ AVX512 void chunk16_avx512(const vl_voxels *v, const int64_t p[3], const int64_t
                            const vl_chunk_steps *c, int q8, uint32_t out[VL_CHUNK],
                            uint32_t top[VL_CHUNK / 8])
 {
-    __m512i at64[2] = {_mm512_setzero_si512(), _mm512_setzero_si512()}, w[3];
+    __m512i w[3], at;
     const long long stride[3] = {1, (long long)v->stride_y, (long long)v->stride_z};
-    /* positions in 64-bit lanes, two vectors per axis; indices and weights in 32-bit ones */
-    for (int a = 0; a < 3; a++) {
-        __m512i pa = _mm512_set1_epi64(p[a]), pos[2], f;
-        if (c) {
-            pos[0] = _mm512_add_epi64(pa, _mm512_loadu_si512((const void *)c->jd[a]));
-            pos[1] = _mm512_add_epi64(pa, _mm512_loadu_si512((const void *)(c->jd[a] + 8)));
-            f = _mm512_add_epi32(_mm512_set1_epi32((int)(uint32_t)p[a]),
-                                 _mm512_loadu_si512((const void *)c->jd_lo[a]));
-        } else {
+    if (c) {
+        /*
+         * The voxel offset of p + j d modulo 2^32 (all the index needs: see voxel_index)
+         * without 64-bit lanes: the high words of p + j d are p's plus j d's plus the carry
+         * out of the low words, so the offset is p's (one scalar sum), the table's jd_at[j]
+         * and a stride per axis whose low words carried. Fewer steps from p to the gathers.
+         */
+        uint32_t base = 0;
+        for (int a = 0; a < 3; a++)
+            base += (uint32_t)((uint64_t)p[a] >> 32) * (uint32_t)stride[a];
+        at = _mm512_add_epi32(_mm512_set1_epi32((int)base),
+                              _mm512_loadu_si512((const void *)c->jd_at));
+        for (int a = 0; a < 3; a++) {
+            __m512i lo = _mm512_set1_epi32((int)(uint32_t)p[a]);
+            __m512i f = _mm512_add_epi32(lo, _mm512_loadu_si512((const void *)c->jd_lo[a]));
+            __mmask16 carry = _mm512_cmplt_epu32_mask(f, lo);
+            at = _mm512_mask_add_epi32(at, carry, at, _mm512_set1_epi32((int)stride[a]));
+            w[a] = q8 ? _mm512_srli_epi32(f, 24) : _mm512_srli_epi32(f, VL_WEIGHT_SHIFT);
+        }
+    } else {
+        /* positions in 64-bit lanes, two vectors per axis; indices and weights in 32-bit
+         * ones */
+        __m512i at64[2] = {_mm512_setzero_si512(), _mm512_setzero_si512()};
+        for (int a = 0; a < 3; a++) {
             long long u = d[a];
+            __m512i pos[2], pa = _mm512_set1_epi64(p[a]);
             pos[0] = _mm512_add_epi64(pa, _mm512_mullo_epi64(_mm512_set1_epi64(u),
                                       _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7)));
             pos[1] = _mm512_add_epi64(pos[0], _mm512_set1_epi64(8 * u));
-            f = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvtepi64_epi32(pos[0])),
-                                   _mm512_cvtepi64_epi32(pos[1]), 1);
+            __m512i f = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvtepi64_epi32(pos[0])),
+                                           _mm512_cvtepi64_epi32(pos[1]), 1);
+            w[a] = q8 ? _mm512_srli_epi32(f, 24) : _mm512_srli_epi32(f, VL_WEIGHT_SHIFT);
+            for (int h = 0; h < 2; h++) {
+                __m512i i = _mm512_srli_epi64(pos[h], 32);
+                at64[h] = _mm512_add_epi64(
+                    at64[h], a ? _mm512_mul_epu32(i, _mm512_set1_epi64(stride[a])) : i);
+            }
         }
-        w[a] = q8 ? _mm512_srli_epi32(f, 24) : _mm512_srli_epi32(f, VL_WEIGHT_SHIFT);
-        for (int h = 0; h < 2; h++) {
-            __m512i i = _mm512_srli_epi64(pos[h], 32);
-            at64[h] = _mm512_add_epi64(
-                at64[h], a ? _mm512_mul_epu32(i, _mm512_set1_epi64(stride[a])) : i);
-        }
+        at = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvtepi64_epi32(at64[0])),
+                                _mm512_cvtepi64_epi32(at64[1]), 1);
     }
-    __m512i at = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvtepi64_epi32(at64[0])),
-                                    _mm512_cvtepi64_epi32(at64[1]), 1);
     at = _mm512_min_epu32(at, _mm512_set1_epi32((int)v->last_corner));
     const __m512i low = _mm512_set1_epi32(0x00ff00ff), high = _mm512_set1_epi32((int)0xff00ff00u);
     const __m512i lo16 = _mm512_set1_epi32(0xffff);
@@ -1038,13 +1054,17 @@ FOR_COMPOSITORS(VL_SAMPLE_NEAREST, near)
 #define ROW(DIR, SMNAME) {DIR##_##SMNAME##_q30, DIR##_##SMNAME##_q15, DIR##_##SMNAME##_q15fast, DIR##_##SMNAME##_preint}
 #define TABLE(DIR) {ROW(DIR, tri), ROW(DIR, tri8), ROW(DIR, near)}
 
-void vl_chunk_steps_set(vl_chunk_steps *c, const int64_t d[3])
+void vl_chunk_steps_set(vl_chunk_steps *c, const int64_t d[3], size_t stride_y, size_t stride_z)
 {
+    const uint32_t stride[3] = {1, (uint32_t)stride_y, (uint32_t)stride_z};
+    for (int j = 0; j < VL_CHUNK; j++)
+        c->jd_at[j] = 0;
     for (int a = 0; a < 3; a++) {
         c->d[a] = d[a];
         for (int j = 0; j < VL_CHUNK; j++) {
             c->jd[a][j] = (int64_t)((uint64_t)d[a] * (uint64_t)j);
             c->jd_lo[a][j] = (uint32_t)(uint64_t)c->jd[a][j];
+            c->jd_at[j] += (uint32_t)((uint64_t)c->jd[a][j] >> 32) * stride[a];
         }
     }
     c->valid = 1;

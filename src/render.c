@@ -335,7 +335,8 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
     r->ctx.steps.valid = 0;
     if (r->cam.projection == VL_ORTHOGRAPHIC) {
         direction_terms(r, r->cam.forward, r->dir_step_q32, r->dir_run_r, r->inv_dir);
-        vl_chunk_steps_set(&r->ctx.steps, r->dir_step_q32);
+        vl_voxels vox = vl_volume_voxels(r->vol);
+        vl_chunk_steps_set(&r->ctx.steps, r->dir_step_q32, vox.stride_y, vox.stride_z);
     }
 
     /* the transfer function speaks data units: slope * stored + intercept */
