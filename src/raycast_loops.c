@@ -163,9 +163,10 @@ AVX2 __m256i low_dwords(__m256i a, __m256i b)
                               _mm256_permutevar8x32_epi32(b, even), 0xf0);
 }
 
-/* The padded voxel indices of the eight samples at pos, clamped to last_corner: a chunk
- * may run past the end of its ray (those samples are never composited) and must still
- * read inside the volume (the padded volume has fewer than 2^31 voxels). */
+/* The padded voxel indices of the eight samples at pos, modulo 2^32, clamped to
+ * last_corner: a chunk may run past the end of its ray (those samples are never
+ * composited) and must still read inside the volume (the padded volume has fewer than
+ * 2^31 voxels). */
 AVX2 __m256i voxel_index(const vl_voxels *v, const __m256i pos[2][3])
 {
     __m256i at[2];
@@ -179,14 +180,39 @@ AVX2 __m256i voxel_index(const vl_voxels *v, const __m256i pos[2][3])
     return _mm256_min_epu32(low_dwords(at[0], at[1]), _mm256_set1_epi32((int)v->last_corner));
 }
 
-/* The four rows a trilinear sample reads, for the eight samples at pos: 32 bits at each
- * (the voxel and its x-neighbour). */
-AVX2 void gather_rows(const vl_voxels *v, const __m256i pos[2][3], __m256i rows[4])
+/*
+ * The same for the samples p + j d, j = base .. base + 7, with the offsets j d from the
+ * table c, without 64-bit lanes: the high words of p + j d are p's plus j d's plus the
+ * carry out of the low words, so the index is p's (one scalar sum), the table's jd_at[j]
+ * and a stride per axis whose low words carried (f[a] holds the low words' sums).
+ */
+AVX2 __m256i voxel_index_shared(const vl_voxels *v, const int64_t p[3], const vl_chunk_steps *c,
+                                int base, const __m256i f[3])
+{
+    const uint32_t stride[3] = {1, (uint32_t)v->stride_y, (uint32_t)v->stride_z};
+    const __m256i sign = _mm256_set1_epi32((int)0x80000000u);
+    uint32_t p_at = 0;
+    for (int a = 0; a < 3; a++)
+        p_at += (uint32_t)((uint64_t)p[a] >> 32) * stride[a];
+    __m256i at = _mm256_add_epi32(_mm256_set1_epi32((int)p_at),
+                                  _mm256_loadu_si256((const __m256i *)(const void *)(c->jd_at + base)));
+    for (int a = 0; a < 3; a++) {
+        /* carried where the sum is below p's low word, unsigned */
+        __m256i lo = _mm256_set1_epi32((int)(uint32_t)p[a]);
+        __m256i carry = _mm256_cmpgt_epi32(_mm256_xor_si256(lo, sign), _mm256_xor_si256(f[a], sign));
+        at = _mm256_add_epi32(at, _mm256_and_si256(carry, _mm256_set1_epi32((int)stride[a])));
+    }
+    return _mm256_min_epu32(at, _mm256_set1_epi32((int)v->last_corner));
+}
+
+/* The four rows a trilinear sample reads, for the eight samples at the voxel indices
+ * index: 32 bits at each (the voxel and its x-neighbour). */
+AVX2 void gather_rows(const vl_voxels *v, __m256i index, __m256i rows[4])
 {
     const uint16_t *q = v->q16;
     size_t sy = v->stride_y, sz = v->stride_z, off[4] = {0, sy, sz, sy + sz};
     uint32_t at[8];
-    _mm256_storeu_si256((__m256i *)(void *)at, voxel_index(v, pos));
+    _mm256_storeu_si256((__m256i *)(void *)at, index);
     for (int r = 0; r < 4; r++) {
         uint32_t g[8];
         for (int l = 0; l < 8; l++)
@@ -203,9 +229,8 @@ AVX2 void gather_rows(const vl_voxels *v, const __m256i pos[2][3], __m256i rows[
  * loads one by one; on the 16-bit rows, slower). pairs[r] gets row r as gather_rows has
  * it: the voxel's q16 in the low half, its x-neighbour's in the high half.
  */
-AVX2 void zpair_rows(const vl_voxels *v, const __m256i pos[2][3], __m256i pairs[4])
+AVX2 void zpair_rows(const vl_voxels *v, __m256i at, __m256i pairs[4])
 {
-    __m256i at = voxel_index(v, pos);
     const int *base = (const int *)(const void *)v->zpair;
     const __m256i low = _mm256_set1_epi32(0x00ff00ff), high = _mm256_set1_epi32((int)0xff00ff00u);
     for (int y = 0; y < 2; y++) {
@@ -223,42 +248,71 @@ AVX2 __m256i lerp8(__m256i a, __m256i b, __m256i w, int q8)
     return _mm256_add_epi32(a, q8 ? _mm256_srai_epi32(t, 8) : _mm256_srai_epi32(t, 15));
 }
 
+/* zpair_rows and the four lerps along x for Q15, from the bytes: with a = 256 A and
+ * b = 256 B, ((b - a) w + 2^14) >> 15 = ((B - A) w + 64) >> 7 exactly, and (B - A) w is
+ * one multiply-add of the 16-bit pairs (A, B) and (-w, w), half the latency of a 32-bit
+ * multiply on the chain that waits for the gathers. The same bits as lerp8. */
+AVX2 void zpair_lerp_x_q15(const vl_voxels *v, __m256i at, __m256i wx, __m256i lx[4])
+{
+    const int *base = (const int *)(const void *)v->zpair;
+    const __m256i low = _mm256_set1_epi32(0x00ff00ff), r64 = _mm256_set1_epi32(64);
+    const __m256i wpair = _mm256_or_si256(
+        _mm256_slli_epi32(wx, 16),
+        _mm256_and_si256(_mm256_sub_epi32(_mm256_setzero_si256(), wx), _mm256_set1_epi32(0xffff)));
+    for (int y = 0; y < 2; y++) {
+        __m256i row = _mm256_i32gather_epi32(base, at, 2);
+        at = _mm256_add_epi32(at, _mm256_set1_epi32((int)v->stride_y));
+        __m256i pz0 = _mm256_and_si256(row, low);                       /* at z */
+        __m256i pz1 = _mm256_and_si256(_mm256_srli_epi32(row, 8), low); /* at z + 1 */
+        lx[y] = _mm256_add_epi32(
+            _mm256_slli_epi32(_mm256_and_si256(row, _mm256_set1_epi32(0xff)), 8),
+            _mm256_srai_epi32(_mm256_add_epi32(_mm256_madd_epi16(pz0, wpair), r64), 7));
+        lx[2 + y] = _mm256_add_epi32(
+            _mm256_and_si256(row, _mm256_set1_epi32(0xff00)),
+            _mm256_srai_epi32(_mm256_add_epi32(_mm256_madd_epi16(pz1, wpair), r64), 7));
+    }
+}
+
 /* The samples at p + j d, j = base .. base + 7, into out[0..7]; the offsets j d from the
  * table c when given (the shared direction of an orthographic view), else computed. */
 AVX2 __m256i sample8_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
                           const vl_chunk_steps *c, int base, int q8, int zpair, uint32_t *out)
 {
-    __m256i pos[2][3], w[3];
-    for (int a = 0; a < 3; a++) {
-        __m256i f, pa = _mm256_set1_epi64x(p[a]);
-        if (c) {
-            const int64_t *jd = c->jd[a] + base;
-            pos[0][a] = _mm256_add_epi64(pa, _mm256_loadu_si256((const __m256i *)(const void *)jd));
-            pos[1][a] = _mm256_add_epi64(pa, _mm256_loadu_si256((const __m256i *)(const void *)(jd + 4)));
-            f = _mm256_add_epi32(_mm256_set1_epi32((int)(uint32_t)p[a]),
-                                 _mm256_loadu_si256((const __m256i *)(const void *)(c->jd_lo[a] + base)));
-        } else {
+    __m256i w[3], f[3], at;
+    if (c) {
+        for (int a = 0; a < 3; a++)
+            f[a] = _mm256_add_epi32(
+                _mm256_set1_epi32((int)(uint32_t)p[a]),
+                _mm256_loadu_si256((const __m256i *)(const void *)(c->jd_lo[a] + base)));
+        at = voxel_index_shared(v, p, c, base, f);
+    } else {
+        __m256i pos[2][3];
+        for (int a = 0; a < 3; a++) {
             uint64_t u = (uint64_t)d[a], b0 = (uint64_t)base * u;
-            pos[0][a] = _mm256_add_epi64(pa, _mm256_setr_epi64x((long long)b0, (long long)(b0 + u),
-                                                                (long long)(b0 + 2 * u),
-                                                                (long long)(b0 + 3 * u)));
+            pos[0][a] = _mm256_add_epi64(_mm256_set1_epi64x(p[a]),
+                                         _mm256_setr_epi64x((long long)b0, (long long)(b0 + u),
+                                                            (long long)(b0 + 2 * u),
+                                                            (long long)(b0 + 3 * u)));
             pos[1][a] = _mm256_add_epi64(pos[0][a], _mm256_set1_epi64x((long long)(4 * u)));
-            f = low_dwords(pos[0][a], pos[1][a]);
+            f[a] = low_dwords(pos[0][a], pos[1][a]);
         }
-        w[a] = q8 ? _mm256_srli_epi32(f, 24) : _mm256_srli_epi32(f, VL_WEIGHT_SHIFT);
+        at = voxel_index(v, pos);
     }
-    __m256i lo16 = _mm256_set1_epi32(0xffff), x0[4], x1[4], g[4];
-    if (zpair)
-        zpair_rows(v, pos, g);
-    else
-        gather_rows(v, pos, g);
-    for (int r = 0; r < 4; r++) {
-        x0[r] = _mm256_and_si256(g[r], lo16);
-        x1[r] = _mm256_srli_epi32(g[r], 16);
+    for (int a = 0; a < 3; a++)
+        w[a] = q8 ? _mm256_srli_epi32(f[a], 24) : _mm256_srli_epi32(f[a], VL_WEIGHT_SHIFT);
+    __m256i lx[4];
+    if (zpair && !q8) {
+        zpair_lerp_x_q15(v, at, w[0], lx);
+    } else {
+        __m256i lo16 = _mm256_set1_epi32(0xffff), g[4];
+        if (zpair)
+            zpair_rows(v, at, g);
+        else
+            gather_rows(v, at, g);
+        for (int r = 0; r < 4; r++)
+            lx[r] = lerp8(_mm256_and_si256(g[r], lo16), _mm256_srli_epi32(g[r], 16), w[0], q8);
     }
-    __m256i a0 = lerp8(x0[0], x1[0], w[0], q8), a1 = lerp8(x0[1], x1[1], w[0], q8);
-    __m256i b0 = lerp8(x0[2], x1[2], w[0], q8), b1 = lerp8(x0[3], x1[3], w[0], q8);
-    __m256i val = lerp8(lerp8(a0, a1, w[1], q8), lerp8(b0, b1, w[1], q8), w[2], q8);
+    __m256i val = lerp8(lerp8(lx[0], lx[1], w[1], q8), lerp8(lx[2], lx[3], w[1], q8), w[2], q8);
     _mm256_storeu_si256((__m256i *)(void *)out, val);
     return val;
 }
