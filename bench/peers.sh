@@ -248,10 +248,17 @@ done
 # ---- 4. the table ----------------------------------------------------------------------
 declare -A MED NOMINAL
 ROWS=()
+SPREAD=1.10  # a row whose median is this much above its minimum is marked as disturbed
+DISTURBED=0
 row() {  # renderer scene threads median min max nominal psnr psnr8 note
+    local note=${10}
+    if awk -v m="$4" -v n="$5" -v s="$SPREAD" 'BEGIN {exit !(n > 0 && m > s * n)}'; then
+        note="$note; DISTURBED: median $(awk -v m="$4" -v n="$5" 'BEGIN {printf "%.2f", m / n}') x min"
+        DISTURBED=$((DISTURBED + 1))
+    fi
     ROWS+=("$(printf '%-29s %-10s %3s %9.2f %9.2f %9.2f %8.0f %7s %7s  %s' "$1" "$2" "$3" \
         "$4" "$5" "$6" "$(awk -v s="$7" -v t="$4" 'BEGIN {print s / (t * 1000)}')" \
-        "$8" "$9" "${10}")")
+        "$8" "$9" "$note")")
 }
 fmt_db() { [ -n "$1" ] && printf '%.2f' "$1" 2>/dev/null || echo -; }
 
@@ -309,6 +316,8 @@ ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (a == "" || b == "" || b + 0 == 0)
     printf '%-29s %-10s %3s %9s %9s %9s %8s %7s %7s  %s\n' renderer volume thr median_ms \
         min_ms max_ms Msamp/s PSNR PSNR8 notes
     for r in "${ROWS[@]}"; do echo "$r"; done
+    echo "rows whose median is more than $SPREAD x their minimum (the machine slowed during"
+    echo "them; their ratios are not to be trusted): $DISTURBED"
     echo
     echo "ratios of median times (voxlum / peer: below 1 voxlum is faster); goals: vs VTK at"
     echo "1 thread <= 0.33 (256^3), vs VolPack raw <= 1, 2-thread speed-up >= 1.8, PSNR >= 48 dB;"
