@@ -40,8 +40,7 @@ typedef struct {
 /* The offsets j * step of a chunk's samples, for a direction shared by many rays. */
 typedef struct {
     int64_t d[3];
-    int64_t jd[3][VL_CHUNK];
-    uint32_t jd_lo[3][VL_CHUNK]; /* their low 32 bits */
+    uint32_t jd_lo[3][VL_CHUNK]; /* the low 32 bits of j * d[a], j < VL_CHUNK */
     uint32_t jd_at[VL_CHUNK];    /* their high 32 bits as a voxel offset, modulo 2^32 */
     int valid;
 } vl_chunk_steps;
@@ -95,7 +94,7 @@ typedef struct {
 
 /* Whether this CPU has the SIMD sample path (x86-64 with AVX2). */
 int vl_simd_available(void);
-/* Whether it also has the 16-lane one for the z-pairs (AVX-512 F and DQ). */
+/* Whether it also has the 16-lane one for the z-pairs (AVX-512 F, DQ and BW). */
 int vl_simd_wide_available(void);
 
 /* The specialised loops; NULL for a combination that does not exist (shells are

@@ -411,10 +411,7 @@ AVX512 void chunk16_avx512(const vl_voxels *v, const int64_t p[3], const int64_t
     const __m512i low = _mm512_set1_epi32(0x00ff00ff), high = _mm512_set1_epi32((int)0xff00ff00u);
     const __m512i lo16 = _mm512_set1_epi32(0xffff);
     __m512i x0[4], x1[4], lx[4];
-    /* The first lerps of Q15, along x, from the bytes: with a = 256 A and b = 256 B,
-     * ((b - a) w + 2^14) >> 15 = ((B - A) w + 64) >> 7 exactly, and (B - A) w is one
-     * multiply-add of the 16-bit pairs (A, B) and (-w, w): half the latency of a 32-bit
-     * multiply, on the chain that waits for the gathers. */
+    /* Q15's lerps along x by one multiply-add from the bytes, as zpair_lerp_x_q15 */
     const __m512i wpair = _mm512_or_si512(_mm512_slli_epi32(w[0], 16),
                                           _mm512_and_si512(_mm512_sub_epi32(_mm512_setzero_si512(),
                                                                             w[0]),
@@ -1116,9 +1113,9 @@ void vl_chunk_steps_set(vl_chunk_steps *c, const int64_t d[3], size_t stride_y, 
     for (int a = 0; a < 3; a++) {
         c->d[a] = d[a];
         for (int j = 0; j < VL_CHUNK; j++) {
-            c->jd[a][j] = (int64_t)((uint64_t)d[a] * (uint64_t)j);
-            c->jd_lo[a][j] = (uint32_t)(uint64_t)c->jd[a][j];
-            c->jd_at[j] += (uint32_t)((uint64_t)c->jd[a][j] >> 32) * stride[a];
+            uint64_t jd = (uint64_t)d[a] * (uint64_t)j;
+            c->jd_lo[a][j] = (uint32_t)jd;
+            c->jd_at[j] += (uint32_t)(jd >> 32) * stride[a];
         }
     }
     c->valid = 1;

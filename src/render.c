@@ -559,9 +559,7 @@ __attribute__((target("avx2"))) static int setup_ray_avx2(const vl_renderer *r, 
 {
     return setup_ray_with(r, px, py, ray, to_index_q32_avx2);
 }
-#endif
 
-#if VL_SETUP_AVX2
 /* floor_fast and ceil_fast lane by lane: IEEE floor, except that floor_fast gives +0 for
  * -0 (its conversion through an integer does), which adding +0 makes so here too. */
 SETUP_AVX2 __m256d floor_fast4(__m256d x)
@@ -582,7 +580,7 @@ SETUP_AVX2 __m256d pick(__m256d c, __m256d a, __m256d b)
     return _mm256_blendv_pd(a, b, c);
 }
 
-/* to_index_q32 for four rays (lanes) on axis a, at o + t d; o per lane, d shared. */
+/* to_index_q32 for four rays (lanes), on the three axes, at o + t d; o per lane, d shared. */
 SETUP_AVX2 void to_index4(const vl_renderer *r, const __m256d o[3], const double d[3], __m256d t,
                           int64_t out[3][4])
 {
