@@ -12,6 +12,10 @@
 
 #define COVER 4
 
+typedef struct {
+    float t0, t1;
+} vl_cover_block;
+
 struct vl_renderer {
     const vl_volume *vol;
     uint32_t max_width, max_height;
@@ -29,10 +33,10 @@ struct vl_renderer {
     uint8_t *brick_skip;        /* 0: visible; d > 0: every brick within d - 1 is invisible */
     uint8_t *brick_scratch;
     int brick_skip_valid;
-    /* Orthographic views of sparse volumes: per block of COVER x COVER pixels, whether any
-     * visible brick's projection can reach a pixel centre in it (0: every ray there sees
-     * only invisible bricks, so the pixel is the background) */
-    uint8_t *cover;
+    /* Orthographic views of sparse volumes: per block of COVER x COVER pixels, the depths
+     * between which the rays there can meet a visible brick (none where t0 > t1: every
+     * ray there sees only invisible bricks, so the pixel is the background) */
+    vl_cover_block *cover;
     uint32_t cover_w;
     int cover_on;
     uint32_t *visible_prefix;   /* running count of visible table entries */
@@ -79,7 +83,8 @@ int vl_renderer_create(vl_renderer **out, const vl_volume *vol, uint32_t max_wid
     r->brick_empty_prev = vl_calloc(bricks, 1);
     r->brick_skip = vl_calloc(bricks, 1);
     r->brick_scratch = vl_calloc(bricks, 1);
-    r->cover = vl_calloc((size_t)((max_width + COVER - 1) / COVER) * ((max_height + COVER - 1) / COVER), 1);
+    r->cover = vl_calloc((size_t)((max_width + COVER - 1) / COVER) * ((max_height + COVER - 1) / COVER),
+                         sizeof *r->cover);
     r->visible_prefix = vl_calloc(VL_TF_ENTRIES + 1, sizeof *r->visible_prefix);
     r->rays = vl_calloc(pixels, sizeof *r->rays);
     r->shell_state = vl_calloc(pixels, sizeof *r->shell_state);
@@ -251,9 +256,13 @@ static void mark_empty_bricks(vl_renderer *r, vl_compositor m, int enabled)
 
 /*
  * The cover of an orthographic view: a ray has a sample in brick B only if its pixel
- * centre lies in B's projection, which lies within the circle around the projected centre
- * whose radius is B's half diagonal. Every block that such a circle (one pixel wider, for
- * rounding) touches is marked. Not worth it when most bricks are visible: then all are.
+ * centre lies in B's projection. A point of B lies within h_a |u_a| summed over the axes
+ * a of B's centre along any unit direction u (h_a: half the brick's side on axis a), so
+ * the projection lies in the rectangle of those extents along right and up, and B's
+ * depths within that extent along forward. Every block that the rectangle (a pixel
+ * wider, for rounding) touches is marked, and its depth range grows to take in B's
+ * (a voxel wider, for the rounding of fixed-point positions, far smaller). Not worth it
+ * when most bricks are visible: then all are.
  */
 static void compute_cover(vl_renderer *r)
 {
@@ -268,12 +277,20 @@ static void compute_cover(vl_renderer *r)
         visible += r->brick_skip[i] == 0;
     if (visible * 2 > n)
         return;
-    memset(r->cover, 0, (size_t)cw * ch);
+    for (size_t i = 0; i < (size_t)cw * ch; i++) {
+        r->cover[i].t0 = HUGE_VALF;
+        r->cover[i].t1 = -HUGE_VALF;
+    }
     const double *sp = vl_volume_spacing(r->vol);
-    double half = 0.5 * (double)(1u << VL_BRICK_SHIFT), diag2 = 0;
-    for (int a = 0; a < 3; a++)
-        diag2 += (half * sp[a]) * (half * sp[a]);
-    double rad = sqrt(diag2) / r->cam.pixel + 1.0;
+    double half = 0.5 * (double)(1u << VL_BRICK_SHIFT), ex = 0, ey = 0, reach = 0;
+    for (int a = 0; a < 3; a++) {
+        ex += half * sp[a] * fabs(r->cam.right[a]);
+        ey += half * sp[a] * fabs(r->cam.up[a]);
+        reach += half * sp[a] * fabs(r->cam.forward[a]);
+    }
+    ex = ex / r->cam.pixel + 1.0;
+    ey = ey / r->cam.pixel + 1.0;
+    reach += r->cam.vox_len;
     for (uint32_t z = 0; z < b.n[2]; z++)
         for (uint32_t y = 0; y < b.n[1]; y++)
             for (uint32_t x = 0; x < b.n[0]; x++) {
@@ -281,24 +298,31 @@ static void compute_cover(vl_renderer *r)
                     continue;
                 /* the brick's centre: padded index 8i + 4, physical (u - 0.5) * spacing */
                 uint32_t ix[3] = {x, y, z};
-                double rel[3], sx = 0, sy = 0;
+                double rel[3], sx = 0, sy = 0, depth = 0;
                 for (int a = 0; a < 3; a++)
                     rel[a] = ((double)(ix[a] << VL_BRICK_SHIFT) + half - 0.5) * sp[a] -
                              r->cam.eye[a];
                 for (int a = 0; a < 3; a++) {
                     sx += rel[a] * r->cam.right[a];
                     sy += rel[a] * r->cam.up[a];
+                    depth += rel[a] * r->cam.forward[a];
                 }
                 double px = sx / r->cam.pixel - 0.5 + 0.5 * r->rs.width;
                 double py = 0.5 * r->rs.height - 0.5 - sy / r->cam.pixel;
-                double x0 = floor_fast((px - rad) / COVER), x1 = floor_fast((px + rad) / COVER);
-                double y0 = floor_fast((py - rad) / COVER), y1 = floor_fast((py + rad) / COVER);
+                double x0 = floor_fast((px - ex) / COVER), x1 = floor_fast((px + ex) / COVER);
+                double y0 = floor_fast((py - ey) / COVER), y1 = floor_fast((py + ey) / COVER);
                 if (x1 < 0 || y1 < 0 || x0 >= cw || y0 >= ch)
                     continue;
                 uint32_t bx0 = x0 < 0 ? 0 : (uint32_t)x0, by0 = y0 < 0 ? 0 : (uint32_t)y0;
                 uint32_t bx1 = x1 >= cw ? cw - 1 : (uint32_t)x1, by1 = y1 >= ch ? ch - 1 : (uint32_t)y1;
+                /* float rounding is far inside the voxel of slack */
+                float t0 = (float)(depth - reach), t1 = (float)(depth + reach);
                 for (uint32_t j = by0; j <= by1; j++)
-                    memset(r->cover + (size_t)j * cw + bx0, 1, bx1 - bx0 + 1);
+                    for (vl_cover_block *c = r->cover + (size_t)j * cw + bx0,
+                                        *e = c + (bx1 - bx0 + 1); c < e; c++) {
+                        c->t0 = t0 < c->t0 ? t0 : c->t0;
+                        c->t1 = t1 > c->t1 ? t1 : c->t1;
+                    }
             }
     r->cover_on = 1;
 }
@@ -306,7 +330,10 @@ static void compute_cover(vl_renderer *r)
 /* Whether pixel (x, y)'s ray may see anything at all. */
 static int covered(const vl_renderer *r, uint32_t x, uint32_t y)
 {
-    return !r->cover_on || r->cover[(size_t)(y / COVER) * r->cover_w + x / COVER];
+    if (!r->cover_on)
+        return 1;
+    const vl_cover_block *c = &r->cover[(size_t)(y / COVER) * r->cover_w + x / COVER];
+    return c->t0 <= c->t1;
 }
 
 int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
@@ -505,10 +532,54 @@ static void no_ray(vl_ray_fx *ray)
 typedef void index_fn(const vl_renderer *r, const double o[3], const double d[3], double t,
                       int64_t out[3]);
 
+/* The range of shells [kf, kl] that pixel (px, py)'s cover block can see (all of them
+ * without a cover): sample k sits at depth (k + j) h, so kf is the first at or beyond the
+ * block's t0, kl the last at or before its t1. */
+static inline __attribute__((always_inline)) void
+cover_shells(const vl_renderer *r, uint32_t px, uint32_t py, double j, double *kf, double *kl)
+{
+    if (!r->cover_on) {
+        *kf = -HUGE_VAL;
+        *kl = HUGE_VAL;
+        return;
+    }
+    const vl_cover_block *c = &r->cover[(size_t)(py / COVER) * r->cover_w + px / COVER];
+    *kf = ceil_fast((double)c->t0 * r->inv_step - j);
+    *kl = floor_fast((double)c->t1 * r->inv_step - j);
+}
+
+/*
+ * A ray's interior samples ka .. kb (kb >= ka), the first at pos (on axis a, pos[a *
+ * stride]), less those outside the cover's shells [kf, kl]: they lie in no visible
+ * brick, so they are invisible and leaving them out gives the same bits. The samples
+ * left are the same ones, from pos moved on in fixed point as the loops would move it.
+ * (The partial segments stay: they are sampled only where visible anyway.)
+ */
+static inline __attribute__((always_inline)) void
+set_interior(const vl_renderer *r, vl_ray_fx *ray, double ka, double kb, double kf, double kl,
+             const int64_t *pos, size_t stride)
+{
+    double lo = kf > ka ? kf : ka, hi = kl < kb ? kl : kb;
+    int64_t k = 0;
+    if (hi >= lo) {
+        ray->n = (uint32_t)(hi - lo + 1);
+        k = (int64_t)(lo - ka);
+    } else {
+        ray->n = 0;
+    }
+    ray->k0 = (int64_t)ka + k;
+    for (int a = 0; a < 3; a++) {
+        ray->pos_q32[a] = pos[a * stride] + k * r->dir_step_q32[a];
+        ray->step_q32[a] = r->dir_step_q32[a];
+        ray->run_r[a] = r->dir_run_r[a];
+    }
+}
+
 /* Splits pixel (px, py)'s ray into partial and interior segments. 0 if it misses. The
  * voxel indices come from to_index (either kind: the same bits). */
 static inline __attribute__((always_inline)) int
-setup_ray_with(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *ray, index_fn *to_index)
+setup_ray_with(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *ray, index_fn *to_index,
+               int cut)
 {
     double o[3], d[3], t_in, t_out, inv_d[3];
     int64_t step_q32[3];
@@ -532,11 +603,19 @@ setup_ray_with(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *ray, i
     if (kb >= ka) {
         front_end = (ka + j - 0.5) * h;
         back_start = (kb + j + 0.5) * h;
-        ray->n = (uint32_t)(kb - ka + 1);
-        ray->k0 = (int64_t)ka;
-        to_index(r, o, d, (ka + j) * h, ray->pos_q32);
-        memcpy(ray->step_q32, step_q32, sizeof step_q32);
-        memcpy(ray->run_r, run_r, sizeof run_r);
+        int64_t pos[3];
+        to_index(r, o, d, (ka + j) * h, pos);
+        if (cut && r->cover_on) {
+            double kf, kl;
+            cover_shells(r, px, py, j, &kf, &kl);
+            set_interior(r, ray, ka, kb, kf, kl, pos, 1);
+        } else {
+            ray->n = (uint32_t)(kb - ka + 1);
+            ray->k0 = (int64_t)ka;
+            memcpy(ray->pos_q32, pos, sizeof pos);
+            memcpy(ray->step_q32, step_q32, sizeof step_q32);
+            memcpy(ray->run_r, run_r, sizeof run_r);
+        }
     } else {
         /* no interior sample: one cell boundary inside, or the whole ray within a cell */
         front_end = back_start = kb == ka - 1 ? (ka + j - 0.5) * h : t_out;
@@ -557,7 +636,7 @@ setup_ray_with(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *ray, i
 __attribute__((target("avx2"))) static int setup_ray_avx2(const vl_renderer *r, uint32_t px,
                                                         uint32_t py, vl_ray_fx *ray)
 {
-    return setup_ray_with(r, px, py, ray, to_index_q32_avx2);
+    return setup_ray_with(r, px, py, ray, to_index_q32_avx2, 1);
 }
 
 /* floor_fast and ceil_fast lane by lane: IEEE floor, except that floor_fast gives +0 for
@@ -648,23 +727,33 @@ __attribute__((target("avx2"))) static unsigned setup4_avx2(const vl_renderer *r
     to_index4(r, o, d, _mm256_mul_pd(_mm256_add_pd(ka, j), h), pos);
     to_index4(r, o, d, _mm256_mul_pd(half, _mm256_add_pd(t_in, front_end)), front);
     to_index4(r, o, d, _mm256_mul_pd(half, _mm256_add_pd(back_start, t_out)), back);
-    double lin[4], lout[4], vka[4], vkb[4];
+    double lin[4], lout[4], vka[4], vkb[4], vkf[4], vkl[4];
     _mm256_storeu_pd(lin, _mm256_sub_pd(front_end, t_in));
     _mm256_storeu_pd(lout, _mm256_sub_pd(t_out, back_start));
     _mm256_storeu_pd(vka, ka);
     _mm256_storeu_pd(vkb, kb);
+    if (r->cover_on) {
+        /* cover_shells lane by lane */
+        float t0[4], t1[4];
+        for (int l = 0; l < 4; l++) {
+            const vl_cover_block *c = &r->cover[(size_t)(py / COVER) * r->cover_w + (px + l) / COVER];
+            t0[l] = c->t0;
+            t1[l] = c->t1;
+        }
+        __m256d f0 = _mm256_sub_pd(_mm256_mul_pd(_mm256_cvtps_pd(_mm_loadu_ps(t0)), inv_step), j);
+        __m256d f1 = _mm256_sub_pd(_mm256_mul_pd(_mm256_cvtps_pd(_mm_loadu_ps(t1)), inv_step), j);
+        _mm256_storeu_pd(vkf, ceil_fast4(f0));
+        _mm256_storeu_pd(vkl, floor_fast4(f1));
+    }
     for (int l = 0; l < 4; l++) {
         if (!(hits >> l & 1))
             continue;
         vl_ray_fx *ray_l = ray[l];
         if (vkb[l] >= vka[l]) {
-            ray_l->n = (uint32_t)(vkb[l] - vka[l] + 1);
-            ray_l->k0 = (int64_t)vka[l];
-            for (int a = 0; a < 3; a++) {
-                ray_l->pos_q32[a] = pos[a][l];
-                ray_l->step_q32[a] = r->dir_step_q32[a];
-                ray_l->run_r[a] = r->dir_run_r[a];
-            }
+            if (r->cover_on)
+                set_interior(r, ray_l, vka[l], vkb[l], vkf[l], vkl[l], &pos[0][l], 4);
+            else
+                set_interior(r, ray_l, vka[l], vkb[l], vka[l], vkb[l], &pos[0][l], 4);
         } else {
             no_ray(ray_l);
         }
@@ -685,7 +774,7 @@ static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *
     if (r->setup_avx2)
         return setup_ray_avx2(r, px, py, ray);
 #endif
-    return setup_ray_with(r, px, py, ray, to_index_q32);
+    return setup_ray_with(r, px, py, ray, to_index_q32, 1);
 }
 
 static void background_pixel(const vl_renderer *r, vl_accum *acc)
@@ -794,7 +883,25 @@ uint64_t vl_renderer_render_tile(vl_renderer *r, uint32_t tile)
 
 int vl_renderer_setup_plain(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray_fx *ray)
 {
-    return setup_ray_with(r, x, y, ray, to_index_q32);
+    return setup_ray_with(r, x, y, ray, to_index_q32, 1);
+}
+
+int vl_renderer_setup_whole(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray_fx *ray)
+{
+    return setup_ray_with(r, x, y, ray, to_index_q32, 0);
+}
+
+int vl_renderer_covered(const vl_renderer *r, uint32_t x, uint32_t y)
+{
+    return covered(r, x, y);
+}
+
+int vl_renderer_brick_visible(const vl_renderer *r, const int64_t p_q32[3])
+{
+    size_t b = (size_t)(p_q32[0] >> (32 + VL_BRICK_SHIFT)) +
+               (size_t)(p_q32[1] >> (32 + VL_BRICK_SHIFT)) * r->ctx.brick_stride_y +
+               (size_t)(p_q32[2] >> (32 + VL_BRICK_SHIFT)) * r->ctx.brick_stride_z;
+    return r->ctx.brick_skip[b] == 0;
 }
 
 int vl_renderer_setup_quad(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray_fx *const ray[4])
@@ -814,7 +921,7 @@ uint64_t vl_renderer_nominal_samples(const vl_renderer *r)
     vl_ray_fx ray;
     for (uint32_t y = 0; y < r->rs.height; y++)
         for (uint32_t x = 0; x < r->rs.width; x++)
-            if (setup_ray(r, x, y, &ray))
+            if (setup_ray_with(r, x, y, &ray, to_index_q32, 0))
                 n += ray.n + (ray.end_len_q16[0] != 0) + (ray.end_len_q16[1] != 0);
     return n;
 }
