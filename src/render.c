@@ -750,10 +750,17 @@ __attribute__((target("avx2"))) static unsigned setup4_avx2(const vl_renderer *r
             continue;
         vl_ray_fx *ray_l = ray[l];
         if (vkb[l] >= vka[l]) {
-            if (r->cover_on)
+            if (r->cover_on) {
                 set_interior(r, ray_l, vka[l], vkb[l], vkf[l], vkl[l], &pos[0][l], 4);
-            else
-                set_interior(r, ray_l, vka[l], vkb[l], vka[l], vkb[l], &pos[0][l], 4);
+            } else {
+                ray_l->n = (uint32_t)(vkb[l] - vka[l] + 1);
+                ray_l->k0 = (int64_t)vka[l];
+                for (int a = 0; a < 3; a++) {
+                    ray_l->pos_q32[a] = pos[a][l];
+                    ray_l->step_q32[a] = r->dir_step_q32[a];
+                    ray_l->run_r[a] = r->dir_run_r[a];
+                }
+            }
         } else {
             no_ray(ray_l);
         }
