@@ -10,6 +10,12 @@
 #include "vl_error.h"
 #include "vl_fixed.h"
 
+#if defined(__x86_64__) && !defined(VL_NO_AVX2)
+#include <immintrin.h>
+#define VL_SETUP_AVX2 1
+#define SETUP_AVX2 __attribute__((target("avx2"), always_inline)) static inline
+#endif
+
 #define COVER 4
 
 typedef struct {
@@ -128,6 +134,17 @@ static double floor_fast(double x)
         return x;
     double t = (double)(int64_t)x;
     return t > x ? t - 1 : t;
+}
+
+/* The larger and smaller of two numbers, neither NaN (one instruction each). */
+static inline double fmax_fast(double a, double b)
+{
+    return a > b ? a : b;
+}
+
+static inline double fmin_fast(double a, double b)
+{
+    return a < b ? a : b;
 }
 
 static double ceil_fast(double x)
@@ -254,6 +271,69 @@ static void mark_empty_bricks(vl_renderer *r, vl_compositor m, int enabled)
     r->brick_skip_valid = 1;
 }
 
+/* What the blocks of one row need of one brick: g_a at the row's first block and its
+ * change from block to block, the half depths h_a (+ the spread), and the brick's reach
+ * and depth. */
+typedef struct {
+    const double *g0, *dg, *h_f;
+    double reach, depth, slack;
+} cover_row;
+
+/* Blocks i0 .. i1 of a row of the cover take in the brick's depths where their rays can
+ * meet it. */
+static void cover_row_plain(vl_cover_block *c, uint32_t i0, uint32_t i1, const cover_row *b)
+{
+    for (uint32_t i = i0; i <= i1; i++) {
+        double k = (double)(i - i0), lo = -b->reach, hi = b->reach;
+        for (int a = 0; a < 3; a++) {
+            double g = b->g0[a] + k * b->dg[a];
+            lo = fmax_fast(lo, g - b->h_f[a]);
+            hi = fmin_fast(hi, g + b->h_f[a]);
+        }
+        /* none where no ray of the block meets the brick; float rounding is far inside
+         * the voxel of slack */
+        int meets = lo <= hi;
+        float t0 = meets ? (float)(b->depth + lo - b->slack) : HUGE_VALF;
+        float t1 = meets ? (float)(b->depth + hi + b->slack) : -HUGE_VALF;
+        c[i].t0 = t0 < c[i].t0 ? t0 : c[i].t0;
+        c[i].t1 = t1 > c[i].t1 ? t1 : c[i].t1;
+    }
+}
+
+#if VL_SETUP_AVX2
+/* The same four blocks at a time, the same operations lane by lane (so the same cover):
+ * a sparse view's cover takes in some 170 K brick-block pairs a frame. */
+__attribute__((target("avx2"))) static void cover_row_avx2(vl_cover_block *c, uint32_t i0,
+                                                         uint32_t i1, const cover_row *b)
+{
+    const __m256d reach = _mm256_set1_pd(b->reach), depth = _mm256_set1_pd(b->depth);
+    const __m256d slack = _mm256_set1_pd(b->slack), inf = _mm256_set1_pd(HUGE_VAL);
+    for (uint32_t i = i0; i <= i1; i += 4) {
+        __m256d k = _mm256_add_pd(_mm256_set1_pd((double)(i - i0)), _mm256_setr_pd(0, 1, 2, 3));
+        __m256d lo = _mm256_sub_pd(_mm256_setzero_pd(), reach), hi = reach;
+        for (int a = 0; a < 3; a++) {
+            __m256d g = _mm256_add_pd(_mm256_set1_pd(b->g0[a]), _mm256_mul_pd(k, _mm256_set1_pd(b->dg[a])));
+            __m256d h = _mm256_set1_pd(b->h_f[a]);
+            lo = _mm256_max_pd(lo, _mm256_sub_pd(g, h));
+            hi = _mm256_min_pd(hi, _mm256_add_pd(g, h));
+        }
+        __m256d meets = _mm256_cmp_pd(lo, hi, _CMP_LE_OQ);
+        __m128 t0 = _mm256_cvtpd_ps(_mm256_blendv_pd(inf, _mm256_sub_pd(_mm256_add_pd(depth, lo), slack), meets));
+        __m128 t1 = _mm256_cvtpd_ps(_mm256_blendv_pd(_mm256_sub_pd(_mm256_setzero_pd(), inf),
+                                                     _mm256_add_pd(_mm256_add_pd(depth, hi), slack), meets));
+        /* blocks i .. i + 3 as t0 t1 pairs, those up to i1 */
+        __m256 v = _mm256_set_m128(_mm_unpackhi_ps(t0, t1), _mm_unpacklo_ps(t0, t1));
+        uint32_t left = i1 - i + 1;
+        __m256i lanes = _mm256_cmpgt_epi32(_mm256_set1_epi32((int)(left < 4 ? 2 * left : 8)),
+                                           _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+        float *at = &c[i].t0;
+        __m256 old = _mm256_maskload_ps(at, lanes);
+        __m256 nv = _mm256_blend_ps(_mm256_min_ps(v, old), _mm256_max_ps(v, old), 0xaa);
+        _mm256_maskstore_ps(at, lanes, nv);
+    }
+}
+#endif
+
 /*
  * The cover of an orthographic view: a ray has a sample in brick B only if its pixel
  * centre lies in B's projection. A point of B lies within h_a |u_a| summed over the axes
@@ -290,7 +370,21 @@ static void compute_cover(vl_renderer *r)
     }
     ex = ex / r->cam.pixel + 1.0;
     ey = ey / r->cam.pixel + 1.0;
-    reach += r->cam.vox_len;
+    /* The faces: along the ray, a point of the brick is within h_a / |f_a| of where the
+     * ray crosses the brick's mid-plane on axis a, which is g_a = -(du R_a + dv U_a) / f_a
+     * from the centre's depth, (du, dv) the ray's place on the screen against the centre's
+     * (R, U, f: right, up, forward). Over a block's pixel centres g_a lies within
+     * g_a(block centre) +- spread_a. Axes the rays (nearly) run across are left out. */
+    double k_r[3], k_u[3], h_f[3], span = 0.5 * (COVER - 1) * r->cam.pixel;
+    for (int a = 0; a < 3; a++) {
+        double f = r->cam.forward[a];
+        int across = fabs(f) < 1e-6;
+        k_r[a] = across ? 0 : r->cam.right[a] / f;
+        k_u[a] = across ? 0 : r->cam.up[a] / f;
+        h_f[a] = across ? HUGE_VAL
+                        : half * sp[a] / fabs(f) + (fabs(k_r[a]) + fabs(k_u[a])) * span;
+    }
+    double slack = r->cam.vox_len, block = COVER * r->cam.pixel;
     for (uint32_t z = 0; z < b.n[2]; z++)
         for (uint32_t y = 0; y < b.n[1]; y++)
             for (uint32_t x = 0; x < b.n[0]; x++) {
@@ -315,14 +409,26 @@ static void compute_cover(vl_renderer *r)
                     continue;
                 uint32_t bx0 = x0 < 0 ? 0 : (uint32_t)x0, by0 = y0 < 0 ? 0 : (uint32_t)y0;
                 uint32_t bx1 = x1 >= cw ? cw - 1 : (uint32_t)x1, by1 = y1 >= ch ? ch - 1 : (uint32_t)y1;
-                /* float rounding is far inside the voxel of slack */
-                float t0 = (float)(depth - reach), t1 = (float)(depth + reach);
-                for (uint32_t j = by0; j <= by1; j++)
-                    for (vl_cover_block *c = r->cover + (size_t)j * cw + bx0,
-                                        *e = c + (bx1 - bx0 + 1); c < e; c++) {
-                        c->t0 = t0 < c->t0 ? t0 : c->t0;
-                        c->t1 = t1 > c->t1 ? t1 : c->t1;
+                double du0 = ((bx0 * COVER + 0.5 * (COVER - 1)) + 0.5 - 0.5 * r->rs.width) *
+                                 r->cam.pixel - sx;
+                for (uint32_t j = by0; j <= by1; j++) {
+                    double dv = (0.5 * r->rs.height - (j * COVER + 0.5 * (COVER - 1)) - 0.5) *
+                                    r->cam.pixel - sy;
+                    /* g_a at the row's first block, and its change from block to block */
+                    double g0[3], dg[3];
+                    for (int a = 0; a < 3; a++) {
+                        g0[a] = -(du0 * k_r[a] + dv * k_u[a]);
+                        dg[a] = -block * k_r[a];
                     }
+                    cover_row row = {g0, dg, h_f, reach, depth, slack};
+#if VL_SETUP_AVX2
+                    if (r->setup_avx2) {
+                        cover_row_avx2(r->cover + (size_t)j * cw, bx0, bx1, &row);
+                        continue;
+                    }
+#endif
+                    cover_row_plain(r->cover + (size_t)j * cw, bx0, bx1, &row);
+                }
             }
     r->cover_on = 1;
 }
@@ -463,11 +569,7 @@ to_index_q32(const vl_renderer *r, const double o[3], const double d[3], double 
     }
 }
 
-#if defined(__x86_64__) && !defined(VL_NO_AVX2)
-#include <immintrin.h>
-#define VL_SETUP_AVX2 1
-#define SETUP_AVX2 __attribute__((target("avx2"), always_inline)) static inline
-
+#if VL_SETUP_AVX2
 /* to_index_q32 on the three axes at once (a fourth lane idle): the same IEEE operations
  * lane by lane, a product and sums, the clamp and the floor, so the same bits. After
  * the clamp, u 2^32 + 0.5 lies in [2^31, 2^47), where adding 2^52 to its floor leaves

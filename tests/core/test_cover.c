@@ -244,7 +244,7 @@ int main(void)
         s.render.step_vox = view % 4 == 0 ? uniform(&rng, 1.5, 4.0) : uniform(&rng, 0.2, 1.2);
         s.render.jitter = view % 2;
         s.render.skip_empty = 1;
-        s.render.simd = 1;
+        s.render.simd = view / 2 % 2; /* the cover built one block or four at a time */
         CHECK(vl_renderer_prepare(r, &s) == 0);
         cut += check_cuts(r, W, H, &kept, &quads);
     }
