@@ -64,6 +64,7 @@ struct vl_renderer {
     vl_ray_group_loop group_loop; /* front to back: VL_GROUP rays at a time */
     int setup_avx2;             /* rays set up with AVX2 (the same bits) */
     int setup4;                 /* and four at once (orthographic, no zero direction component) */
+    int setup8;                 /* and eight at once (the same, on CPUs with AVX-512) */
     double index_hi[4], index_inv[4]; /* per axis (a fourth lane idle): the padded box's
                                        * upper index dims + 0.5, and 1 / spacing */
     vl_shell_loop shells;       /* non-NULL when the scene asks for shells */
@@ -514,6 +515,7 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
     r->setup_avx2 = rs->simd && vl_simd_available();
     r->setup4 = r->setup_avx2 && r->cam.projection == VL_ORTHOGRAPHIC && r->cam.forward[0] != 0 &&
                 r->cam.forward[1] != 0 && r->cam.forward[2] != 0;
+    r->setup8 = r->setup4 && rs->simd == 1 && vl_simd_wide_available();
     for (int a = 0; a < 4; a++) {
         r->index_hi[a] = a < 3 ? r->ctx.vox.dims[a] + 0.5 : 0.5;
         r->index_inv[a] = a < 3 ? r->inv_spacing[a] : 0;
@@ -779,6 +781,59 @@ SETUP_AVX2 void to_index4(const vl_renderer *r, const __m256d o[3], const double
     }
 }
 
+/* What the lanes of a many-at-once set-up leave for their rays: per lane (l), the
+ * shells ka .. kb, the cover's kf .. kl, the partial segments' lengths, and on axis a
+ * the positions at [a * lanes + l]. */
+typedef struct {
+    double ka[8], kb[8], kf[8], kl[8], lin[8], lout[8];
+    const int64_t *pos, *front, *back;
+} lane_terms;
+
+/* The cover blocks' depths t0, t1 for pixels px .. px + lanes - 1 of row py. */
+static inline void cover_lanes(const vl_renderer *r, uint32_t px, uint32_t py, int lanes, float *t0,
+                               float *t1)
+{
+    for (int l = 0; l < lanes; l++) {
+        const vl_cover_block *c = &r->cover[(size_t)(py / COVER) * r->cover_w + (px + (uint32_t)l) / COVER];
+        t0[l] = c->t0;
+        t1[l] = c->t1;
+    }
+}
+
+/* The rays of the lanes that hit, as setup_ray_with stores them. */
+static inline __attribute__((always_inline)) void
+store_lanes(const vl_renderer *r, vl_ray_fx *const *ray, unsigned hits, int lanes,
+            const lane_terms *lt)
+{
+    for (int l = 0; l < lanes; l++) {
+        if (!(hits >> l & 1))
+            continue;
+        vl_ray_fx *ray_l = ray[l];
+        if (lt->kb[l] >= lt->ka[l]) {
+            if (r->cover_on) {
+                set_interior(r, ray_l, lt->ka[l], lt->kb[l], lt->kf[l], lt->kl[l], lt->pos + l,
+                             (size_t)lanes);
+            } else {
+                ray_l->n = (uint32_t)(lt->kb[l] - lt->ka[l] + 1);
+                ray_l->k0 = (int64_t)lt->ka[l];
+                for (int a = 0; a < 3; a++) {
+                    ray_l->pos_q32[a] = lt->pos[a * lanes + l];
+                    ray_l->step_q32[a] = r->dir_step_q32[a];
+                    ray_l->run_r[a] = r->dir_run_r[a];
+                }
+            }
+        } else {
+            no_ray(ray_l);
+        }
+        ray_l->end_len_q16[0] = len_to_q16(lt->lin[l], r->inv_vox_len);
+        ray_l->end_len_q16[1] = len_to_q16(lt->lout[l], r->inv_vox_len);
+        for (int a = 0; a < 3; a++) {
+            ray_l->end_pos_q32[0][a] = lt->front[a * lanes + l];
+            ray_l->end_pos_q32[1][a] = lt->back[a * lanes + l];
+        }
+    }
+}
+
 /*
  * setup_ray_with for the four pixels px .. px + 3 of row py of an orthographic view whose
  * direction has no zero component (r->setup4): one pixel per lane, the same IEEE
@@ -829,50 +884,124 @@ __attribute__((target("avx2"))) static unsigned setup4_avx2(const vl_renderer *r
     to_index4(r, o, d, _mm256_mul_pd(_mm256_add_pd(ka, j), h), pos);
     to_index4(r, o, d, _mm256_mul_pd(half, _mm256_add_pd(t_in, front_end)), front);
     to_index4(r, o, d, _mm256_mul_pd(half, _mm256_add_pd(back_start, t_out)), back);
-    double lin[4], lout[4], vka[4], vkb[4], vkf[4], vkl[4];
-    _mm256_storeu_pd(lin, _mm256_sub_pd(front_end, t_in));
-    _mm256_storeu_pd(lout, _mm256_sub_pd(t_out, back_start));
-    _mm256_storeu_pd(vka, ka);
-    _mm256_storeu_pd(vkb, kb);
+    lane_terms lt;
+    _mm256_storeu_pd(lt.lin, _mm256_sub_pd(front_end, t_in));
+    _mm256_storeu_pd(lt.lout, _mm256_sub_pd(t_out, back_start));
+    _mm256_storeu_pd(lt.ka, ka);
+    _mm256_storeu_pd(lt.kb, kb);
     if (r->cover_on) {
         /* cover_shells lane by lane */
         float t0[4], t1[4];
-        for (int l = 0; l < 4; l++) {
-            const vl_cover_block *c = &r->cover[(size_t)(py / COVER) * r->cover_w + (px + l) / COVER];
-            t0[l] = c->t0;
-            t1[l] = c->t1;
-        }
+        cover_lanes(r, px, py, 4, t0, t1);
         __m256d f0 = _mm256_sub_pd(_mm256_mul_pd(_mm256_cvtps_pd(_mm_loadu_ps(t0)), inv_step), j);
         __m256d f1 = _mm256_sub_pd(_mm256_mul_pd(_mm256_cvtps_pd(_mm_loadu_ps(t1)), inv_step), j);
-        _mm256_storeu_pd(vkf, ceil_fast4(f0));
-        _mm256_storeu_pd(vkl, floor_fast4(f1));
+        _mm256_storeu_pd(lt.kf, ceil_fast4(f0));
+        _mm256_storeu_pd(lt.kl, floor_fast4(f1));
     }
-    for (int l = 0; l < 4; l++) {
-        if (!(hits >> l & 1))
-            continue;
-        vl_ray_fx *ray_l = ray[l];
-        if (vkb[l] >= vka[l]) {
-            if (r->cover_on) {
-                set_interior(r, ray_l, vka[l], vkb[l], vkf[l], vkl[l], &pos[0][l], 4);
-            } else {
-                ray_l->n = (uint32_t)(vkb[l] - vka[l] + 1);
-                ray_l->k0 = (int64_t)vka[l];
-                for (int a = 0; a < 3; a++) {
-                    ray_l->pos_q32[a] = pos[a][l];
-                    ray_l->step_q32[a] = r->dir_step_q32[a];
-                    ray_l->run_r[a] = r->dir_run_r[a];
-                }
-            }
-        } else {
-            no_ray(ray_l);
-        }
-        ray_l->end_len_q16[0] = len_to_q16(lin[l], r->inv_vox_len);
-        ray_l->end_len_q16[1] = len_to_q16(lout[l], r->inv_vox_len);
-        for (int a = 0; a < 3; a++) {
-            ray_l->end_pos_q32[0][a] = front[a][l];
-            ray_l->end_pos_q32[1][a] = back[a][l];
-        }
+    lt.pos = pos[0], lt.front = front[0], lt.back = back[0];
+    store_lanes(r, ray, hits, 4, &lt);
+    return hits;
+}
+
+/* The same for eight pixels px .. px + 7 on CPUs with AVX-512 (r->setup8): the same
+ * operations lane by lane (compare masks for the blends; the floor by roundscale, +0
+ * added for floor_fast's -0), so the same bits. */
+#define SETUP_AVX512 __attribute__((target("avx512f,avx512dq"), always_inline)) static inline
+
+SETUP_AVX512 __m512d floor_fast8(__m512d x)
+{
+    return _mm512_add_pd(_mm512_roundscale_pd(x, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC),
+                         _mm512_setzero_pd());
+}
+
+SETUP_AVX512 __m512d ceil_fast8(__m512d x)
+{
+    const __m512d sign = _mm512_set1_pd(-0.0);
+    return _mm512_xor_pd(floor_fast8(_mm512_xor_pd(x, sign)), sign);
+}
+
+SETUP_AVX512 void to_index8(const vl_renderer *r, const __m512d o[3], const double d[3], __m512d t,
+                            int64_t out[3][8])
+{
+    const __m512d half = _mm512_set1_pd(0.5), magic = _mm512_set1_pd(4503599627370496.0);
+    for (int a = 0; a < 3; a++) {
+        __m512d at = _mm512_add_pd(o[a], _mm512_mul_pd(t, _mm512_set1_pd(d[a])));
+        __m512d u = _mm512_add_pd(_mm512_mul_pd(at, _mm512_set1_pd(r->inv_spacing[a])), half);
+        __m512d hi = _mm512_set1_pd(r->index_hi[a]);
+        __mmask8 below = _mm512_cmp_pd_mask(u, half, _CMP_LT_OQ), above = _mm512_cmp_pd_mask(u, hi, _CMP_GT_OQ);
+        u = _mm512_mask_blend_pd(below, _mm512_mask_blend_pd(above, u, hi), half);
+        __m512d f = floor_fast8(_mm512_add_pd(_mm512_mul_pd(u, _mm512_set1_pd(4294967296.0)), half));
+        __m512i q = _mm512_sub_epi64(_mm512_castpd_si512(_mm512_add_pd(f, magic)),
+                                     _mm512_castpd_si512(magic));
+        _mm512_storeu_si512((void *)out[a], q);
     }
+}
+
+__attribute__((target("avx512f,avx512dq"))) static unsigned setup8_avx512(const vl_renderer *r,
+                                                                         uint32_t px, uint32_t py,
+                                                                         vl_ray_fx *const ray[8])
+{
+    const vl_camera *cam = &r->cam;
+    const double *d = cam->forward;
+    __m512d pxd = _mm512_add_pd(_mm512_set1_pd((double)px), _mm512_setr_pd(0, 1, 2, 3, 4, 5, 6, 7));
+    __m512d sx = _mm512_mul_pd(_mm512_sub_pd(_mm512_add_pd(pxd, _mm512_set1_pd(0.5)),
+                                             _mm512_set1_pd(0.5 * cam->width)),
+                               _mm512_set1_pd(cam->pixel));
+    double sy = (0.5 * cam->height - (double)py - 0.5) * cam->pixel;
+    __m512d o[3], lo = _mm512_set1_pd(cam->t_min), hi = _mm512_set1_pd(HUGE_VAL);
+    for (int i = 0; i < 3; i++) {
+        o[i] = _mm512_add_pd(_mm512_add_pd(_mm512_set1_pd(cam->eye[i]),
+                                           _mm512_mul_pd(sx, _mm512_set1_pd(cam->right[i]))),
+                             _mm512_set1_pd(sy * cam->up[i]));
+        __m512d inv = _mm512_set1_pd(r->inv_dir[i]);
+        __m512d a = _mm512_mul_pd(_mm512_sub_pd(_mm512_setzero_pd(), o[i]), inv);
+        __m512d b = _mm512_mul_pd(_mm512_sub_pd(_mm512_set1_pd(cam->box[i]), o[i]), inv);
+        __mmask8 swap = _mm512_cmp_pd_mask(a, b, _CMP_GT_OQ);
+        __m512d a2 = _mm512_mask_blend_pd(swap, a, b), b2 = _mm512_mask_blend_pd(swap, b, a);
+        lo = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(a2, lo, _CMP_GT_OQ), lo, a2);
+        hi = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(b2, hi, _CMP_LT_OQ), hi, b2);
+    }
+    unsigned hits = _mm512_cmp_pd_mask(hi, lo, _CMP_GT_OQ);
+    if (!hits)
+        return 0;
+    __m512d t_in = lo, t_out = hi, h = _mm512_set1_pd(r->step_phys), j = _mm512_setzero_pd();
+    const __m512d half = _mm512_set1_pd(0.5), inv_step = _mm512_set1_pd(r->inv_step);
+    if (r->rs.jitter) {
+        double jl[8];
+        for (int l = 0; l < 8; l++)
+            jl[l] = jitter_offset(px + (uint32_t)l, py);
+        j = _mm512_loadu_pd(jl);
+    }
+    __m512d ka = ceil_fast8(_mm512_add_pd(_mm512_sub_pd(_mm512_mul_pd(t_in, inv_step), j), half));
+    __m512d kb = floor_fast8(_mm512_sub_pd(_mm512_sub_pd(_mm512_mul_pd(t_out, inv_step), j), half));
+    __mmask8 inside = _mm512_cmp_pd_mask(kb, ka, _CMP_GE_OQ);
+    __m512d ka_front = _mm512_mul_pd(_mm512_sub_pd(_mm512_add_pd(ka, j), half), h);
+    __m512d kb_back = _mm512_mul_pd(_mm512_add_pd(_mm512_add_pd(kb, j), half), h);
+    __mmask8 one_cell = _mm512_cmp_pd_mask(kb, _mm512_sub_pd(ka, _mm512_set1_pd(1.0)), _CMP_EQ_OQ);
+    __m512d none = _mm512_mask_blend_pd(one_cell, t_out, ka_front);
+    __m512d front_end = _mm512_mask_blend_pd(inside, none, ka_front);
+    __m512d back_start = _mm512_mask_blend_pd(inside, none, kb_back);
+    front_end = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(front_end, t_out, _CMP_GT_OQ), front_end, t_out);
+    back_start = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(back_start, t_in, _CMP_LT_OQ), back_start, t_in);
+    int64_t pos[3][8], front[3][8], back[3][8];
+    to_index8(r, o, d, _mm512_mul_pd(_mm512_add_pd(ka, j), h), pos);
+    to_index8(r, o, d, _mm512_mul_pd(half, _mm512_add_pd(t_in, front_end)), front);
+    to_index8(r, o, d, _mm512_mul_pd(half, _mm512_add_pd(back_start, t_out)), back);
+    lane_terms lt;
+    _mm512_storeu_pd(lt.lin, _mm512_sub_pd(front_end, t_in));
+    _mm512_storeu_pd(lt.lout, _mm512_sub_pd(t_out, back_start));
+    _mm512_storeu_pd(lt.ka, ka);
+    _mm512_storeu_pd(lt.kb, kb);
+    if (r->cover_on) {
+        float t0[8], t1[8];
+        cover_lanes(r, px, py, 8, t0, t1);
+        __m512d f0 = _mm512_sub_pd(_mm512_mul_pd(_mm512_cvtps_pd(_mm256_loadu_ps(t0)), inv_step), j);
+        __m512d f1 = _mm512_sub_pd(_mm512_mul_pd(_mm512_cvtps_pd(_mm256_loadu_ps(t1)), inv_step), j);
+        _mm512_storeu_pd(lt.kf, ceil_fast8(f0));
+        _mm512_storeu_pd(lt.kl, floor_fast8(f1));
+    }
+    lt.pos = pos[0], lt.front = front[0], lt.back = back[0];
+    store_lanes(r, ray, hits, 8, &lt);
     return hits;
 }
 #endif
@@ -895,21 +1024,26 @@ static void background_pixel(const vl_renderer *r, vl_accum *acc)
 
 #define NO_QUAD 16u
 
-/* Pixels x .. x + 3 of row y in tile a set up at once where they can be (see
- * setup4_avx2): a bit per pixel that casts a ray (covered, and hitting the box), or
- * NO_QUAD where they are to be set up one by one. */
-static unsigned quad_setup(const vl_renderer *r, const vl_area *a, uint32_t x, uint32_t y,
-                           vl_ray_fx *const ray[4])
+/* Pixels x .. x + 7 (or x + 3) of row y in tile a set up at once where they can be (see
+ * setup8_avx512, setup4_avx2): a bit per pixel that casts a ray (covered, and hitting
+ * the box), *lanes of them; or NO_QUAD where they are to be set up one by one. ray has
+ * room for eight. */
+static unsigned lanes_setup(const vl_renderer *r, const vl_area *a, uint32_t x, uint32_t y,
+                            vl_ray_fx *const ray[8], unsigned *lanes)
 {
 #if VL_SETUP_AVX2
     if (!r->setup4 || x + 4 > a->width)
         return NO_QUAD;
+    *lanes = r->setup8 && x + 8 <= a->width ? 8 : 4;
     unsigned cover = 0;
-    for (unsigned l = 0; l < 4; l++)
+    for (unsigned l = 0; l < *lanes; l++)
         cover |= (unsigned)covered(r, a->x + x + l, a->y + y) << l;
-    return cover ? cover & setup4_avx2(r, a->x + x, a->y + y, ray) : 0;
+    if (!cover)
+        return 0;
+    return cover & (*lanes == 8 ? setup8_avx512(r, a->x + x, a->y + y, ray)
+                                : setup4_avx2(r, a->x + x, a->y + y, ray));
 #else
-    (void)r, (void)a, (void)x, (void)y, (void)ray;
+    (void)r, (void)a, (void)x, (void)y, (void)ray, (void)lanes;
     return NO_QUAD;
 #endif
 }
@@ -920,13 +1054,14 @@ static vl_ray_fx *tile_rays(vl_renderer *r, const vl_area *a, const vl_accum *ac
     vl_ray_fx *rays = r->rays + (acc - r->accum);
     for (uint32_t y = 0, i = 0; y < a->height; y++)
         for (uint32_t x = 0; x < a->width;) {
-            vl_ray_fx *const quad[4] = {&rays[i], &rays[i + 1], &rays[i + 2], &rays[i + 3]};
-            unsigned hits = quad_setup(r, a, x, y, quad);
+            vl_ray_fx *const run[8] = {&rays[i], &rays[i + 1], &rays[i + 2], &rays[i + 3],
+                                       &rays[i + 4], &rays[i + 5], &rays[i + 6], &rays[i + 7]};
+            unsigned lanes, hits = lanes_setup(r, a, x, y, run, &lanes);
             if (hits != NO_QUAD) {
-                for (int l = 0; l < 4; l++)
+                for (unsigned l = 0; l < lanes; l++)
                     if (!(hits >> l & 1))
                         no_ray(&rays[i + l]);
-                x += 4, i += 4;
+                x += lanes, i += lanes;
                 continue;
             }
             if (!covered(r, a->x + x, a->y + y) || !setup_ray(r, a->x + x, a->y + y, &rays[i]))
@@ -952,20 +1087,20 @@ uint64_t vl_renderer_render_tile(vl_renderer *r, uint32_t tile)
     vl_accum *acc = tile_accum(r, &a), *held_acc[VL_GROUP];
     uint64_t taken = 0;
     /* rays waiting for a full group, in slots the next pixels' set-up leaves alone */
-    vl_ray_fx slot[VL_GROUP + 3];
+    vl_ray_fx slot[VL_GROUP + 7];
     const vl_ray_fx *held_ray[VL_GROUP];
     int held = 0;
     for (uint32_t y = 0; y < a.height; y++)
         for (uint32_t x = 0; x < a.width;) {
-            vl_ray_fx *free_slot[4];
-            for (int i = 0, n = 0; n < 4; i++) {
+            vl_ray_fx *free_slot[8];
+            for (int i = 0, n = 0; n < 8; i++) {
                 int busy = 0;
                 for (int k = 0; k < held; k++)
                     busy |= held_ray[k] == &slot[i];
                 if (!busy)
                     free_slot[n++] = &slot[i];
             }
-            unsigned hits = quad_setup(r, &a, x, y, free_slot), lanes = 4;
+            unsigned lanes, hits = lanes_setup(r, &a, x, y, free_slot, &lanes);
             if (hits == NO_QUAD) {
                 hits = covered(r, a.x + x, a.y + y) && setup_ray(r, a.x + x, a.y + y, free_slot[0]);
                 lanes = 1;
@@ -1018,6 +1153,17 @@ int vl_renderer_setup_quad(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray_
 #if VL_SETUP_AVX2
     if (r->setup4)
         return (int)setup4_avx2(r, x, y, ray);
+#else
+    (void)r, (void)x, (void)y, (void)ray;
+#endif
+    return -1;
+}
+
+int vl_renderer_setup_eight(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray_fx *const ray[8])
+{
+#if VL_SETUP_AVX2
+    if (r->setup8)
+        return (int)setup8_avx512(r, x, y, ray);
 #else
     (void)r, (void)x, (void)y, (void)ray;
 #endif

@@ -14,6 +14,8 @@ int vl_renderer_dither(const vl_renderer *r);
  * ray that hits; -1 where the frame or the CPU has none). For tests: both must agree. */
 int vl_renderer_setup_plain(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray_fx *ray);
 int vl_renderer_setup_quad(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray_fx *const ray[4]);
+/* The same for pixels x .. x + 7 as the eight-at-once set-up (AVX-512) makes them. */
+int vl_renderer_setup_eight(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray_fx *const ray[8]);
 /* Pixel (x, y)'s ray with all its interior samples, before the cover cuts those it says
  * are invisible; whether the cover lets the pixel cast a ray at all; and whether the
  * brick of padded voxel-index position p can hold a visible sample. For tests: every

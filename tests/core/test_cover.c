@@ -111,20 +111,21 @@ static uint64_t check_cuts(const vl_renderer *r, uint32_t w, uint32_t h, uint64_
             }
             *kept += ray.n;
         }
-    /* four at a time, where the frame has it: the same rays, cut the same way */
+    /* four or eight at a time, where the frame has it: the same rays, cut the same way */
     for (uint32_t y = 0; y < h; y++)
-        for (uint32_t x = 0; x + 4 <= w; x += 4) {
-            vl_ray_fx q[4], p;
-            vl_ray_fx *const qp[4] = {&q[0], &q[1], &q[2], &q[3]};
-            int hits = vl_renderer_setup_quad(r, x, y, qp);
+        for (uint32_t n = 4; n <= 8; n += 4)
+        for (uint32_t x = 0; x + n <= w; x += n) {
+            vl_ray_fx q[8], p;
+            vl_ray_fx *const qp[8] = {&q[0], &q[1], &q[2], &q[3], &q[4], &q[5], &q[6], &q[7]};
+            int hits = n == 4 ? vl_renderer_setup_quad(r, x, y, qp) : vl_renderer_setup_eight(r, x, y, qp);
             if (hits < 0)
-                return cut;
+                continue;
             (*quads)++;
-            for (uint32_t l = 0; l < 4; l++) {
+            for (uint32_t l = 0; l < n; l++) {
                 int hit = vl_renderer_setup_plain(r, x + l, y, &p);
                 if (hit != (hits >> l & 1) || (hit && !same_ray(&p, &q[l]))) {
-                    fprintf(stderr, "pixel %u %u: the four-at-once set-up cuts otherwise\n",
-                            x + l, y);
+                    fprintf(stderr, "pixel %u %u: the %u-at-once set-up cuts otherwise\n",
+                            x + l, y, n);
                     vl_test_failures++;
                     return cut;
                 }
@@ -248,7 +249,7 @@ int main(void)
         CHECK(vl_renderer_prepare(r, &s) == 0);
         cut += check_cuts(r, W, H, &kept, &quads);
     }
-    printf("cuts checked: %llu samples cut, %llu kept; %ld four-pixel set-ups compared\n",
+    printf("cuts checked: %llu samples cut, %llu kept; %ld set-ups of four or eight pixels compared\n",
            (unsigned long long)cut, (unsigned long long)kept, quads);
     CHECK(cut > kept); /* the cover does cut, on most of the rays' length */
     CHECK(quads > 0 || !vl_simd_available());

@@ -1,5 +1,5 @@
-/* Rays set up four at once (AVX2, orthographic views) are the plain C set-up's, field by
- * field, for random views, volumes, pixel sizes and jitter, and for rays that graze the
+/* Rays set up four at once (AVX2, orthographic views) or eight (AVX-512) are the plain C
+ * set-up's, field by field, for random views, volumes, pixel sizes and jitter, and for rays that graze the
  * box's faces or run nearly along an axis. */
 #include <stdlib.h>
 #include <string.h>
@@ -37,7 +37,7 @@ static double angle(void)
 
 int main(void)
 {
-    long quads = 0, hits = 0, misses = 0, shallow = 0;
+    long quads = 0, eights = 0, hits = 0, misses = 0, shallow = 0;
     for (int trial = 0; trial < 400; trial++) {
         uint32_t dims[3];
         double spacing[3];
@@ -49,6 +49,8 @@ int main(void)
         CHECK(vl_volume_create(&v, dims, spacing, vl_value_map_for_range(VL_U8, 0, 255)) == 0);
         vl_scene s;
         vl_scene_defaults(&s);
+        s.render.skip_empty = 0; /* whole rays: an empty volume's cover would cut them all
+                                  * (test_cover compares the cuts) */
         s.render.width = 4 + (uint32_t)uniform(0, 60);
         s.render.height = 1 + (uint32_t)uniform(0, 30);
         s.render.step_vox = trial % 5 ? uniform(0.05, 3) : 1;
@@ -63,14 +65,18 @@ int main(void)
         CHECK(vl_renderer_create(&r, v, s.render.width, s.render.height) == 0);
         CHECK(vl_renderer_prepare(r, &s) == 0);
         for (uint32_t y = 0; y < s.render.height; y++)
-            for (uint32_t x = 0; x + 4 <= s.render.width; x += 4) {
-                vl_ray_fx quad[4], plain;
-                vl_ray_fx *const lane[4] = {&quad[0], &quad[1], &quad[2], &quad[3]};
-                int got = vl_renderer_setup_quad(r, x, y, lane);
+            for (uint32_t w = 4; w <= 8; w += 4) /* four and eight at once */
+            for (uint32_t x = 0; x + w <= s.render.width; x += w) {
+                vl_ray_fx quad[8], plain;
+                vl_ray_fx *const lane[8] = {&quad[0], &quad[1], &quad[2], &quad[3],
+                                            &quad[4], &quad[5], &quad[6], &quad[7]};
+                int got = w == 4 ? vl_renderer_setup_quad(r, x, y, lane)
+                                 : vl_renderer_setup_eight(r, x, y, lane);
                 if (got < 0)
                     continue;
                 quads++;
-                for (int l = 0; l < 4; l++) {
+                eights += w == 8;
+                for (uint32_t l = 0; l < w; l++) {
                     int hit = vl_renderer_setup_plain(r, x + l, y, &plain);
                     if (hit != (got >> l & 1)) {
                         fprintf(stderr, "trial %d pixel (%u, %u): hit %d against %d\n", trial,
@@ -91,11 +97,13 @@ int main(void)
         vl_renderer_destroy(r);
         vl_volume_destroy(v);
     }
-    printf("%ld quads compared: %ld rays hit (%ld without interior samples), %ld miss\n", quads,
-           hits, shallow, misses);
+    printf("%ld set-ups of four or eight compared (%ld of eight): %ld rays hit (%ld without "
+           "interior samples), %ld miss\n", quads, eights, hits, shallow, misses);
     /* where the CPU has the four-at-once set-up, it must have been compared, on all kinds
      * of rays (the orthographic views with an axis-aligned direction have none) */
     if (vl_simd_available())
         CHECK(quads > 10000 && misses > 1000 && shallow > 10);
+    if (vl_simd_wide_available())
+        CHECK(eights > 5000);
     TEST_DONE();
 }
