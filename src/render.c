@@ -1054,8 +1054,9 @@ static vl_ray_fx *tile_rays(vl_renderer *r, const vl_area *a, const vl_accum *ac
     vl_ray_fx *rays = r->rays + (acc - r->accum);
     for (uint32_t y = 0, i = 0; y < a->height; y++)
         for (uint32_t x = 0; x < a->width;) {
-            vl_ray_fx *const run[8] = {&rays[i], &rays[i + 1], &rays[i + 2], &rays[i + 3],
-                                       &rays[i + 4], &rays[i + 5], &rays[i + 6], &rays[i + 7]};
+            vl_ray_fx *run[8]; /* (those past the tile's end are never written) */
+            for (uint32_t l = 0; l < 8; l++)
+                run[l] = &rays[i + (x + l < a->width ? l : 0)];
             unsigned lanes, hits = lanes_setup(r, a, x, y, run, &lanes);
             if (hits != NO_QUAD) {
                 for (unsigned l = 0; l < lanes; l++)
