@@ -18,6 +18,13 @@
 
 #define COVER 4
 
+/* Blocks per row of the cover for an image width: whole groups of four, which the AVX2
+ * cover reads and writes at once. */
+static uint32_t cover_stride(uint32_t width)
+{
+    return ((width + COVER - 1) / COVER + 3) & ~3u;
+}
+
 typedef struct {
     float t0, t1;
 } vl_cover_block;
@@ -43,7 +50,7 @@ struct vl_renderer {
      * between which the rays there can meet a visible brick (none where t0 > t1: every
      * ray there sees only invisible bricks, so the pixel is the background) */
     vl_cover_block *cover;
-    uint32_t cover_w;
+    uint32_t cover_w;           /* blocks from one row to the next (a multiple of 4) */
     int cover_on;
     uint32_t *visible_prefix;   /* running count of visible table entries */
     vl_ray_fx *rays;            /* shells: every pixel's ray, laid out like accum */
@@ -90,7 +97,7 @@ int vl_renderer_create(vl_renderer **out, const vl_volume *vol, uint32_t max_wid
     r->brick_empty_prev = vl_calloc(bricks, 1);
     r->brick_skip = vl_calloc(bricks, 1);
     r->brick_scratch = vl_calloc(bricks, 1);
-    r->cover = vl_calloc((size_t)((max_width + COVER - 1) / COVER) * ((max_height + COVER - 1) / COVER),
+    r->cover = vl_calloc((size_t)cover_stride(max_width) * ((max_height + COVER - 1) / COVER),
                          sizeof *r->cover);
     r->visible_prefix = vl_calloc(VL_TF_ENTRIES + 1, sizeof *r->visible_prefix);
     r->rays = vl_calloc(pixels, sizeof *r->rays);
@@ -272,65 +279,80 @@ static void mark_empty_bricks(vl_renderer *r, vl_compositor m, int enabled)
     r->brick_skip_valid = 1;
 }
 
-/* What the blocks of one row need of one brick: g_a at the row's first block and its
- * change from block to block, the half depths h_a (+ the spread), and the brick's reach
- * and depth. */
+/* What the blocks of the cover need of one brick: g_a (see compute_cover) at block (i0,
+ * j0) and its change from block to block along a row (di) and a column (dj), the half
+ * depths h_a (with the spread), the brick's reach and depth, and the blocks i0 .. i1,
+ * j0 .. j1 its footprint touches. */
 typedef struct {
-    const double *g0, *dg, *h_f;
+    double g00[3], di[3], dj[3];
+    const double *h_f;
     double reach, depth, slack;
-} cover_row;
+    uint32_t i0, i1, j0, j1;
+} cover_brick;
 
-/* Blocks i0 .. i1 of a row of the cover take in the brick's depths where their rays can
- * meet it. */
-static void cover_row_plain(vl_cover_block *c, uint32_t i0, uint32_t i1, const cover_row *b)
+/* Those blocks take in the brick's depths where their rays can meet it. */
+static void cover_brick_plain(vl_cover_block *cover, uint32_t stride, const cover_brick *b)
 {
-    for (uint32_t i = i0; i <= i1; i++) {
-        double k = (double)(i - i0), lo = -b->reach, hi = b->reach;
-        for (int a = 0; a < 3; a++) {
-            double g = b->g0[a] + k * b->dg[a];
-            lo = fmax_fast(lo, g - b->h_f[a]);
-            hi = fmin_fast(hi, g + b->h_f[a]);
+    for (uint32_t j = b->j0; j <= b->j1; j++) {
+        vl_cover_block *c = cover + (size_t)j * stride;
+        double kj = (double)(j - b->j0);
+        for (uint32_t i = b->i0; i <= b->i1; i++) {
+            double ki = (double)(i - b->i0), lo = -b->reach, hi = b->reach;
+            for (int a = 0; a < 3; a++) {
+                double g = b->g00[a] + ki * b->di[a] + kj * b->dj[a];
+                lo = fmax_fast(lo, g - b->h_f[a]);
+                hi = fmin_fast(hi, g + b->h_f[a]);
+            }
+            /* none where no ray of the block meets the brick; float rounding is far
+             * inside the voxel of slack */
+            int meets = lo <= hi;
+            float t0 = meets ? (float)(b->depth + lo - b->slack) : HUGE_VALF;
+            float t1 = meets ? (float)(b->depth + hi + b->slack) : -HUGE_VALF;
+            c[i].t0 = t0 < c[i].t0 ? t0 : c[i].t0;
+            c[i].t1 = t1 > c[i].t1 ? t1 : c[i].t1;
         }
-        /* none where no ray of the block meets the brick; float rounding is far inside
-         * the voxel of slack */
-        int meets = lo <= hi;
-        float t0 = meets ? (float)(b->depth + lo - b->slack) : HUGE_VALF;
-        float t1 = meets ? (float)(b->depth + hi + b->slack) : -HUGE_VALF;
-        c[i].t0 = t0 < c[i].t0 ? t0 : c[i].t0;
-        c[i].t1 = t1 > c[i].t1 ? t1 : c[i].t1;
     }
 }
 
 #if VL_SETUP_AVX2
-/* The same four blocks at a time, the same operations lane by lane (so the same cover):
- * a sparse view's cover takes in some 170 K brick-block pairs a frame. */
-__attribute__((target("avx2"))) static void cover_row_avx2(vl_cover_block *c, uint32_t i0,
-                                                         uint32_t i1, const cover_row *b)
+/* The same four blocks at a time, the same operations lane by lane (so the same cover),
+ * on aligned groups of four (lanes outside i0 .. i1 change nothing). A sparse view's
+ * cover takes in some 170 K brick-block pairs a frame. */
+__attribute__((target("avx2"))) static void cover_brick_avx2(vl_cover_block *cover,
+                                                           uint32_t stride, const cover_brick *b)
 {
     const __m256d reach = _mm256_set1_pd(b->reach), depth = _mm256_set1_pd(b->depth);
     const __m256d slack = _mm256_set1_pd(b->slack), inf = _mm256_set1_pd(HUGE_VAL);
-    for (uint32_t i = i0; i <= i1; i += 4) {
-        __m256d k = _mm256_add_pd(_mm256_set1_pd((double)(i - i0)), _mm256_setr_pd(0, 1, 2, 3));
-        __m256d lo = _mm256_sub_pd(_mm256_setzero_pd(), reach), hi = reach;
-        for (int a = 0; a < 3; a++) {
-            __m256d g = _mm256_add_pd(_mm256_set1_pd(b->g0[a]), _mm256_mul_pd(k, _mm256_set1_pd(b->dg[a])));
-            __m256d h = _mm256_set1_pd(b->h_f[a]);
-            lo = _mm256_max_pd(lo, _mm256_sub_pd(g, h));
-            hi = _mm256_min_pd(hi, _mm256_add_pd(g, h));
+    const __m256d lane = _mm256_setr_pd(0, 1, 2, 3), last = _mm256_set1_pd((double)(b->i1 - b->i0));
+    __m256d di[3], h[3];
+    for (int a = 0; a < 3; a++) {
+        di[a] = _mm256_set1_pd(b->di[a]);
+        h[a] = _mm256_set1_pd(b->h_f[a]);
+    }
+    for (uint32_t j = b->j0; j <= b->j1; j++) {
+        vl_cover_block *c = cover + (size_t)j * stride;
+        __m256d kj = _mm256_set1_pd((double)(j - b->j0));
+        for (uint32_t i = b->i0 & ~3u; i <= b->i1; i += 4) {
+            __m256d ki = _mm256_add_pd(_mm256_set1_pd((double)i - (double)b->i0), lane);
+            __m256d lo = _mm256_sub_pd(_mm256_setzero_pd(), reach), hi = reach;
+            for (int a = 0; a < 3; a++) {
+                __m256d g = _mm256_add_pd(_mm256_add_pd(_mm256_set1_pd(b->g00[a]), _mm256_mul_pd(ki, di[a])),
+                                          _mm256_mul_pd(kj, _mm256_set1_pd(b->dj[a])));
+                lo = _mm256_max_pd(lo, _mm256_sub_pd(g, h[a]));
+                hi = _mm256_min_pd(hi, _mm256_add_pd(g, h[a]));
+            }
+            __m256d in_row = _mm256_and_pd(_mm256_cmp_pd(ki, _mm256_setzero_pd(), _CMP_GE_OQ),
+                                           _mm256_cmp_pd(ki, last, _CMP_LE_OQ));
+            __m256d meets = _mm256_and_pd(in_row, _mm256_cmp_pd(lo, hi, _CMP_LE_OQ));
+            __m128 t0 = _mm256_cvtpd_ps(_mm256_blendv_pd(inf, _mm256_sub_pd(_mm256_add_pd(depth, lo), slack), meets));
+            __m128 t1 = _mm256_cvtpd_ps(_mm256_blendv_pd(_mm256_sub_pd(_mm256_setzero_pd(), inf),
+                                                         _mm256_add_pd(_mm256_add_pd(depth, hi), slack), meets));
+            /* blocks i .. i + 3 as t0 t1 pairs (rows have whole groups of four) */
+            __m256 v = _mm256_set_m128(_mm_unpackhi_ps(t0, t1), _mm_unpacklo_ps(t0, t1));
+            float *at = &c[i].t0;
+            __m256 old = _mm256_loadu_ps(at);
+            _mm256_storeu_ps(at, _mm256_blend_ps(_mm256_min_ps(v, old), _mm256_max_ps(v, old), 0xaa));
         }
-        __m256d meets = _mm256_cmp_pd(lo, hi, _CMP_LE_OQ);
-        __m128 t0 = _mm256_cvtpd_ps(_mm256_blendv_pd(inf, _mm256_sub_pd(_mm256_add_pd(depth, lo), slack), meets));
-        __m128 t1 = _mm256_cvtpd_ps(_mm256_blendv_pd(_mm256_sub_pd(_mm256_setzero_pd(), inf),
-                                                     _mm256_add_pd(_mm256_add_pd(depth, hi), slack), meets));
-        /* blocks i .. i + 3 as t0 t1 pairs, those up to i1 */
-        __m256 v = _mm256_set_m128(_mm_unpackhi_ps(t0, t1), _mm_unpacklo_ps(t0, t1));
-        uint32_t left = i1 - i + 1;
-        __m256i lanes = _mm256_cmpgt_epi32(_mm256_set1_epi32((int)(left < 4 ? 2 * left : 8)),
-                                           _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-        float *at = &c[i].t0;
-        __m256 old = _mm256_maskload_ps(at, lanes);
-        __m256 nv = _mm256_blend_ps(_mm256_min_ps(v, old), _mm256_max_ps(v, old), 0xaa);
-        _mm256_maskstore_ps(at, lanes, nv);
     }
 }
 #endif
@@ -350,7 +372,7 @@ static void compute_cover(vl_renderer *r)
     uint32_t cw = (r->rs.width + COVER - 1) / COVER, ch = (r->rs.height + COVER - 1) / COVER;
     vl_bricks b = vl_volume_bricks(r->vol);
     size_t n = (size_t)b.n[0] * b.n[1] * b.n[2], visible = 0;
-    r->cover_w = cw;
+    r->cover_w = cover_stride(r->rs.width);
     r->cover_on = 0;
     if (r->cam.projection != VL_ORTHOGRAPHIC)
         return;
@@ -358,7 +380,7 @@ static void compute_cover(vl_renderer *r)
         visible += r->brick_skip[i] == 0;
     if (visible * 2 > n)
         return;
-    for (size_t i = 0; i < (size_t)cw * ch; i++) {
+    for (size_t i = 0; i < (size_t)r->cover_w * ch; i++) {
         r->cover[i].t0 = HUGE_VALF;
         r->cover[i].t1 = -HUGE_VALF;
     }
@@ -410,26 +432,24 @@ static void compute_cover(vl_renderer *r)
                     continue;
                 uint32_t bx0 = x0 < 0 ? 0 : (uint32_t)x0, by0 = y0 < 0 ? 0 : (uint32_t)y0;
                 uint32_t bx1 = x1 >= cw ? cw - 1 : (uint32_t)x1, by1 = y1 >= ch ? ch - 1 : (uint32_t)y1;
-                double du0 = ((bx0 * COVER + 0.5 * (COVER - 1)) + 0.5 - 0.5 * r->rs.width) *
-                                 r->cam.pixel - sx;
-                for (uint32_t j = by0; j <= by1; j++) {
-                    double dv = (0.5 * r->rs.height - (j * COVER + 0.5 * (COVER - 1)) - 0.5) *
-                                    r->cam.pixel - sy;
-                    /* g_a at the row's first block, and its change from block to block */
-                    double g0[3], dg[3];
-                    for (int a = 0; a < 3; a++) {
-                        g0[a] = -(du0 * k_r[a] + dv * k_u[a]);
-                        dg[a] = -block * k_r[a];
-                    }
-                    cover_row row = {g0, dg, h_f, reach, depth, slack};
-#if VL_SETUP_AVX2
-                    if (r->setup_avx2) {
-                        cover_row_avx2(r->cover + (size_t)j * cw, bx0, bx1, &row);
-                        continue;
-                    }
-#endif
-                    cover_row_plain(r->cover + (size_t)j * cw, bx0, bx1, &row);
+                /* the screen offsets of block (bx0, by0)'s centre from the brick's */
+                double du = ((bx0 * COVER + 0.5 * (COVER - 1)) + 0.5 - 0.5 * r->rs.width) *
+                                r->cam.pixel - sx;
+                double dv = (0.5 * r->rs.height - (by0 * COVER + 0.5 * (COVER - 1)) - 0.5) *
+                                r->cam.pixel - sy;
+                cover_brick cb = {{0}, {0}, {0}, h_f, reach, depth, slack, bx0, bx1, by0, by1};
+                for (int a = 0; a < 3; a++) {
+                    cb.g00[a] = -(du * k_r[a] + dv * k_u[a]);
+                    cb.di[a] = -block * k_r[a];
+                    cb.dj[a] = block * k_u[a]; /* rows run down, up runs up */
                 }
+#if VL_SETUP_AVX2
+                if (r->setup_avx2) {
+                    cover_brick_avx2(r->cover, r->cover_w, &cb);
+                    continue;
+                }
+#endif
+                cover_brick_plain(r->cover, r->cover_w, &cb);
             }
     r->cover_on = 1;
 }
