@@ -1056,8 +1056,13 @@ static unsigned lanes_setup(const vl_renderer *r, const vl_area *a, uint32_t x, 
         return NO_QUAD;
     *lanes = r->setup8 && x + 8 <= a->width ? 8 : 4;
     unsigned cover = 0;
-    for (unsigned l = 0; l < *lanes; l++)
-        cover |= (unsigned)covered(r, a->x + x + l, a->y + y) << l;
+    if ((a->x + x) % COVER == 0 && *lanes % COVER == 0) { /* a block at a time */
+        for (unsigned l = 0; l < *lanes; l += COVER)
+            cover |= (covered(r, a->x + x + l, a->y + y) ? (1u << COVER) - 1 : 0u) << l;
+    } else {
+        for (unsigned l = 0; l < *lanes; l++)
+            cover |= (unsigned)covered(r, a->x + x + l, a->y + y) << l;
+    }
     if (!cover)
         return 0;
     return cover & (*lanes == 8 ? setup8_avx512(r, a->x + x, a->y + y, ray)
