@@ -295,11 +295,13 @@ static void cover_brick_plain(vl_cover_block *cover, uint32_t stride, const cove
 {
     for (uint32_t j = b->j0; j <= b->j1; j++) {
         vl_cover_block *c = cover + (size_t)j * stride;
-        double kj = (double)(j - b->j0);
+        double kj = (double)(j - b->j0), g0[3];
+        for (int a = 0; a < 3; a++)
+            g0[a] = b->g00[a] + kj * b->dj[a];
         for (uint32_t i = b->i0; i <= b->i1; i++) {
             double ki = (double)(i - b->i0), lo = -b->reach, hi = b->reach;
             for (int a = 0; a < 3; a++) {
-                double g = b->g00[a] + ki * b->di[a] + kj * b->dj[a];
+                double g = g0[a] + ki * b->di[a];
                 lo = fmax_fast(lo, g - b->h_f[a]);
                 hi = fmin_fast(hi, g + b->h_f[a]);
             }
@@ -331,13 +333,15 @@ __attribute__((target("avx2"))) static void cover_brick_avx2(vl_cover_block *cov
     }
     for (uint32_t j = b->j0; j <= b->j1; j++) {
         vl_cover_block *c = cover + (size_t)j * stride;
-        __m256d kj = _mm256_set1_pd((double)(j - b->j0));
+        double kj = (double)(j - b->j0);
+        __m256d g0[3];
+        for (int a = 0; a < 3; a++)
+            g0[a] = _mm256_set1_pd(b->g00[a] + kj * b->dj[a]);
         for (uint32_t i = b->i0 & ~3u; i <= b->i1; i += 4) {
             __m256d ki = _mm256_add_pd(_mm256_set1_pd((double)i - (double)b->i0), lane);
             __m256d lo = _mm256_sub_pd(_mm256_setzero_pd(), reach), hi = reach;
             for (int a = 0; a < 3; a++) {
-                __m256d g = _mm256_add_pd(_mm256_add_pd(_mm256_set1_pd(b->g00[a]), _mm256_mul_pd(ki, di[a])),
-                                          _mm256_mul_pd(kj, _mm256_set1_pd(b->dj[a])));
+                __m256d g = _mm256_add_pd(g0[a], _mm256_mul_pd(ki, di[a]));
                 lo = _mm256_max_pd(lo, _mm256_sub_pd(g, h[a]));
                 hi = _mm256_min_pd(hi, _mm256_add_pd(g, h[a]));
             }
@@ -408,24 +412,29 @@ static void compute_cover(vl_renderer *r)
                         : half * sp[a] / fabs(f) + (fabs(k_r[a]) + fabs(k_u[a])) * span;
     }
     double slack = r->cam.vox_len, block = COVER * r->cam.pixel;
+    /* A brick's centre is padded index 8i + 4 on each axis, physical (u - 0.5) * spacing:
+     * its place on the screen and in depth is brick 0's plus i times a step per axis. */
+    double base[3] = {0, 0, 0}, step[3][3];
+    for (int a = 0; a < 3; a++) {
+        double rel = (half - 0.5) * sp[a] - r->cam.eye[a], d = (double)(1u << VL_BRICK_SHIFT) * sp[a];
+        base[0] += rel * r->cam.right[a];
+        base[1] += rel * r->cam.up[a];
+        base[2] += rel * r->cam.forward[a];
+        step[a][0] = d * r->cam.right[a];
+        step[a][1] = d * r->cam.up[a];
+        step[a][2] = d * r->cam.forward[a];
+    }
+    double inv_pixel = 1.0 / r->cam.pixel;
     for (uint32_t z = 0; z < b.n[2]; z++)
         for (uint32_t y = 0; y < b.n[1]; y++)
             for (uint32_t x = 0; x < b.n[0]; x++) {
                 if (r->brick_skip[x + (size_t)b.n[0] * (y + (size_t)b.n[1] * z)])
                     continue;
-                /* the brick's centre: padded index 8i + 4, physical (u - 0.5) * spacing */
-                uint32_t ix[3] = {x, y, z};
-                double rel[3], sx = 0, sy = 0, depth = 0;
-                for (int a = 0; a < 3; a++)
-                    rel[a] = ((double)(ix[a] << VL_BRICK_SHIFT) + half - 0.5) * sp[a] -
-                             r->cam.eye[a];
-                for (int a = 0; a < 3; a++) {
-                    sx += rel[a] * r->cam.right[a];
-                    sy += rel[a] * r->cam.up[a];
-                    depth += rel[a] * r->cam.forward[a];
-                }
-                double px = sx / r->cam.pixel - 0.5 + 0.5 * r->rs.width;
-                double py = 0.5 * r->rs.height - 0.5 - sy / r->cam.pixel;
+                double sx = base[0] + x * step[0][0] + y * step[1][0] + z * step[2][0];
+                double sy = base[1] + x * step[0][1] + y * step[1][1] + z * step[2][1];
+                double depth = base[2] + x * step[0][2] + y * step[1][2] + z * step[2][2];
+                double px = sx * inv_pixel - 0.5 + 0.5 * r->rs.width;
+                double py = 0.5 * r->rs.height - 0.5 - sy * inv_pixel;
                 double x0 = floor_fast((px - ex) / COVER), x1 = floor_fast((px + ex) / COVER);
                 double y0 = floor_fast((py - ey) / COVER), y1 = floor_fast((py + ey) / COVER);
                 if (x1 < 0 || y1 < 0 || x0 >= cw || y0 >= ch)
