@@ -365,11 +365,16 @@ __attribute__((target("avx2"))) static void cover_brick_avx2(vl_cover_block *cov
  * The cover of an orthographic view: a ray has a sample in brick B only if its pixel
  * centre lies in B's projection. A point of B lies within h_a |u_a| summed over the axes
  * a of B's centre along any unit direction u (h_a: half the brick's side on axis a), so
- * the projection lies in the rectangle of those extents along right and up, and B's
- * depths within that extent along forward. Every block that the rectangle (a pixel
- * wider, for rounding) touches is marked, and its depth range grows to take in B's
- * (a voxel wider, for the rounding of fixed-point positions, far smaller). Not worth it
- * when most bricks are visible: then all are.
+ * the projection lies in the rectangle of those extents along right and up: the blocks
+ * that the rectangle (a pixel wider, for rounding) touches are B's footprint. Along the
+ * ray, a point of B is within h_a / |f_a| of where the ray crosses B's mid-plane on axis
+ * a, which is g_a = -(du R_a + dv U_a) / f_a from the centre's depth, (du, dv) the ray's
+ * place on the screen against the centre's (R, U, f: right, up, forward); over a block's
+ * pixel centres g_a lies within g_a(block centre) +- a spread. Each block of the
+ * footprint takes in the depths where its rays can meet B (a voxel wider, for the
+ * rounding of fixed-point positions, far smaller), if they can at all. Axes the rays
+ * (nearly) run across are left out. Not worth it when most bricks are visible: then all
+ * are.
  */
 static void compute_cover(vl_renderer *r)
 {
@@ -397,11 +402,7 @@ static void compute_cover(vl_renderer *r)
     }
     ex = ex / r->cam.pixel + 1.0;
     ey = ey / r->cam.pixel + 1.0;
-    /* The faces: along the ray, a point of the brick is within h_a / |f_a| of where the
-     * ray crosses the brick's mid-plane on axis a, which is g_a = -(du R_a + dv U_a) / f_a
-     * from the centre's depth, (du, dv) the ray's place on the screen against the centre's
-     * (R, U, f: right, up, forward). Over a block's pixel centres g_a lies within
-     * g_a(block centre) +- spread_a. Axes the rays (nearly) run across are left out. */
+    /* g_a per unit of du and dv, and h_a / |f_a| with the spread over a block */
     double k_r[3], k_u[3], h_f[3], span = 0.5 * (COVER - 1) * r->cam.pixel;
     for (int a = 0; a < 3; a++) {
         double f = r->cam.forward[a];
@@ -665,17 +666,12 @@ static void no_ray(vl_ray_fx *ray)
 typedef void index_fn(const vl_renderer *r, const double o[3], const double d[3], double t,
                       int64_t out[3]);
 
-/* The range of shells [kf, kl] that pixel (px, py)'s cover block can see (all of them
- * without a cover): sample k sits at depth (k + j) h, so kf is the first at or beyond the
- * block's t0, kl the last at or before its t1. */
+/* The range of shells [kf, kl] that pixel (px, py)'s cover block can see (with a cover):
+ * sample k sits at depth (k + j) h, so kf is the first at or beyond the block's t0, kl
+ * the last at or before its t1. */
 static inline __attribute__((always_inline)) void
 cover_shells(const vl_renderer *r, uint32_t px, uint32_t py, double j, double *kf, double *kl)
 {
-    if (!r->cover_on) {
-        *kf = -HUGE_VAL;
-        *kl = HUGE_VAL;
-        return;
-    }
     const vl_cover_block *c = &r->cover[(size_t)(py / COVER) * r->cover_w + px / COVER];
     *kf = ceil_fast((double)c->t0 * r->inv_step - j);
     *kl = floor_fast((double)c->t1 * r->inv_step - j);

@@ -9,9 +9,10 @@
 const vl_accum *vl_renderer_pixel(const vl_renderer *r, uint32_t x, uint32_t y);
 /* Whether the prepared frame dithers its output. */
 int vl_renderer_dither(const vl_renderer *r);
-/* Pixel (x, y)'s ray as the plain C set-up makes it (0 if it misses the box), and the rays
- * of pixels x .. x + 3 of row y as the frame's four-at-once set-up makes them (a bit per
- * ray that hits; -1 where the frame or the CPU has none). For tests: both must agree. */
+/* Pixel (x, y)'s ray as the plain C set-up makes it (0 if it misses the box; cut to the
+ * cover's depths, as the frame's set-ups cut it), and the rays of pixels x .. x + 3 of
+ * row y as the frame's four-at-once set-up makes them (a bit per ray that hits; -1
+ * where the frame or the CPU has none). For tests: both must agree. */
 int vl_renderer_setup_plain(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray_fx *ray);
 int vl_renderer_setup_quad(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray_fx *const ray[4]);
 /* The same for pixels x .. x + 7 as the eight-at-once set-up (AVX-512) makes them. */
