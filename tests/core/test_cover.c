@@ -8,20 +8,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include "vl_test.h"
+#include "core_check.h"
 #include "render_internal.h"
 
 #define W 61
 #define H 53
-
-static uint64_t render(vl_renderer *r, const vl_scene *s, float *out)
-{
-    uint64_t samples = 0;
-    CHECK(vl_renderer_prepare(r, s) == 0);
-    for (uint32_t t = 0; t < vl_renderer_tile_count(r); t++)
-        samples += vl_renderer_render_tile(r, t);
-    vl_renderer_read_float(r, out);
-    return samples;
-}
 
 static uint32_t lcg(uint32_t *state)
 {
@@ -32,20 +23,6 @@ static uint32_t lcg(uint32_t *state)
 static double uniform(uint32_t *state, double lo, double hi)
 {
     return lo + (hi - lo) * (double)lcg(state) / 16777216.0;
-}
-
-static int same_ray(const vl_ray_fx *a, const vl_ray_fx *b)
-{
-    int same = a->n == b->n && a->k0 == b->k0;
-    for (int e = 0; e < 2; e++) {
-        same &= a->end_len_q16[e] == b->end_len_q16[e];
-        for (int i = 0; i < 3; i++)
-            same &= a->end_pos_q32[e][i] == b->end_pos_q32[e][i];
-    }
-    for (int i = 0; i < 3; i++)
-        same &= a->pos_q32[i] == b->pos_q32[i] && a->step_q32[i] == b->step_q32[i] &&
-                a->run_r[i] == b->run_r[i];
-    return same;
 }
 
 /* Interior sample i of ray w lies in a visible brick. */
@@ -200,7 +177,7 @@ int main(void)
         s.render.algorithm = VL_RAYCAST;
         s.render.skip_empty = 0;
         s.render.simd = 0;
-        all += render(r, &s, base);
+        all += render_frame(r, &s, base);
         int lit = 0;
         for (size_t i = 0; i < W * H * 3; i++)
             lit += base[i] > 0.05f;
@@ -210,7 +187,7 @@ int main(void)
                 s.render.algorithm = alg ? VL_SHELLS : VL_RAYCAST;
                 s.render.skip_empty = 1;
                 s.render.simd = simd == 2 ? VL_SIMD_AVX2 : simd;
-                uint64_t n = render(r, &s, img);
+                uint64_t n = render_frame(r, &s, img);
                 if (!alg && !simd)
                     skipped += n;
                 if (memcmp(base, img, sizeof img)) {

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "vl_test.h"
+#include "core_check.h"
 #include "render_internal.h"
 
 static uint32_t seed = 12345;
@@ -12,20 +13,6 @@ static double uniform(double lo, double hi)
 {
     seed = seed * 1664525u + 1013904223u;
     return lo + (hi - lo) * (seed >> 8) / 16777216.0;
-}
-
-static int same_ray(const vl_ray_fx *a, const vl_ray_fx *b)
-{
-    int same = a->n == b->n && a->k0 == b->k0;
-    for (int e = 0; e < 2; e++) {
-        same &= a->end_len_q16[e] == b->end_len_q16[e];
-        for (int i = 0; i < 3; i++)
-            same &= a->end_pos_q32[e][i] == b->end_pos_q32[e][i];
-    }
-    for (int i = 0; i < 3; i++)
-        same &= a->pos_q32[i] == b->pos_q32[i] && a->step_q32[i] == b->step_q32[i] &&
-                a->run_r[i] == b->run_r[i];
-    return same;
 }
 
 /* Angles that put rays along the box's faces and edges, or nearly along an axis. */

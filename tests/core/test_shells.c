@@ -4,22 +4,13 @@
 #include <stdlib.h>
 #include <string.h>
 #include "vl_test.h"
+#include "core_check.h"
 #include "render.h"
 #include "raycast.h"
 #include "vl_alloc.h"
 
 #define W 53
 #define H 47
-
-static uint64_t render(vl_renderer *r, const vl_scene *s, float *out)
-{
-    uint64_t samples = 0;
-    CHECK(vl_renderer_prepare(r, s) == 0);
-    for (uint32_t t = 0; t < vl_renderer_tile_count(r); t++)
-        samples += vl_renderer_render_tile(r, t);
-    vl_renderer_read_float(r, out);
-    return samples;
-}
 
 /* A sparse volume: a few blobs in zeros, so that most bricks are empty and skipping
  * really skips. */
@@ -99,7 +90,7 @@ int main(void)
                 s.render.algorithm = VL_RAYCAST;
                 s.render.skip_empty = 0;
                 s.render.simd = 0;
-                render(r, &s, base);
+                render_frame(r, &s, base);
                 for (int alg = 0; alg < 2; alg++)
                     for (int skip = 0; skip < 2; skip++)
                         for (int simd = 0; simd < 3; simd++) { /* off, widest, avx2 */
@@ -108,7 +99,7 @@ int main(void)
                             s.render.algorithm = alg ? VL_SHELLS : VL_RAYCAST;
                             s.render.skip_empty = skip;
                             s.render.simd = simd == 2 ? VL_SIMD_AVX2 : simd;
-                            render(r, &s, img);
+                            render_frame(r, &s, img);
                             if (memcmp(base, img, sizeof img)) {
                                 fprintf(stderr, "differs: camera %d precision %d option %d "
                                         "shells %d skip %d simd %d\n",
@@ -141,10 +132,10 @@ int main(void)
                 for (int i = 0; i < 4; i++)
                     s.transfer.points[i].r = s.transfer.points[i].g = s.transfer.points[i].b =
                         0.1 + 0.3 * i;
-                render(r, &s, base);
+                render_frame(r, &s, base);
                 for (int i = 1; i < 4; i++)
                     s.transfer.points[i].b = 0.05 + 0.2 * i;
-                render(r, &s, img);
+                render_frame(r, &s, img);
                 for (size_t i = 0; i < W * H; i++)
                     if (base[3 * i] != img[3 * i] || base[3 * i + 1] != img[3 * i + 1] ||
                         base[3 * i + 2] != base[3 * i]) {
@@ -180,9 +171,9 @@ int main(void)
     s.render.algorithm = VL_RAYCAST;
     s.render.preintegrated = 0; /* pre-integrated segments never skip */
     s.render.skip_empty = 0;
-    uint64_t all = render(r, &s, base);
+    uint64_t all = render_frame(r, &s, base);
     s.render.skip_empty = 1;
-    uint64_t skipped = render(r, &s, img);
+    uint64_t skipped = render_frame(r, &s, img);
     CHECK(!memcmp(base, img, sizeof img));
     CHECK(lit_channels(base) > 100);
     /* and skipping does skip: most of this volume is empty */
@@ -208,8 +199,8 @@ int main(void)
         for (int prec = 0; prec < 3; prec++) { /* the partial segments' reads, q8 and q15 */
             s.camera.azimuth_deg = 25 + 40 * cam; /* both kinds of SIMD reads where there are z-pairs */
             s.render.precision = (vl_precision)prec;
-            render(r, &s, base);
-            render(ru, &s, img);
+            render_frame(r, &s, base);
+            render_frame(ru, &s, img);
             CHECK(!memcmp(base, img, sizeof img));
             CHECK(lit_channels(base) > 100);
         }
