@@ -1,5 +1,6 @@
 /* The renderer: per-frame preparation, per-pixel ray setup, tiles and their accumulators. */
 #include <math.h>
+#include <stdatomic.h>
 #include <string.h>
 #include "render.h"
 #include "camera.h"
@@ -52,6 +53,21 @@ struct vl_renderer {
     vl_cover_block *cover;
     uint32_t cover_w;           /* blocks from one row to the next (a multiple of 4) */
     int cover_on;
+    /* The cover's blocks are filled in band by band (a band: a row of tiles) by the
+     * threads that render the tiles (see compute_cover): the visible bricks' footprints
+     * found by vl_renderer_prepare, and per band the ones that reach it. */
+    int cover_by_band;
+    struct cover_frame_s {
+        double k_r[3], k_u[3], h_f[3], reach, slack, block;
+    } cover_frame;
+    struct cover_item_s {
+        double sx, sy, depth;    /* the brick's centre on the screen and in depth */
+        uint32_t i0, i1, j0, j1; /* the blocks its footprint touches */
+    } *cover_items;              /* one per brick at most */
+    uint32_t *cover_pairs;       /* the items band by band */
+    uint32_t *cover_first;       /* per band, its first pair; one more for the end */
+    atomic_int *cover_band;      /* per band: 0 to fill, 1 being filled, 2 filled */
+    size_t cover_pairs_cap, cover_bands_cap;
     uint32_t *visible_prefix;   /* running count of visible table entries */
     vl_ray_fx *rays;            /* shells: every pixel's ray, laid out like accum */
     vl_shell_pixel *shell_state;
@@ -99,11 +115,21 @@ int vl_renderer_create(vl_renderer **out, const vl_volume *vol, uint32_t max_wid
     r->brick_scratch = vl_calloc(bricks, 1);
     r->cover = vl_calloc((size_t)cover_stride(max_width) * ((max_height + COVER - 1) / COVER),
                          sizeof *r->cover);
+    r->cover_items = vl_calloc(bricks, sizeof *r->cover_items);
+    /* a footprint spans two bands at most when it is no taller than a tile; more falls
+     * back to filling the cover at once */
+    r->cover_pairs_cap = 2 * bricks;
+    r->cover_pairs = vl_calloc(r->cover_pairs_cap, sizeof *r->cover_pairs);
+    /* bands are whole blocks when the cover is filled by band, so one per block row at most */
+    r->cover_bands_cap = (max_height + COVER - 1) / COVER;
+    r->cover_first = vl_calloc(r->cover_bands_cap + 1, sizeof *r->cover_first);
+    r->cover_band = vl_calloc(r->cover_bands_cap, sizeof *r->cover_band);
     r->visible_prefix = vl_calloc(VL_TF_ENTRIES + 1, sizeof *r->visible_prefix);
     r->rays = vl_calloc(pixels, sizeof *r->rays);
     r->shell_state = vl_calloc(pixels, sizeof *r->shell_state);
     if (!r->accum || !r->tf || !r->preint || !r->preint_scratch || !r->brick_empty ||
         !r->brick_empty_prev || !r->brick_skip || !r->brick_scratch || !r->cover ||
+        !r->cover_items || !r->cover_pairs || !r->cover_first || !r->cover_band ||
         !r->visible_prefix || !r->rays || !r->shell_state) {
         vl_renderer_destroy(r);
         return VL_ERR_NOMEM;
@@ -123,6 +149,10 @@ void vl_renderer_destroy(vl_renderer *r)
     vl_free(r->rays);
     vl_free(r->visible_prefix);
     vl_free(r->cover);
+    vl_free(r->cover_items);
+    vl_free(r->cover_pairs);
+    vl_free(r->cover_first);
+    vl_free(r->cover_band);
     vl_free(r->brick_scratch);
     vl_free(r->brick_skip);
     vl_free(r->brick_empty_prev);
@@ -361,6 +391,74 @@ __attribute__((target("avx2"))) static void cover_brick_avx2(vl_cover_block *cov
 }
 #endif
 
+/* Item it's brick taken in by the blocks i0 .. i1, j0 .. j1 (within its footprint). */
+static void cover_apply(vl_renderer *r, const struct cover_item_s *it, uint32_t i0, uint32_t i1,
+                        uint32_t j0, uint32_t j1)
+{
+    const struct cover_frame_s *f = &r->cover_frame;
+    /* the screen offsets of block (i0, j0)'s centre from the brick's */
+    double du = ((i0 * COVER + 0.5 * (COVER - 1)) + 0.5 - 0.5 * r->rs.width) * r->cam.pixel - it->sx;
+    double dv = (0.5 * r->rs.height - (j0 * COVER + 0.5 * (COVER - 1)) - 0.5) * r->cam.pixel - it->sy;
+    cover_brick cb = {{0}, {0}, {0}, f->h_f, f->reach, it->depth, f->slack, i0, i1, j0, j1};
+    for (int a = 0; a < 3; a++) {
+        cb.g00[a] = -(du * f->k_r[a] + dv * f->k_u[a]);
+        cb.di[a] = -f->block * f->k_r[a];
+        cb.dj[a] = f->block * f->k_u[a]; /* rows run down, up runs up */
+    }
+#if VL_SETUP_AVX2
+    if (r->setup_avx2) {
+        cover_brick_avx2(r->cover, r->cover_w, &cb);
+        return;
+    }
+#endif
+    cover_brick_plain(r->cover, r->cover_w, &cb);
+}
+
+/* Block rows j0 .. j1 emptied, then taking in the items list[0 .. n - 1] (all of them,
+ * in order, without a list). */
+static void cover_rows(vl_renderer *r, const uint32_t *list, size_t n, uint32_t j0, uint32_t j1)
+{
+    for (size_t i = (size_t)j0 * r->cover_w; i < (size_t)(j1 + 1) * r->cover_w; i++) {
+        r->cover[i].t0 = HUGE_VALF;
+        r->cover[i].t1 = -HUGE_VALF;
+    }
+    for (size_t k = 0; k < n; k++) {
+        const struct cover_item_s *it = &r->cover_items[list ? list[k] : k];
+        uint32_t b0 = it->j0 > j0 ? it->j0 : j0, b1 = it->j1 < j1 ? it->j1 : j1;
+        if (b0 <= b1)
+            cover_apply(r, it, it->i0, it->i1, b0, b1);
+    }
+}
+
+/* Fills the band of tile row ty if no thread has taken it yet; 0 if one had. */
+static int cover_claim(vl_renderer *r, uint32_t ty)
+{
+    int expected = 0;
+    if (!atomic_compare_exchange_strong_explicit(&r->cover_band[ty], &expected, 1,
+                                                 memory_order_acquire, memory_order_relaxed))
+        return 0;
+    uint32_t per = r->tile / COVER, rows = (r->rs.height + COVER - 1) / COVER;
+    uint32_t j0 = ty * per, j1 = j0 + per - 1 < rows ? j0 + per - 1 : rows - 1;
+    cover_rows(r, r->cover_pairs + r->cover_first[ty], r->cover_first[ty + 1] - r->cover_first[ty],
+               j0, j1);
+    atomic_store_explicit(&r->cover_band[ty], 2, memory_order_release);
+    return 1;
+}
+
+/* Before a tile of tile row ty: its band filled (by this thread, or waited for), then the
+ * next band, if nobody has taken it, while the other threads render this one. */
+static void cover_bands(vl_renderer *r, uint32_t ty)
+{
+    if (!r->cover_by_band)
+        return;
+    if (atomic_load_explicit(&r->cover_band[ty], memory_order_acquire) != 2 && !cover_claim(r, ty))
+        while (atomic_load_explicit(&r->cover_band[ty], memory_order_acquire) != 2)
+            ; /* another thread is filling it: a sixteenth of a frame's cover, or so */
+    if (ty + 1 < r->tiles_y &&
+        atomic_load_explicit(&r->cover_band[ty + 1], memory_order_relaxed) == 0)
+        cover_claim(r, ty + 1);
+}
+
 /*
  * The cover of an orthographic view: a ray has a sample in brick B only if its pixel
  * centre lies in B's projection. A point of B lies within h_a |u_a| summed over the axes
@@ -375,6 +473,11 @@ __attribute__((target("avx2"))) static void cover_brick_avx2(vl_cover_block *cov
  * rounding of fixed-point positions, far smaller), if they can at all. Axes the rays
  * (nearly) run across are left out. Not worth it when most bricks are visible: then all
  * are.
+ *
+ * Here the footprints are found and listed per band of tiles; the bands' blocks are
+ * filled by the threads that render the tiles (cover_bands), a band ahead, so that most
+ * of the work runs in parallel. Where the tiles are not whole blocks, or the lists would
+ * not fit, they are filled here.
  */
 static void compute_cover(vl_renderer *r)
 {
@@ -383,36 +486,36 @@ static void compute_cover(vl_renderer *r)
     size_t n = (size_t)b.n[0] * b.n[1] * b.n[2], visible = 0;
     r->cover_w = cover_stride(r->rs.width);
     r->cover_on = 0;
+    r->cover_by_band = 0;
     if (r->cam.projection != VL_ORTHOGRAPHIC)
         return;
     for (size_t i = 0; i < n; i++)
         visible += r->brick_skip[i] == 0;
     if (visible * 2 > n)
         return;
-    for (size_t i = 0; i < (size_t)r->cover_w * ch; i++) {
-        r->cover[i].t0 = HUGE_VALF;
-        r->cover[i].t1 = -HUGE_VALF;
-    }
     const double *sp = vl_volume_spacing(r->vol);
-    double half = 0.5 * (double)(1u << VL_BRICK_SHIFT), ex = 0, ey = 0, reach = 0;
+    struct cover_frame_s *f = &r->cover_frame;
+    double half = 0.5 * (double)(1u << VL_BRICK_SHIFT), ex = 0, ey = 0;
+    f->reach = 0;
     for (int a = 0; a < 3; a++) {
         ex += half * sp[a] * fabs(r->cam.right[a]);
         ey += half * sp[a] * fabs(r->cam.up[a]);
-        reach += half * sp[a] * fabs(r->cam.forward[a]);
+        f->reach += half * sp[a] * fabs(r->cam.forward[a]);
     }
     ex = ex / r->cam.pixel + 1.0;
     ey = ey / r->cam.pixel + 1.0;
     /* g_a per unit of du and dv, and h_a / |f_a| with the spread over a block */
-    double k_r[3], k_u[3], h_f[3], span = 0.5 * (COVER - 1) * r->cam.pixel;
+    double span = 0.5 * (COVER - 1) * r->cam.pixel;
     for (int a = 0; a < 3; a++) {
-        double f = r->cam.forward[a];
-        int across = fabs(f) < 1e-6;
-        k_r[a] = across ? 0 : r->cam.right[a] / f;
-        k_u[a] = across ? 0 : r->cam.up[a] / f;
-        h_f[a] = across ? HUGE_VAL
-                        : half * sp[a] / fabs(f) + (fabs(k_r[a]) + fabs(k_u[a])) * span;
+        double fa = r->cam.forward[a];
+        int across = fabs(fa) < 1e-6;
+        f->k_r[a] = across ? 0 : r->cam.right[a] / fa;
+        f->k_u[a] = across ? 0 : r->cam.up[a] / fa;
+        f->h_f[a] = across ? HUGE_VAL
+                           : half * sp[a] / fabs(fa) + (fabs(f->k_r[a]) + fabs(f->k_u[a])) * span;
     }
-    double slack = r->cam.vox_len, block = COVER * r->cam.pixel;
+    f->slack = r->cam.vox_len;
+    f->block = COVER * r->cam.pixel;
     /* A brick's centre is padded index 8i + 4 on each axis, physical (u - 0.5) * spacing:
      * its place on the screen and in depth is brick 0's plus i times a step per axis. */
     double base[3] = {0, 0, 0}, step[3][3];
@@ -426,6 +529,7 @@ static void compute_cover(vl_renderer *r)
         step[a][2] = d * r->cam.forward[a];
     }
     double inv_pixel = 1.0 / r->cam.pixel;
+    size_t items = 0;
     for (uint32_t z = 0; z < b.n[2]; z++)
         for (uint32_t y = 0; y < b.n[1]; y++)
             for (uint32_t x = 0; x < b.n[0]; x++) {
@@ -440,28 +544,43 @@ static void compute_cover(vl_renderer *r)
                 double y0 = floor_fast((py - ey) / COVER), y1 = floor_fast((py + ey) / COVER);
                 if (x1 < 0 || y1 < 0 || x0 >= cw || y0 >= ch)
                     continue;
-                uint32_t bx0 = x0 < 0 ? 0 : (uint32_t)x0, by0 = y0 < 0 ? 0 : (uint32_t)y0;
-                uint32_t bx1 = x1 >= cw ? cw - 1 : (uint32_t)x1, by1 = y1 >= ch ? ch - 1 : (uint32_t)y1;
-                /* the screen offsets of block (bx0, by0)'s centre from the brick's */
-                double du = ((bx0 * COVER + 0.5 * (COVER - 1)) + 0.5 - 0.5 * r->rs.width) *
-                                r->cam.pixel - sx;
-                double dv = (0.5 * r->rs.height - (by0 * COVER + 0.5 * (COVER - 1)) - 0.5) *
-                                r->cam.pixel - sy;
-                cover_brick cb = {{0}, {0}, {0}, h_f, reach, depth, slack, bx0, bx1, by0, by1};
-                for (int a = 0; a < 3; a++) {
-                    cb.g00[a] = -(du * k_r[a] + dv * k_u[a]);
-                    cb.di[a] = -block * k_r[a];
-                    cb.dj[a] = block * k_u[a]; /* rows run down, up runs up */
-                }
-#if VL_SETUP_AVX2
-                if (r->setup_avx2) {
-                    cover_brick_avx2(r->cover, r->cover_w, &cb);
-                    continue;
-                }
-#endif
-                cover_brick_plain(r->cover, r->cover_w, &cb);
+                struct cover_item_s *it = &r->cover_items[items++];
+                it->sx = sx, it->sy = sy, it->depth = depth;
+                it->i0 = x0 < 0 ? 0 : (uint32_t)x0, it->j0 = y0 < 0 ? 0 : (uint32_t)y0;
+                it->i1 = x1 >= cw ? cw - 1 : (uint32_t)x1, it->j1 = y1 >= ch ? ch - 1 : (uint32_t)y1;
             }
     r->cover_on = 1;
+    /* each band's list: counted, then filled */
+    uint32_t per = r->tile / COVER, bands = r->tiles_y;
+    size_t pairs = 0;
+    int by_band = r->tile % COVER == 0 && bands <= r->cover_bands_cap;
+    if (by_band) {
+        memset(r->cover_first, 0, (bands + 1) * sizeof *r->cover_first);
+        for (size_t k = 0; k < items; k++) {
+            const struct cover_item_s *it = &r->cover_items[k];
+            for (uint32_t t = it->j0 / per; t <= it->j1 / per; t++)
+                r->cover_first[t + 1]++;
+            pairs += it->j1 / per - it->j0 / per + 1;
+        }
+    }
+    if (!by_band || pairs > r->cover_pairs_cap) {
+        cover_rows(r, NULL, items, 0, ch - 1);
+        return;
+    }
+    for (uint32_t t = 0; t < bands; t++)
+        r->cover_first[t + 1] += r->cover_first[t];
+    for (size_t k = 0; k < items; k++) {
+        const struct cover_item_s *it = &r->cover_items[k];
+        for (uint32_t t = it->j0 / per; t <= it->j1 / per; t++)
+            r->cover_pairs[r->cover_first[t]++] = (uint32_t)k;
+    }
+    /* the fill moved each band's start to the next one's: back by one band */
+    for (uint32_t t = bands; t > 0; t--)
+        r->cover_first[t] = r->cover_first[t - 1];
+    r->cover_first[0] = 0;
+    for (uint32_t t = 0; t < bands; t++)
+        atomic_store_explicit(&r->cover_band[t], 0, memory_order_relaxed);
+    r->cover_by_band = 1;
 }
 
 /* Whether pixel (x, y)'s ray may see anything at all. */
@@ -1113,6 +1232,7 @@ static uint64_t render_tile_shells(vl_renderer *r, const vl_area *a)
 uint64_t vl_renderer_render_tile(vl_renderer *r, uint32_t tile)
 {
     vl_area a = vl_renderer_tile_area(r, tile);
+    cover_bands(r, tile / r->tiles_x);
     if (r->shells)
         return render_tile_shells(r, &a);
     vl_accum *acc = tile_accum(r, &a), *held_acc[VL_GROUP];
@@ -1169,6 +1289,12 @@ int vl_renderer_setup_whole(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray
 int vl_renderer_covered(const vl_renderer *r, uint32_t x, uint32_t y)
 {
     return covered(r, x, y);
+}
+
+void vl_renderer_cover_tiles(vl_renderer *r)
+{
+    for (uint32_t ty = 0; ty < r->tiles_y; ty++)
+        cover_bands(r, ty);
 }
 
 int vl_renderer_brick_visible(const vl_renderer *r, const int64_t p_q32[3])

@@ -23,6 +23,9 @@ int vl_renderer_setup_eight(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray
  * sample cut must lie in an invisible brick. */
 int vl_renderer_setup_whole(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray_fx *ray);
 int vl_renderer_covered(const vl_renderer *r, uint32_t x, uint32_t y);
+/* Fills every tile's part of the cover, as rendering the tiles would (before the two
+ * above and the set-ups are asked about a prepared frame's rays). */
+void vl_renderer_cover_tiles(vl_renderer *r);
 int vl_renderer_brick_visible(const vl_renderer *r, const int64_t p_q32[3]);
 
 #endif

@@ -223,7 +223,9 @@ int main(void)
         s.render.jitter = view % 2;
         s.render.skip_empty = 1;
         s.render.simd = view / 2 % 2; /* the cover built one block or four at a time */
+        s.render.tile = view % 5 == 4 ? 10 : 16; /* tiles of whole cover blocks, or not */
         CHECK(vl_renderer_prepare(r, &s) == 0);
+        vl_renderer_cover_tiles(r);
         cut += check_cuts(r, W, H, &kept, &quads);
     }
     printf("cuts checked: %llu samples cut, %llu kept; %ld set-ups of four or eight pixels compared\n",

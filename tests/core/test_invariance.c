@@ -1,4 +1,6 @@
-/* The same scene gives the same bytes for every tile size, tile order and thread count. */
+/* The same scene gives the same bytes for every tile size, tile order and thread count:
+ * a dense volume in perspective, and a sparse one seen orthographically, whose cover the
+ * threads fill band by band as they render. */
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
@@ -90,6 +92,34 @@ int main(void)
     for (size_t i = 0; i < (size_t)W * H * 3; i++)
         lit += base_f[i] > 0.05f;
     CHECK(lit > W * H / 4);
+
+    /* sparse: a few balls in zeros, most bricks empty, so the view has a cover */
+    for (uint32_t z = 0, i = 0; z < 27; z++)
+        for (uint32_t y = 0; y < 21; y++)
+            for (uint32_t x = 0; x < 33; x++, i++) {
+                int dx = (int)x - 8, dy = (int)y - 10, dz = (int)z - 7;
+                int ex = (int)x - 25, ey = (int)y - 6, ez = (int)z - 19;
+                int d2 = dx * dx + dy * dy + dz * dz, e2 = ex * ex + ey * ey + ez * ez;
+                data[i] = (uint16_t)(d2 < 20 ? 4000 - 150 * d2 : e2 < 12 ? 2500 + 40 * (int)(i % 7) : 0);
+            }
+    vl_volume_put_all(v, data, VL_U16);
+    s.camera.projection = VL_ORTHOGRAPHIC;
+    s.render.tile = 32;
+    render(r, &s, 1, 0, VL_RGB888, base, base_f);
+    int lit_sparse = 0;
+    for (size_t i = 0; i < (size_t)W * H * 3; i++)
+        lit_sparse += base_f[i] > 0.05f;
+    CHECK(lit_sparse > 300);
+    const uint32_t sparse_tiles[] = {4, 8, 10, 20, 32, 64};
+    for (int rep = 0; rep < 3; rep++) /* threads race differently each time */
+        for (size_t t = 0; t < 6; t++)
+            for (int threads = 1; threads <= 4; threads++) {
+                s.render.tile = sparse_tiles[t];
+                render(r, &s, threads, threads == 4 && rep == 0, VL_RGB888, img, img_f);
+                CHECK(memcmp(base, img, (size_t)W * H * 3) == 0);
+                CHECK(memcmp(base_f, img_f, sizeof img_f) == 0);
+            }
+
     vl_renderer_destroy(r);
     vl_volume_destroy(v);
     free(data);
