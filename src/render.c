@@ -53,12 +53,13 @@ struct vl_renderer {
     vl_cover_block *cover;
     uint32_t cover_w;           /* blocks from one row to the next (a multiple of 4) */
     int cover_on;
-    /* The cover's blocks are filled in band by band (a band: a row of tiles) by the
-     * threads that render the tiles (see compute_cover): the visible bricks' footprints
-     * found by vl_renderer_prepare, and per band the ones that reach it. */
+    /* The cover's blocks are filled band by band (a band: a row of tiles) by the threads
+     * that render the tiles (see compute_cover): the visible bricks' footprints found by
+     * vl_renderer_prepare, and per band the ones that reach it. */
     int cover_by_band;
     struct cover_frame_s {
         double k_r[3], k_u[3], h_f[3], reach, slack, block;
+        double di[3], dj[3];     /* g_a's change from block to block along a row, a column */
     } cover_frame;
     struct cover_item_s {
         double sx, sy, depth;    /* the brick's centre on the screen and in depth */
@@ -314,8 +315,8 @@ static void mark_empty_bricks(vl_renderer *r, vl_compositor m, int enabled)
  * depths h_a (with the spread), the brick's reach and depth, and the blocks i0 .. i1,
  * j0 .. j1 its footprint touches. */
 typedef struct {
-    double g00[3], di[3], dj[3];
-    const double *h_f;
+    double g00[3];
+    const double *di, *dj, *h_f;
     double reach, depth, slack;
     uint32_t i0, i1, j0, j1;
 } cover_brick;
@@ -399,12 +400,9 @@ static void cover_apply(vl_renderer *r, const struct cover_item_s *it, uint32_t 
     /* the screen offsets of block (i0, j0)'s centre from the brick's */
     double du = ((i0 * COVER + 0.5 * (COVER - 1)) + 0.5 - 0.5 * r->rs.width) * r->cam.pixel - it->sx;
     double dv = (0.5 * r->rs.height - (j0 * COVER + 0.5 * (COVER - 1)) - 0.5) * r->cam.pixel - it->sy;
-    cover_brick cb = {{0}, {0}, {0}, f->h_f, f->reach, it->depth, f->slack, i0, i1, j0, j1};
-    for (int a = 0; a < 3; a++) {
+    cover_brick cb = {{0}, f->di, f->dj, f->h_f, f->reach, it->depth, f->slack, i0, i1, j0, j1};
+    for (int a = 0; a < 3; a++)
         cb.g00[a] = -(du * f->k_r[a] + dv * f->k_u[a]);
-        cb.di[a] = -f->block * f->k_r[a];
-        cb.dj[a] = f->block * f->k_u[a]; /* rows run down, up runs up */
-    }
 #if VL_SETUP_AVX2
     if (r->setup_avx2) {
         cover_brick_avx2(r->cover, r->cover_w, &cb);
@@ -516,6 +514,10 @@ static void compute_cover(vl_renderer *r)
     }
     f->slack = r->cam.vox_len;
     f->block = COVER * r->cam.pixel;
+    for (int a = 0; a < 3; a++) {
+        f->di[a] = -f->block * f->k_r[a];
+        f->dj[a] = f->block * f->k_u[a]; /* rows run down, up runs up */
+    }
     /* A brick's centre is padded index 8i + 4 on each axis, physical (u - 0.5) * spacing:
      * its place on the screen and in depth is brick 0's plus i times a step per axis. */
     double base[3] = {0, 0, 0}, step[3][3];
@@ -552,23 +554,19 @@ static void compute_cover(vl_renderer *r)
     r->cover_on = 1;
     /* each band's list: counted, then filled */
     uint32_t per = r->tile / COVER, bands = r->tiles_y;
-    size_t pairs = 0;
     int by_band = r->tile % COVER == 0 && bands <= r->cover_bands_cap;
     if (by_band) {
         memset(r->cover_first, 0, (bands + 1) * sizeof *r->cover_first);
-        for (size_t k = 0; k < items; k++) {
-            const struct cover_item_s *it = &r->cover_items[k];
-            for (uint32_t t = it->j0 / per; t <= it->j1 / per; t++)
+        for (size_t k = 0; k < items; k++)
+            for (uint32_t t = r->cover_items[k].j0 / per; t <= r->cover_items[k].j1 / per; t++)
                 r->cover_first[t + 1]++;
-            pairs += it->j1 / per - it->j0 / per + 1;
-        }
+        for (uint32_t t = 0; t < bands; t++)
+            r->cover_first[t + 1] += r->cover_first[t];
     }
-    if (!by_band || pairs > r->cover_pairs_cap) {
+    if (!by_band || r->cover_first[bands] > r->cover_pairs_cap) {
         cover_rows(r, NULL, items, 0, ch - 1);
         return;
     }
-    for (uint32_t t = 0; t < bands; t++)
-        r->cover_first[t + 1] += r->cover_first[t];
     for (size_t k = 0; k < items; k++) {
         const struct cover_item_s *it = &r->cover_items[k];
         for (uint32_t t = it->j0 / per; t <= it->j1 / per; t++)
@@ -1166,18 +1164,19 @@ static void background_pixel(const vl_renderer *r, vl_accum *acc)
     acc->t_q30 = VL_ONE_Q30;
 }
 
-#define NO_QUAD 16u
+/* Above every mask of eight lanes' hits (16 is one: lane 4 alone). */
+#define NO_LANES 0x100u
 
 /* Pixels x .. x + 7 (or x + 3) of row y in tile a set up at once where they can be (see
  * setup8_avx512, setup4_avx2): a bit per pixel that casts a ray (covered, and hitting
- * the box), *lanes of them; or NO_QUAD where they are to be set up one by one. ray has
+ * the box), *lanes of them; or NO_LANES where they are to be set up one by one. ray has
  * room for eight. */
 static unsigned lanes_setup(const vl_renderer *r, const vl_area *a, uint32_t x, uint32_t y,
                             vl_ray_fx *const ray[8], unsigned *lanes)
 {
 #if VL_SETUP_AVX2
     if (!r->setup4 || x + 4 > a->width)
-        return NO_QUAD;
+        return NO_LANES;
     *lanes = r->setup8 && x + 8 <= a->width ? 8 : 4;
     unsigned cover = 0;
     if ((a->x + x) % COVER == 0 && *lanes % COVER == 0) { /* a block at a time */
@@ -1193,7 +1192,7 @@ static unsigned lanes_setup(const vl_renderer *r, const vl_area *a, uint32_t x, 
                                 : setup4_avx2(r, a->x + x, a->y + y, ray));
 #else
     (void)r, (void)a, (void)x, (void)y, (void)ray, (void)lanes;
-    return NO_QUAD;
+    return NO_LANES;
 #endif
 }
 
@@ -1207,7 +1206,7 @@ static vl_ray_fx *tile_rays(vl_renderer *r, const vl_area *a, const vl_accum *ac
             for (uint32_t l = 0; l < 8; l++)
                 run[l] = &rays[i + (x + l < a->width ? l : 0)];
             unsigned lanes, hits = lanes_setup(r, a, x, y, run, &lanes);
-            if (hits != NO_QUAD) {
+            if (hits != NO_LANES) {
                 for (unsigned l = 0; l < lanes; l++)
                     if (!(hits >> l & 1))
                         no_ray(&rays[i + l]);
@@ -1252,7 +1251,7 @@ uint64_t vl_renderer_render_tile(vl_renderer *r, uint32_t tile)
                     free_slot[n++] = &slot[i];
             }
             unsigned lanes, hits = lanes_setup(r, &a, x, y, free_slot, &lanes);
-            if (hits == NO_QUAD) {
+            if (hits == NO_LANES) {
                 hits = covered(r, a.x + x, a.y + y) && setup_ray(r, a.x + x, a.y + y, free_slot[0]);
                 lanes = 1;
             }
