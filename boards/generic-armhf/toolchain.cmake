@@ -1,10 +1,7 @@
-# Cross build for 32-bit ARM boards (Cortex-A7 class, VFPv4 + NEON) with gcc-arm-linux-gnueabihf.
-set(CMAKE_SYSTEM_NAME Linux)
-set(CMAKE_SYSTEM_PROCESSOR armv7l)
-set(CMAKE_C_COMPILER arm-linux-gnueabihf-gcc)
-set(CMAKE_C_FLAGS_INIT "-mcpu=cortex-a7 -mfpu=neon-vfpv4 -mfloat-abi=hard")
-set(CMAKE_FIND_ROOT_PATH /usr/arm-linux-gnueabihf)
-set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
-set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
-set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE ONLY)
-set(CMAKE_CROSSCOMPILING_EMULATOR qemu-arm;-L;/usr/arm-linux-gnueabihf)
+# 32-bit ARM boards of the Cortex-A7 class (VFPv4 + NEON, hard float) with Debian's armhf
+# multiarch libraries; for the Cortex-A8 of the BeagleBone Black use boards/beaglebone-black.
+set(VL_BOARD_TRIPLET arm-linux-gnueabihf)
+set(VL_BOARD_PROCESSOR armv7l)
+set(VL_BOARD_CFLAGS "-mcpu=cortex-a7 -mfpu=neon-vfpv4 -mfloat-abi=hard")
+set(VL_BOARD_QEMU qemu-arm;-cpu;cortex-a7)
+include(${CMAKE_CURRENT_LIST_DIR}/../debian-multiarch.cmake)

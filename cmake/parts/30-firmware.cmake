@@ -65,4 +65,7 @@ foreach(src ${VL_STREAM_TESTS})
     ENVIRONMENT "VL_HEADSQ_SLICES_DIR=${VL_HEADSQ_SLICES_DIR};VL_SHARED_VOLUMES_DIR=${VL_SHARED_VOLUMES_DIR};VL_TEST_TMP=${CMAKE_BINARY_DIR}/stream-tmp")
 endforeach()
 
-include(${CMAKE_SOURCE_DIR}/tests/devices/devices.cmake)
+# The device VM boots Debian's x86-64 kernel with the host's programs: not in cross builds.
+if(NOT CMAKE_CROSSCOMPILING)
+  include(${CMAKE_SOURCE_DIR}/tests/devices/devices.cmake)
+endif()
