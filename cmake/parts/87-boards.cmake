@@ -1,0 +1,17 @@
+# The shipped board files (boards/<board>/board.conf, docs/boards.md): their [knobs]
+# section parses with both encoders, and the mapping it ships does something on the
+# bundled head (tests/boards/board_knobs.sh: every dial moves its parameter, the camera dial
+# turns the head, the buttons reach presets that exist).
+set(VL_BOARDS rpi-zero2w rpi4 beaglebone-black x86-sim)
+if(TARGET voxlum AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  foreach(board ${VL_BOARDS})
+    add_test(NAME boards.${board}.conf
+             COMMAND voxlum knobs --list --config ${CMAKE_SOURCE_DIR}/boards/${board}/board.conf)
+    set_tests_properties(boards.${board}.conf PROPERTIES LABELS boards
+      PASS_REGULAR_EXPRESSION "encoder 0: chip gpiochip[0-9] lines A=[0-9]+ B=[0-9]+ button=[0-9]+ full-step knob=1\nencoder 1: chip gpiochip[0-9] lines A=[0-9]+ B=[0-9]+ button=[0-9]+ full-step knob=2")
+    add_test(NAME boards.${board}.knobs
+             COMMAND sh ${CMAKE_SOURCE_DIR}/tests/boards/board_knobs.sh $<TARGET_FILE:voxlum>
+                     ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/boards-tmp/${board} ${board})
+    set_tests_properties(boards.${board}.knobs PROPERTIES LABELS "boards;kiosk" TIMEOUT 900)
+  endforeach()
+endif()
