@@ -152,12 +152,10 @@ static size_t read_series_slice(vl_file_source *fs, uint32_t z)
 {
     char path[VL_PATH_MAX + 32];
     snprintf(path, sizeof path, fs->pattern, fs->first + (int)z);
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        vl_fail(&fs->last, VL_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    FILE *f;
+    if (vl_io_open_regular(path, "slice file", &f, NULL, &fs->last) < 0)
         return 0;
-    }
-    size_t n = fread(fs->buf, 1, fs->slice_bytes, f);
+    size_t n = vl_io_fread(fs->buf, 1, fs->slice_bytes, f);
     int extra = fgetc(f) != EOF;
     fclose(f);
     if (n != fs->slice_bytes || extra) {

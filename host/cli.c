@@ -1,4 +1,5 @@
 /* Shared pieces of the subcommands: scene and volume loading, threaded frames, timing. */
+#include <errno.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
@@ -125,35 +126,19 @@ uint64_t vl_cli_render_frame(vl_renderer *r, uint32_t threads)
     return atomic_load(&job.samples);
 }
 
-/* The whole file, NUL-terminated (len excludes the NUL), up to 32 MiB. 0 or -1. */
+/* The whole file, NUL-terminated (len excludes the NUL), up to 32 MiB. 0 or -1. A FIFO
+ * or a device is refused before it can block (errno EINVAL). */
 int vl_cli_read_file(const char *path, char **out, size_t *len)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return -1;
-    size_t cap = 4096, n = 0;
-    char *buf = malloc(cap + 1);
-    while (buf) {
-        n += fread(buf + n, 1, cap - n, f);
-        if (n < cap)
-            break;
-        char *nb = cap < (1u << 24) ? realloc(buf, cap * 2 + 1) : NULL;
-        if (!nb) {
-            free(buf);
-            buf = NULL;
-            break;
-        }
-        buf = nb;
-        cap *= 2;
-    }
-    int bad = ferror(f) || !buf;
-    fclose(f);
-    if (bad) {
-        free(buf);
-        return -1;
-    }
-    buf[n] = 0;
-    *out = buf;
-    *len = n;
-    return 0;
+    vl_err err;
+    int rc = vl_cli_load_text(path, "file", out, len, &err);
+    if (rc == VL_ERR_IO && errno == 0)
+        errno = EINVAL;
+    return rc ? -1 : 0;
+}
+
+int vl_cli_load_text(const char *path, const char *what, char **out, size_t *len, vl_err *err)
+{
+    errno = 0;
+    return vl_io_read_all(path, what, (size_t)32 << 20, out, len, err);
 }

@@ -32,6 +32,9 @@ double vl_cli_now_ms(void);
 
 /* The whole file, NUL-terminated (len excludes the NUL); free() it. 0 or -1. */
 int vl_cli_read_file(const char *path, char **out, size_t *len);
+/* The same with the reason in err (a FIFO, a device, too large, unreadable): `what` names
+ * the file's role in the message. */
+int vl_cli_load_text(const char *path, const char *what, char **out, size_t *len, vl_err *err);
 
 /* Every subcommand: argv[0] is the subcommand's name. */
 typedef int (*vl_cmd_fn)(int argc, char **argv);

@@ -288,8 +288,9 @@ int vl_cmd_knobs(int argc, char **argv)
         } else if (!strcmp(a, "--config")) {
             char *text;
             size_t len;
-            if (vl_cli_read_file(v, &text, &len)) {
-                fprintf(stderr, "voxlum knobs: %s: cannot read\n", v);
+            vl_err why;
+            if (vl_cli_load_text(v, "knobs file", &text, &len, &why)) {
+                fprintf(stderr, "voxlum knobs: %s\n", why.msg);
                 return 1;
             }
             int rc = vl_knob_config_parse(&cfg, text, len, v, err, sizeof err);
@@ -336,8 +337,9 @@ int vl_cmd_knobs(int argc, char **argv)
             char *text;
             size_t len;
             o.scene_path = argv[++i];
-            if (vl_cli_read_file(o.scene_path, &text, &len)) {
-                fprintf(stderr, "voxlum knobs: %s: cannot read\n", o.scene_path);
+            vl_err why;
+            if (vl_cli_load_text(o.scene_path, "scene", &text, &len, &why)) {
+                fprintf(stderr, "voxlum knobs: %s\n", why.msg);
                 return 1;
             }
             int rc = vl_knob_config_parse(&cfg, text, len, o.scene_path, err, sizeof err);

@@ -362,13 +362,14 @@ int vl_image_decode(const void *buf, size_t len, const char *name, vl_image *out
     return vl_fail(err, VL_ERR_FORMAT, "%s: bad magic (not PNG, PGM P5, PPM P6 or PFM)", name);
 }
 
-/* Reads a whole file; no seeking, so pipes work too. */
+/* Reads a whole regular file (a FIFO is refused: it could block for ever). */
 static int read_file(const char *path, uint8_t **buf, size_t *len, vl_err *err)
 {
     const uint64_t limit = VL_IMAGE_MAX_FILE_BYTES + 1;  /* one more byte shows "too large" */
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return vl_fail(err, VL_ERR_IO, "%s: %s", path, strerror(errno));
+    FILE *f;
+    int open_rc = vl_io_open_regular(path, "image", &f, NULL, err);
+    if (open_rc < 0)
+        return open_rc;
     uint8_t *p = NULL;
     size_t n = 0, cap = 0;
     int rc = 0;
@@ -389,7 +390,7 @@ static int read_file(const char *path, uint8_t **buf, size_t *len, vl_err *err)
             p = np;
             cap = (size_t)want;
         }
-        size_t got = fread(p + n, 1, cap - n, f);
+        size_t got = vl_io_fread(p + n, 1, cap - n, f);
         n += got;
         if (got == 0)
             break;

@@ -737,7 +737,7 @@ static int nrrd_read_raw(nrrd_header *h, const nrrd_source *src, size_t want, nr
         return vl_fail(h->err, VL_ERR_IO, "%s: cannot seek: %s", src->name, strerror(errno));
     if (nrrd_sink_reserve(s, want) < 0)
         return vl_fail(h->err, VL_ERR_NOMEM, "%s: out of memory for %zu bytes", src->name, want);
-    if (fread(s->buf + s->len, 1, want, src->f) != want)
+    if (vl_io_fread(s->buf + s->len, 1, want, src->f) != want)
         return vl_fail(h->err, VL_ERR_IO, "%s: read failed", src->name);
     s->len += want;
     return VL_OK;
@@ -759,7 +759,7 @@ static int nrrd_gz_fill(nrrd_gunzip *g, const nrrd_source *src, vl_err *err)
 {
     if (g->zs.avail_in > 0 || g->in_eof)
         return VL_OK;
-    size_t n = fread(g->in, 1, sizeof g->in, src->f);
+    size_t n = vl_io_fread(g->in, 1, sizeof g->in, src->f);
     if (n == 0 && ferror(src->f))
         return vl_fail(err, VL_ERR_IO, "%s: read failed", src->name);
     g->in_eof = (n == 0);
@@ -960,23 +960,19 @@ static int nrrd_data_path(nrrd_header *h, size_t index, char *out, size_t len)
 
 static int nrrd_read_file(nrrd_header *h, const char *path, size_t want, nrrd_sink *s)
 {
-    struct stat st;
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return vl_fail(h->err, VL_ERR_IO, "%s: data file %s: %s", h->name, path, strerror(errno));
-    int rc = VL_OK;
-    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
-        rc = vl_fail(h->err, VL_ERR_IO, "%s: data file %s is not a regular file", h->name, path);
-        goto close_file;
-    }
-    nrrd_source src = {f, path, (uint64_t)st.st_size};
+    FILE *f;
+    uint64_t size;
+    vl_err why;
+    int rc = vl_io_open_regular(path, "data file", &f, &size, &why);
+    if (rc < 0)
+        return vl_fail(h->err, rc, "%s: %s", h->name, why.msg);
+    nrrd_source src = {f, path, size};
     rc = nrrd_read_source(h, &src, want, s);
     if (rc < 0) { /* the data file's problem, said on behalf of the header that names it */
         char msg[sizeof h->err->msg];
         memcpy(msg, h->err->msg, sizeof msg);
         vl_fail(h->err, rc, "%s: %.*s", h->name, (int)(sizeof msg - strlen(h->name) - 3), msg);
     }
-close_file:
     fclose(f);
     return rc;
 }
@@ -1074,16 +1070,13 @@ static int nrrd_load_stream(const char *name, FILE *f, uint64_t size, int allow_
 
 int vl_nrrd_load(const char *path, vl_raw_volume *out, vl_err *err)
 {
-    struct stat st;
+    FILE *f;
+    uint64_t size;
     memset(out, 0, sizeof *out);
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return vl_fail(err, VL_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
-    int rc;
-    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode))
-        rc = vl_fail(err, VL_ERR_IO, "%s: not a regular file", path);
-    else
-        rc = nrrd_load_stream(path, f, (uint64_t)st.st_size, 1, out, err);
+    int rc = vl_io_open_regular(path, "NRRD file", &f, &size, err);
+    if (rc < 0)
+        return rc;
+    rc = nrrd_load_stream(path, f, size, 1, out, err);
     fclose(f);
     return rc;
 }

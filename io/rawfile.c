@@ -3,7 +3,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 #include "vl_error.h"
 #include "vl_volume.h"
 
@@ -12,12 +11,10 @@
 static int vl_rawfile_check_size(const char *path, FILE *f, uint64_t byte_skip, uint64_t bytes,
                                  vl_err *err)
 {
-    struct stat st;
-    if (fstat(fileno(f), &st) != 0)
-        return vl_fail(err, VL_ERR_IO, "%s: cannot stat: %s", path, strerror(errno));
-    if (!S_ISREG(st.st_mode))
-        return vl_fail(err, VL_ERR_IO, "%s: not a regular file", path);
-    uint64_t size = (uint64_t)st.st_size;
+    off_t end = fseeko(f, 0, SEEK_END) == 0 ? ftello(f) : -1;
+    if (end < 0)
+        return vl_fail(err, VL_ERR_IO, "%s: cannot seek: %s", path, strerror(errno));
+    uint64_t size = (uint64_t)end;
     if (size < byte_skip)
         return vl_fail(err, VL_ERR_FORMAT,
                        "%s: truncated: byte skip %llu is past the end of the file (%llu bytes)",
@@ -42,7 +39,7 @@ static int vl_rawfile_read(const char *path, FILE *f, uint64_t byte_skip, vl_raw
     out->data = malloc(bytes);
     if (!out->data)
         return vl_fail(err, VL_ERR_NOMEM, "%s: out of memory for %zu bytes", path, bytes);
-    if (fread(out->data, 1, bytes, f) != bytes)
+    if (vl_io_fread(out->data, 1, bytes, f) != bytes)
         return vl_fail(err, VL_ERR_IO, "%s: read failed", path);
     return VL_OK;
 }
@@ -60,9 +57,10 @@ int vl_rawfile_load(const char *path, const uint32_t dims[3], vl_sample_type typ
         if (!(spacing[a] > 0) || spacing[a] > 1e300)
             return vl_fail(err, VL_ERR_ARG, "%s: spacing %g on axis %d must be positive",
                            path, spacing[a], a);
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return vl_fail(err, VL_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    FILE *f;
+    rc = vl_io_open_regular(path, "raw volume", &f, NULL, err);
+    if (rc < 0)
+        return rc;
     rc = vl_rawfile_check_size(path, f, byte_skip, bytes, err);
     if (rc < 0)
         goto close_file;

@@ -858,15 +858,15 @@ int vl_scene_load(const char *path, vl_scene *out, vl_err *err)
 
     if (!path || !out)
         return vl_fail(err, VL_ERR_ARG, "no scene file given");
-    f = fopen(path, "rb");
-    if (!f)
-        return vl_fail(err, VL_ERR_IO, "%s: %s", path, strerror(errno));
+    rc = vl_io_open_regular(path, "scene", &f, NULL, err);
+    if (rc < 0)
+        return rc;
     text = malloc(SCENE_FILE_MAX + 1);
     if (!text) {
         rc = vl_fail(err, VL_ERR_NOMEM, "%s: out of memory", path);
         goto close_file;
     }
-    len = fread(text, 1, SCENE_FILE_MAX + 1, f);
+    len = vl_io_fread(text, 1, SCENE_FILE_MAX + 1, f);
     if (ferror(f)) {
         rc = vl_fail(err, VL_ERR_IO, "%s: read error", path);
         goto free_text;

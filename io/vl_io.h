@@ -4,6 +4,7 @@
 
 #include <stdint.h>
 #include <stddef.h>
+#include <stdio.h>
 #include "vl_types.h"
 #include "scene.h"
 
@@ -15,6 +16,22 @@ typedef struct {
 /* Fills err->msg (printf-style) and returns code, so callers can `return vl_fail(...)`. */
 int vl_fail(vl_err *err, int code, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
+
+/* Every file the program reads goes through these (io/open.c): the file is opened
+ * non-blocking and checked with fstat before anything is read, so a FIFO, a device or a
+ * folder named by mistake is refused with a message instead of hanging. `what` names the
+ * role in messages ("volume", "scene", "data file"). *size may be NULL. */
+int vl_io_open_regular(const char *path, const char *what, FILE **out, uint64_t *size,
+                       vl_err *err);
+/* The same for a character device (V4L2, hidraw, fbdev): open(flags | O_NONBLOCK). */
+int vl_io_open_char_device(const char *path, const char *what, int flags, int *out,
+                           vl_err *err);
+/* A regular file of at most max_bytes, whole and NUL-terminated (len excludes the NUL). */
+int vl_io_read_all(const char *path, const char *what, size_t max_bytes, char **out,
+                   size_t *len, vl_err *err);
+/* fread that survives EINTR and short counts; returns the items read, as fread. */
+size_t vl_io_fread(void *dst, size_t size, size_t count, FILE *f);
+const char *vl_io_file_kind(unsigned mode);
 
 /* A volume as read from a file: samples in host byte order, x fastest, then y, then z. */
 typedef struct {

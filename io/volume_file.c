@@ -99,11 +99,12 @@ void vl_raw_volume_free(vl_raw_volume *v)
 
 int vl_volume_file_is_nrrd(const char *path, vl_err *err)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return vl_fail(err, VL_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    FILE *f;
+    int rc = vl_io_open_regular(path, "volume", &f, NULL, err);
+    if (rc < 0)
+        return rc;
     char magic[4];
-    size_t n = fread(magic, 1, sizeof magic, f);
+    size_t n = vl_io_fread(magic, 1, sizeof magic, f);
     int bad = ferror(f);
     fclose(f);
     if (bad)

@@ -2,7 +2,8 @@
 if(NOT VL_CORE_ONLY)
   # Built from the image sources themselves, so these tests do not wait on the rest of io/.
   add_executable(vl_test_image ${CMAKE_SOURCE_DIR}/tests/image/test_image.c
-                 ${CMAKE_SOURCE_DIR}/io/image.c ${CMAKE_SOURCE_DIR}/io/err.c)
+                 ${CMAKE_SOURCE_DIR}/io/image.c ${CMAKE_SOURCE_DIR}/io/err.c
+                 ${CMAKE_SOURCE_DIR}/io/open.c)
   target_include_directories(vl_test_image PRIVATE ${CMAKE_SOURCE_DIR}/io ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(vl_test_image PRIVATE PNG::PNG ZLIB::ZLIB m)
 
@@ -44,7 +45,7 @@ if(NOT VL_CORE_ONLY)
     vl_image_cli_test(min_psnr_same 0 "psnr_db inf" "^$" compare ${a} ${a} --min-psnr 200)
     vl_image_cli_test(size 1 "^$" "^voxlum compare: size mismatch: .*cli-a.pgm is 2x2, .*cli-c.pgm is 3x2\n$"
                       compare ${a} ${c})
-    vl_image_cli_test(missing 1 "^$" "^voxlum compare: .*nothing.pgm: No such file" compare ${a} ${VL_IMAGE_TEST_DIR}/nothing.pgm)
+    vl_image_cli_test(missing 1 "^$" "^voxlum compare: .*nothing.pgm: cannot open the image: No such file" compare ${a} ${VL_IMAGE_TEST_DIR}/nothing.pgm)
     vl_image_cli_test(one_arg 1 "^$" "^voxlum compare: .*usage" compare ${a})
     vl_image_cli_test(bad_flag 1 "^$" "^voxlum compare: unknown option '--frob'" compare ${a} ${b} --frob)
     vl_image_cli_test(bad_number 1 "^$" "^voxlum compare: --max-abs: 'x' is not a number" compare ${a} ${b} --max-abs x)

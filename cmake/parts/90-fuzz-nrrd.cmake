@@ -9,7 +9,7 @@ if(VL_FUZZ AND NOT VL_CORE_ONLY)
       -fno-omit-frame-pointer)
   add_library(voxlum_nrrd_fuzz STATIC ${CMAKE_SOURCE_DIR}/io/nrrd.c
               ${CMAKE_SOURCE_DIR}/io/volume_file.c ${CMAKE_SOURCE_DIR}/io/rawfile.c
-              ${CMAKE_SOURCE_DIR}/io/err.c ${CMAKE_SOURCE_DIR}/io/pattern.c
+              ${CMAKE_SOURCE_DIR}/io/err.c ${CMAKE_SOURCE_DIR}/io/open.c ${CMAKE_SOURCE_DIR}/io/pattern.c
               ${CMAKE_SOURCE_DIR}/src/types.c)
   target_include_directories(voxlum_nrrd_fuzz PUBLIC ${CMAKE_SOURCE_DIR}/io ${CMAKE_SOURCE_DIR}/src)
   target_compile_options(voxlum_nrrd_fuzz PRIVATE ${VL_FUZZ_FLAGS})

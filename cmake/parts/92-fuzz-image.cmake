@@ -7,7 +7,7 @@ if(VL_FUZZ AND NOT VL_CORE_ONLY)
   # The decoder sources are compiled in, not linked from voxlum_io, so that they carry the
   # fuzzer's coverage instrumentation.
   add_executable(fuzz_image ${CMAKE_SOURCE_DIR}/fuzz/fuzz_image.c
-                 ${CMAKE_SOURCE_DIR}/io/image.c ${CMAKE_SOURCE_DIR}/io/err.c)
+                 ${CMAKE_SOURCE_DIR}/io/image.c ${CMAKE_SOURCE_DIR}/io/err.c ${CMAKE_SOURCE_DIR}/io/open.c)
   target_include_directories(fuzz_image PRIVATE ${CMAKE_SOURCE_DIR}/io ${CMAKE_SOURCE_DIR}/src)
   target_compile_options(fuzz_image PRIVATE -fsanitize=fuzzer,address,undefined
                          -fno-sanitize-recover=all -fno-omit-frame-pointer)
