@@ -33,6 +33,8 @@ int vl_cli_scene_open(vl_cli_scene *cs, const char *path, char **sets, int n_set
             goto fail;
     if (vl_volume_file_load(&cs->scene.volume, cs->dir, &cs->raw, &err))
         goto fail;
+    if (vl_scene_check_volume(&cs->scene, &cs->raw, path, &err))
+        goto fail_raw;
     vl_value_map map = vl_value_map_for_range(cs->raw.type, cs->raw.data_min, cs->raw.data_max);
     int rc = vl_volume_create(&cs->volume, cs->raw.dims, cs->raw.spacing, map);
     if (rc) {
@@ -47,6 +49,31 @@ fail_raw:
     vl_raw_volume_free(&cs->raw);
 fail:
     fprintf(stderr, "voxlum: %s\n", err.msg);
+    return 1;
+}
+
+int vl_cli_renderer_open(vl_renderer **r, const vl_cli_scene *cs, const char *cmd)
+{
+    const vl_scene_render *rs = &cs->scene.render;
+    *r = NULL;
+    int rc = vl_renderer_create(r, cs->volume, rs->width, rs->height);
+    if (rc == VL_ERR_NOMEM) {
+        fprintf(stderr, "voxlum %s: %s: out of memory for the frame buffers of a %u x %u image "
+                "([render] width, height; make the image smaller)\n", cmd, cs->path, rs->width,
+                rs->height);
+        return 1;
+    }
+    if (rc == VL_OK)
+        rc = vl_renderer_prepare(*r, &cs->scene);
+    if (rc == VL_OK)
+        return 0;
+    /* vl_scene_check_volume has refused what it knows the core refuses; what is left is
+     * said with the core's code, so the line still names a reason. */
+    fprintf(stderr, "voxlum %s: %s: the renderer refuses the scene: %s (voxlum info shows "
+            "the volume; docs/scene-format.md lists every key's limits)\n", cmd, cs->path,
+            vl_strerror(rc));
+    vl_renderer_destroy(*r);
+    *r = NULL;
     return 1;
 }
 

@@ -24,6 +24,10 @@ void vl_cli_scene_close(vl_cli_scene *cs);
 /* Collects "--set section.key=value" and "--set=..." arguments; returns the count. */
 int vl_cli_collect_sets(int argc, char **argv, char **sets, int max_sets);
 
+/* Creates a renderer for the scene's image and prepares its frame; on failure prints one
+ * line, prefixed "voxlum CMD: ", saying which limit or key is the reason, and returns 1. */
+int vl_cli_renderer_open(vl_renderer **r, const vl_cli_scene *cs, const char *cmd);
+
 /* Renders a prepared frame on `threads` threads (0 = one per core). Returns samples. */
 uint64_t vl_cli_render_frame(vl_renderer *r, uint32_t threads);
 uint32_t vl_cli_cpu_count(void);

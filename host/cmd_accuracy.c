@@ -154,6 +154,10 @@ static int open_scene(vl_cli_scene *cs, const options *o)
             return fail("%s", err.msg);
     if (vl_volume_file_load(&cs->scene.volume, cs->dir, &cs->raw, &err))
         return fail("%s", err.msg);
+    if (vl_scene_check_volume(&cs->scene, &cs->raw, o->scene_path, &err)) {
+        vl_raw_volume_free(&cs->raw);
+        return fail("%s", err.msg);
+    }
     vl_value_map map = vl_value_map_for_range(cs->raw.type, cs->raw.data_min, cs->raw.data_max);
     int rc = vl_volume_create(&cs->volume, cs->raw.dims, cs->raw.spacing, map);
     if (rc) {

@@ -78,11 +78,12 @@ int vl_cmd_bench(int argc, char **argv)
     uint32_t t = threads >= 0 ? (uint32_t)threads : s->render.threads;
     if (!t)
         t = vl_cli_cpu_count();
-    if (!ms || vl_renderer_create(&r, cs.volume, s->render.width, s->render.height) ||
-        vl_renderer_prepare(r, s)) {
-        fprintf(stderr, "voxlum bench: %s: the scene cannot be rendered as given\n", scene_path);
+    if (!ms) {
+        fprintf(stderr, "voxlum bench: out of memory for %ld frame times\n", frames);
         goto done;
     }
+    if (vl_cli_renderer_open(&r, &cs, "bench"))
+        goto done;
     uint64_t samples = vl_cli_render_frame(r, t); /* warm-up */
     for (long f = 0; f < frames; f++) {
         double t0 = vl_cli_now_ms();

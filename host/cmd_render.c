@@ -120,11 +120,8 @@ int vl_cmd_render(int argc, char **argv)
     int rc = 1;
     vl_renderer *r = NULL;
     const vl_scene *s = &cs.scene;
-    if (vl_renderer_create(&r, cs.volume, s->render.width, s->render.height) ||
-        vl_renderer_prepare(r, s)) {
-        fprintf(stderr, "voxlum render: %s: the scene cannot be rendered as given\n", scene_path);
+    if (vl_cli_renderer_open(&r, &cs, "render"))
         goto done;
-    }
     vl_cli_render_frame(r, threads >= 0 ? (uint32_t)threads : s->render.threads);
     rc = vl_cli_write_frame(r, s, out_path);
 done:

@@ -1033,6 +1033,8 @@ static int nrrd_read_stream(nrrd_header *h, FILE *f, uint64_t size, vl_raw_volum
         rc = nrrd_check_files(h, &n_files);
     if (rc >= 0)
         rc = vl_volume_check_dims(h->name, h->sizes, h->type, &bytes, h->err);
+    if (rc >= 0)
+        rc = vl_volume_check_spacing(h->name, h->spacing, h->err);
     if (rc < 0)
         return rc;
     nrrd_sink sink = {NULL, 0, 0, (size_t)bytes};

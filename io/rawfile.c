@@ -53,10 +53,9 @@ int vl_rawfile_load(const char *path, const uint32_t dims[3], vl_sample_type typ
     int rc = vl_volume_check_dims(path, dims, type, &bytes, err);
     if (rc < 0)
         return rc;
-    for (int a = 0; a < 3; a++)
-        if (!(spacing[a] > 0) || spacing[a] > 1e300)
-            return vl_fail(err, VL_ERR_ARG, "%s: spacing %g on axis %d must be positive",
-                           path, spacing[a], a);
+    rc = vl_volume_check_spacing(path, spacing, err);
+    if (rc < 0)
+        return rc;
     FILE *f;
     rc = vl_io_open_regular(path, "raw volume", &f, NULL, err);
     if (rc < 0)

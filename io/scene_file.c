@@ -158,14 +158,22 @@ typedef struct {
 } drange;
 
 static const drange R_UNIT = {0, 1, 0, 0, "in 0..1"};
-static const drange R_POSITIVE = {0, HUGE_VAL, 1, 0, "> 0"};
-static const drange R_POSITIVE_VOX = {0, HUGE_VAL, 1, 0, "> 0 voxels"};
-static const drange R_ANY = {-HUGE_VAL, HUGE_VAL, 0, 0, "finite"};
 static const drange R_DISTANCE = {0, HUGE_VAL, 0, 0, ">= 0 physical units (or 'fit')"};
-static const drange R_PIXEL = {0, HUGE_VAL, 1, 0, "> 0 voxels per pixel (or 'fit')"};
-static const drange R_FOV = {0, 180, 1, 1, "in 0..180 degrees, both excluded"};
+static const drange R_PIXEL = {VL_PIXEL_VOX_MIN, VL_PIXEL_VOX_MAX, 0, 0,
+                               "in 1e-6..1e6 voxels per pixel (or 'fit')"};
+static const drange R_FOV = {VL_FOV_MIN_DEG, 180, 0, 1, "in 0.001..180 degrees, 180 excluded"};
 static const drange R_STEP = {1.0 / 1024, 1024, 0, 0, "in 1/1024..1024 voxels"};
 static const drange R_TERMINATION = {0, 1, 0, 1, "in 0..1, 1 excluded"};
+/* The limits of src/vl_limits.h, in which everything these values feed stays finite. */
+static const drange R_SPACING = {VL_SPACING_MIN, VL_SPACING_MAX, 0, 0,
+                                 "in 1e-9..1e9 physical units per voxel"};
+static const drange R_UNIT_VOX = {VL_UNIT_VOX_MIN, VL_UNIT_VOX_MAX, 0, 0,
+                                  "in 1/1024..1e6 voxels"};
+static const drange R_DATA = {-VL_DATA_ABS_MAX, VL_DATA_ABS_MAX, 0, 0,
+                              "in -1e38..1e38 data units"};
+static const drange R_SLOPE = {VL_SLOPE_MIN, VL_SLOPE_MAX, 0, 0, "in 1e-30..1e30"};
+static const drange R_ANGLE = {-VL_ANGLE_MAX_DEG, VL_ANGLE_MAX_DEG, 0, 0,
+                               "in -1e6..1e6 degrees"};
 
 static int get_double_in(const struct where *w, const char *label, const char *tok,
                          const drange *r, double *out)
@@ -331,7 +339,7 @@ static int set_volume_endian(vl_scene *s, char *value, const struct where *w)
 
 static int set_volume_spacing(vl_scene *s, char *value, const struct where *w)
 {
-    int rc = get_triple(w, value, &R_POSITIVE, s->volume.spacing);
+    int rc = get_triple(w, value, &R_SPACING, s->volume.spacing);
     if (rc == 0)
         s->volume.has_spacing = 1;
     return rc;
@@ -353,7 +361,7 @@ static int set_volume_byte_skip(vl_scene *s, char *value, const struct where *w)
 
 static int set_transfer_unit(vl_scene *s, char *value, const struct where *w)
 {
-    return get_one_double(w, value, &R_POSITIVE_VOX, &s->transfer.unit_vox);
+    return get_one_double(w, value, &R_UNIT_VOX, &s->transfer.unit_vox);
 }
 
 /* "VALUE R G B OPACITY"; prefix names the point within a list ("point 3: ") or is "". */
@@ -367,7 +375,7 @@ static int parse_point(const struct where *w, char *text, const char *prefix, vl
         return fail(w, VL_ERR_FORMAT, "%sexpected 5 values (VALUE R G B OPACITY), got %d",
                     prefix, got);
     snprintf(label, sizeof label, "%svalue ", prefix);
-    int rc = get_double_in(w, label, tok[0], &R_ANY, &v[0]);
+    int rc = get_double_in(w, label, tok[0], &R_DATA, &v[0]);
     for (int i = 1; i < 5 && rc == 0; i++) {
         snprintf(label, sizeof label, "%s%s", prefix, labels[i - 1]);
         rc = get_double_in(w, label, tok[i], &R_UNIT, &v[i]);
@@ -446,12 +454,12 @@ static int set_camera_projection(vl_scene *s, char *value, const struct where *w
 
 static int set_camera_azimuth(vl_scene *s, char *value, const struct where *w)
 {
-    return get_one_double(w, value, &R_ANY, &s->camera.azimuth_deg);
+    return get_one_double(w, value, &R_ANGLE, &s->camera.azimuth_deg);
 }
 
 static int set_camera_elevation(vl_scene *s, char *value, const struct where *w)
 {
-    return get_one_double(w, value, &R_ANY, &s->camera.elevation_deg);
+    return get_one_double(w, value, &R_ANGLE, &s->camera.elevation_deg);
 }
 
 /* A number in r, or "fit": fit sets *fit and zeroes the number so that the struct a
@@ -619,17 +627,17 @@ static int set_render_simd(vl_scene *s, char *value, const struct where *w)
 
 static int set_camera_roll(vl_scene *s, char *value, const struct where *w)
 {
-    return get_one_double(w, value, &R_ANY, &s->camera.roll_deg);
+    return get_one_double(w, value, &R_ANGLE, &s->camera.roll_deg);
 }
 
 static int set_volume_slope(vl_scene *s, char *value, const struct where *w)
 {
-    return get_one_double(w, value, &R_POSITIVE, &s->volume.slope);
+    return get_one_double(w, value, &R_SLOPE, &s->volume.slope);
 }
 
 static int set_volume_intercept(vl_scene *s, char *value, const struct where *w)
 {
-    return get_one_double(w, value, &R_ANY, &s->volume.intercept);
+    return get_one_double(w, value, &R_DATA, &s->volume.intercept);
 }
 
 static int set_render_background(vl_scene *s, char *value, const struct where *w)

@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include "vl_types.h"
 #include "scene.h"
+#include "vl_limits.h"
 
 /* One line naming the file and the problem, e.g. "head.nhdr:7: sizes: expected 3 values". */
 typedef struct {
@@ -42,8 +43,8 @@ typedef struct {
     double data_min, data_max;  /* over all samples (NaN-free: NaN samples are an error) */
 } vl_raw_volume;
 
-/* Largest volume the readers accept, checked before any large allocation. */
-#define VL_MAX_DIM 16384u
+/* Largest volume the readers accept, checked on the header before any data is read:
+ * VL_MAX_DIM a side (src/vl_limits.h), and a padded size the core can hold. */
 #define VL_MAX_VOXELS ((uint64_t)1 << 31)
 
 /* NRRD: attached or detached header, raw or gzip, see io/nrrd.c for what is supported. */
@@ -61,6 +62,12 @@ int vl_rawfile_load(const char *path, const uint32_t dims[3], vl_sample_type typ
 int vl_volume_file_load(const vl_scene_volume *sv, const char *scene_dir,
                         vl_raw_volume *out, vl_err *err);
 void vl_raw_volume_free(vl_raw_volume *v);
+/* What the scene and its loaded volume must satisfy together, checked before either
+ * renderer sees them (io/scene_check.c): spacings, data units (slope x values +
+ * intercept), camera distance, shells order, image size. The message names the key, the
+ * limit and what to change; `name` (the scene's path) prefixes it. */
+int vl_scene_check_volume(const vl_scene *s, const vl_raw_volume *raw, const char *name,
+                          vl_err *err);
 /* Sample i as a double, in data units. */
 double vl_raw_volume_value(const vl_raw_volume *v, size_t i);
 

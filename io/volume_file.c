@@ -4,8 +4,41 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <unistd.h>
 #include "vl_error.h"
 #include "vl_volume.h"
+
+/* The samples as read, then the renderer's 16-bit copy and, for 8-bit data on SIMD CPUs,
+ * its z-pairs: 4 bytes a padded voxel. Compared with the address-space limit (ulimit -v)
+ * and the machine's memory before anything is read, so a volume that cannot fit is refused
+ * in a moment rather than after gigabytes of reading. */
+int vl_volume_check_memory(const char *name, uint64_t sample_bytes, uint64_t padded_voxels,
+                           vl_err *err)
+{
+    uint64_t need = sample_bytes + 4 * padded_voxels;
+    uint64_t limit = UINT64_MAX;
+    const char *which = NULL;
+    struct rlimit rl;
+    if (getrlimit(RLIMIT_AS, &rl) == 0 && rl.rlim_cur != RLIM_INFINITY) {
+        limit = (uint64_t)rl.rlim_cur;
+        which = "the address-space limit (ulimit -v)";
+    }
+    long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+    if (pages > 0 && page > 0 && (uint64_t)pages * (uint64_t)page < limit) {
+        limit = (uint64_t)pages * (uint64_t)page;
+        which = "this machine's memory";
+    }
+    if (which && need > limit)
+        return vl_fail(err, VL_ERR_NOMEM,
+                       "%s: the volume needs about %llu MiB (%llu MiB of samples, %llu MiB for "
+                       "the renderer), more than the %llu MiB of %s",
+                       name, (unsigned long long)(need >> 20),
+                       (unsigned long long)(sample_bytes >> 20),
+                       (unsigned long long)((4 * padded_voxels) >> 20),
+                       (unsigned long long)(limit >> 20), which);
+    return VL_OK;
+}
 
 int vl_volume_check_dims(const char *name, const uint32_t dims[3], vl_sample_type type,
                          uint64_t *bytes, vl_err *err)
@@ -24,11 +57,18 @@ int vl_volume_check_dims(const char *name, const uint32_t dims[3], vl_sample_typ
                        "%s: %u x %u x %u is %llu voxels, more than the %llu voxlum accepts",
                        name, dims[0], dims[1], dims[2], (unsigned long long)voxels,
                        (unsigned long long)VL_MAX_VOXELS);
+    uint64_t padded = vl_limits_padded_voxels(dims);
+    if (padded > VL_MAX_PADDED_VOXELS)
+        return vl_fail(err, VL_ERR_RANGE,
+                       "%s: %u x %u x %u voxels need %llu with the renderer's padding, more "
+                       "than the %llu voxlum can hold (a 1280 x 1280 x 1280 volume fits)",
+                       name, dims[0], dims[1], dims[2], (unsigned long long)padded,
+                       (unsigned long long)VL_MAX_PADDED_VOXELS);
     if (voxels > SIZE_MAX / tsize)
         return vl_fail(err, VL_ERR_RANGE, "%s: %llu voxels do not fit in memory here", name,
                        (unsigned long long)voxels);
     *bytes = voxels * tsize;
-    return VL_OK;
+    return vl_volume_check_memory(name, *bytes, padded, err);
 }
 
 static int vl_host_is_big_endian(void)

@@ -5,9 +5,10 @@
 #include "vl_error.h"
 #include "vl_alloc.h"
 #include "raycast.h"
+#include "vl_limits.h"
 
-#define VL_VOLUME_MAX_DIM 16384u
-#define VL_VOLUME_MAX_PADDED ((uint64_t)1 << 31)
+#define VL_VOLUME_MAX_DIM VL_MAX_DIM
+#define VL_VOLUME_MAX_PADDED VL_MAX_PADDED_VOXELS
 
 struct vl_volume {
     uint32_t dims[3];

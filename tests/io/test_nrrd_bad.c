@@ -73,13 +73,19 @@ static void test_data(void)
     mem_case("gzip bomb", gzh, gz, n, "longer than the 64 bytes");
     /* Headers claiming 2 GiB over a few bytes of data: refused before any large allocation
      * (raw: from the size; gzip: output memory grows only as data decompresses). */
-    const char *huge_raw = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 16384 16384 8\n"
+    const char *huge_raw = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 1024 1024 256\n"
                            "encoding: raw\n\n";
-    mem_case("huge raw claim", huge_raw, data, 64, "expected 2147483648 bytes of data, found 64");
-    const char *huge_gz = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 16384 16384 8\n"
+    mem_case("huge raw claim", huge_raw, data, 64, "expected 268435456 bytes of data, found 64");
+    const char *huge_gz = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 1024 1024 256\n"
                           "encoding: gzip\n\n";
     n = gzip_bytes(data, 200, gz, sizeof gz);
-    mem_case("huge gzip claim", huge_gz, gz, n, "truncated: gzip data ends after 200 of 2147483648");
+    mem_case("huge gzip claim", huge_gz, gz, n, "truncated: gzip data ends after 200 of 268435456");
+    /* 2^31 voxels: within the voxel count, but not once the core pads them; refused on the
+     * header, before any data is read, naming both sizes */
+    const char *padded = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 16384 16384 8\n"
+                         "encoding: raw\n\n";
+    mem_case("padded claim", padded, data, 64, "need 2685030440 with the renderer's padding, "
+             "more than the 2147483648");
     float nan_data[8] = {1, 2, 3, NAN, 5, 6, 7, 8};
     mem_case("nan", "NRRD0004\ntype: float\ndimension: 3\nsizes: 2 2 2\nendian: little\n"
              "encoding: raw\n\n", nan_data, sizeof nan_data, "voxel (1,1,0) is NaN");

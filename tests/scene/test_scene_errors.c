@@ -113,20 +113,20 @@ static void test_ranges(void)
     EXPECT("[render]\ninterpolation = cubic\n", VL_ERR_FORMAT, "t.scene:2: [render] interpolation: 'cubic'");
     EXPECT("[render]\norder = random\n", VL_ERR_FORMAT, "t.scene:2: [render] order: 'random' is not one of");
     EXPECT("[camera]\nprojection = fisheye\n", VL_ERR_FORMAT, "t.scene:2: [camera] projection: 'fisheye'");
-    EXPECT("[camera]\nfov = 0\n", VL_ERR_RANGE, "t.scene:2: [camera] fov: '0' is not in 0..180 degrees");
-    EXPECT("[camera]\nfov = 180\n", VL_ERR_RANGE, "t.scene:2: [camera] fov: '180' is not in 0..180 degrees");
+    EXPECT("[camera]\nfov = 0\n", VL_ERR_RANGE, "t.scene:2: [camera] fov: '0' is not in 0.001..180 degrees");
+    EXPECT("[camera]\nfov = 180\n", VL_ERR_RANGE, "t.scene:2: [camera] fov: '180' is not in 0.001..180 degrees");
     EXPECT("[camera]\ndistance = -1\n", VL_ERR_RANGE, "t.scene:2: [camera] distance: '-1' is not >= 0");
     EXPECT("[camera]\ndistance = fits\n", VL_ERR_FORMAT, "t.scene:2: [camera] distance: 'fits' is not a number");
-    EXPECT("[camera]\npixel_size = 0\n", VL_ERR_RANGE, "t.scene:2: [camera] pixel_size: '0' is not > 0");
+    EXPECT("[camera]\npixel_size = 0\n", VL_ERR_RANGE, "t.scene:2: [camera] pixel_size: '0' is not in 1e-6..1e6 voxels per pixel");
     EXPECT("[volume]\ndims = 10 0 10\n", VL_ERR_RANGE, "t.scene:2: [volume] dims: '0' is not in 1..16384");
     EXPECT("[volume]\ndims = 10 10\n", VL_ERR_FORMAT, "t.scene:2: [volume] dims: expected 3 values, got 2");
     EXPECT("[volume]\ndims = 10 10 10 10\n", VL_ERR_FORMAT, "t.scene:2: [volume] dims: expected 3 values, got 4");
     EXPECT("[volume]\ndims = 10 -3 10\n", VL_ERR_RANGE, "t.scene:2: [volume] dims: '-3' is not in 1..16384");
-    EXPECT("[volume]\nspacing = 1 1 0\n", VL_ERR_RANGE, "t.scene:2: [volume] spacing: '0' is not > 0");
+    EXPECT("[volume]\nspacing = 1 1 0\n", VL_ERR_RANGE, "t.scene:2: [volume] spacing: '0' is not in 1e-9..1e9 physical units");
     EXPECT("[volume]\nspacing = 1 nan 1\n", VL_ERR_FORMAT, "t.scene:2: [volume] spacing: 'nan' is not a finite number");
     EXPECT("[volume]\ntype = uint12\n", VL_ERR_FORMAT, "t.scene:2: [volume] type: 'uint12' is not a sample type");
     EXPECT("[volume]\nendian = middle\n", VL_ERR_FORMAT, "t.scene:2: [volume] endian: 'middle' is not one of little, big");
-    EXPECT("[transfer]\nunit = 0\n", VL_ERR_RANGE, "t.scene:2: [transfer] unit: '0' is not > 0 voxels");
+    EXPECT("[transfer]\nunit = 0\n", VL_ERR_RANGE, "t.scene:2: [transfer] unit: '0' is not in 1/1024..1e6 voxels");
 }
 
 static void test_points(void)

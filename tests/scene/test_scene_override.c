@@ -67,7 +67,7 @@ static void test_errors(void)
     EXPECT_FAIL(&s, "render.step", VL_ERR_FORMAT, "--set: expected 'section.key=value'");
     EXPECT_FAIL(&s, "render.background=0 0", VL_ERR_FORMAT, "--set: [render] background: expected 3 values, got 2");
     EXPECT_FAIL(&s, "volume.dims=1 2 3 4", VL_ERR_FORMAT, "--set: [volume] dims: expected 3 values");
-    EXPECT_FAIL(&s, "camera.fov=180", VL_ERR_RANGE, "--set: [camera] fov: '180' is not in 0..180");
+    EXPECT_FAIL(&s, "camera.fov=180", VL_ERR_RANGE, "--set: [camera] fov: '180' is not in 0.001..180");
     /* No line number: the message names --set only. */
     vl_err err;
     CHECK(vl_scene_override(&s, "render.tile=0", &err) == VL_ERR_RANGE);

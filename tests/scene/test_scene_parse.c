@@ -214,7 +214,18 @@ static void test_value_spellings(void)
     CHECK(parse_str("[volume]\ndims = 1 1 16384\nbyte_skip = 18446744073709551615\n", &s,
                     &err) == 0);
     CHECK(s.volume.byte_skip == UINT64_MAX);
-    CHECK(parse_str("[camera]\nfov = 179.9\n[transfer]\nunit = 1e-6\n", &s, &err) == 0);
+    CHECK(parse_str("[camera]\nfov = 179.9\n[transfer]\nunit = 0.0009765625\n", &s, &err) == 0);
+    /* the limits of src/vl_limits.h are accepted, just past them refused */
+    CHECK(parse_str("[volume]\nspacing = 1e-9 1e9 1\nslope = 1e30\nintercept = -1e38\n"
+                    "[camera]\nazimuth = -1e6\nroll = 1e6\nfov = 0.001\npixel_size = 1e-6\n"
+                    "[transfer]\nunit = 1e6\npoint = -1e38 0 0 0 0\npoint = 1e38 1 1 1 1\n",
+                    &s, &err) == 0);
+    CHECK(parse_str("[volume]\nspacing = 1 1 1.1e9\n", &s, &err) == VL_ERR_RANGE);
+    CHECK(parse_str("[volume]\nslope = 1.1e30\n", &s, &err) == VL_ERR_RANGE);
+    CHECK(parse_str("[camera]\nelevation = 1.01e6\n", &s, &err) == VL_ERR_RANGE);
+    CHECK(parse_str("[camera]\nfov = 0.0009\n", &s, &err) == VL_ERR_RANGE);
+    CHECK(parse_str("[transfer]\nunit = 0.0009\n", &s, &err) == VL_ERR_RANGE);
+    CHECK(parse_str("[transfer]\npoint = 1.1e38 0 0 0 0\n", &s, &err) == VL_ERR_RANGE);
 }
 
 static void test_max_points(void)
