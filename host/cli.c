@@ -1,4 +1,5 @@
 /* Shared pieces of the subcommands: scene and volume loading, threaded frames, timing. */
+#include <errno.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
@@ -32,6 +33,8 @@ int vl_cli_scene_open(vl_cli_scene *cs, const char *path, char **sets, int n_set
             goto fail;
     if (vl_volume_file_load(&cs->scene.volume, cs->dir, &cs->raw, &err))
         goto fail;
+    if (vl_scene_check_volume(&cs->scene, &cs->raw, path, &err))
+        goto fail_raw;
     vl_value_map map = vl_value_map_for_range(cs->raw.type, cs->raw.data_min, cs->raw.data_max);
     int rc = vl_volume_create(&cs->volume, cs->raw.dims, cs->raw.spacing, map);
     if (rc) {
@@ -46,6 +49,31 @@ fail_raw:
     vl_raw_volume_free(&cs->raw);
 fail:
     fprintf(stderr, "voxlum: %s\n", err.msg);
+    return 1;
+}
+
+int vl_cli_renderer_open(vl_renderer **r, const vl_cli_scene *cs, const char *cmd)
+{
+    const vl_scene_render *rs = &cs->scene.render;
+    *r = NULL;
+    int rc = vl_renderer_create(r, cs->volume, rs->width, rs->height);
+    if (rc == VL_ERR_NOMEM) {
+        fprintf(stderr, "voxlum %s: %s: out of memory for the frame buffers of a %u x %u image "
+                "([render] width, height; make the image smaller)\n", cmd, cs->path, rs->width,
+                rs->height);
+        return 1;
+    }
+    if (rc == VL_OK)
+        rc = vl_renderer_prepare(*r, &cs->scene);
+    if (rc == VL_OK)
+        return 0;
+    /* vl_scene_check_volume has refused what it knows the core refuses; what is left is
+     * said with the core's code, so the line still names a reason. */
+    fprintf(stderr, "voxlum %s: %s: the renderer refuses the scene: %s (voxlum info shows "
+            "the volume; docs/scene-format.md lists every key's limits)\n", cmd, cs->path,
+            vl_strerror(rc));
+    vl_renderer_destroy(*r);
+    *r = NULL;
     return 1;
 }
 
@@ -125,35 +153,19 @@ uint64_t vl_cli_render_frame(vl_renderer *r, uint32_t threads)
     return atomic_load(&job.samples);
 }
 
-/* The whole file, NUL-terminated (len excludes the NUL), up to 32 MiB. 0 or -1. */
+/* The whole file, NUL-terminated (len excludes the NUL), up to 32 MiB. 0 or -1. A FIFO
+ * or a device is refused before it can block (errno EINVAL). */
 int vl_cli_read_file(const char *path, char **out, size_t *len)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return -1;
-    size_t cap = 4096, n = 0;
-    char *buf = malloc(cap + 1);
-    while (buf) {
-        n += fread(buf + n, 1, cap - n, f);
-        if (n < cap)
-            break;
-        char *nb = cap < (1u << 24) ? realloc(buf, cap * 2 + 1) : NULL;
-        if (!nb) {
-            free(buf);
-            buf = NULL;
-            break;
-        }
-        buf = nb;
-        cap *= 2;
-    }
-    int bad = ferror(f) || !buf;
-    fclose(f);
-    if (bad) {
-        free(buf);
-        return -1;
-    }
-    buf[n] = 0;
-    *out = buf;
-    *len = n;
-    return 0;
+    vl_err err;
+    int rc = vl_cli_load_text(path, "file", out, len, &err);
+    if (rc == VL_ERR_IO && errno == 0)
+        errno = EINVAL;
+    return rc ? -1 : 0;
+}
+
+int vl_cli_load_text(const char *path, const char *what, char **out, size_t *len, vl_err *err)
+{
+    errno = 0;
+    return vl_io_read_all(path, what, (size_t)32 << 20, out, len, err);
 }

@@ -4,8 +4,10 @@
 
 #include <stdint.h>
 #include <stddef.h>
+#include <stdio.h>
 #include "vl_types.h"
 #include "scene.h"
+#include "vl_limits.h"
 
 /* One line naming the file and the problem, e.g. "head.nhdr:7: sizes: expected 3 values". */
 typedef struct {
@@ -16,6 +18,22 @@ typedef struct {
 int vl_fail(vl_err *err, int code, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
+/* Every file the program reads goes through these (io/open.c): the file is opened
+ * non-blocking and checked with fstat before anything is read, so a FIFO, a device or a
+ * folder named by mistake is refused with a message instead of hanging. `what` names the
+ * role in messages ("volume", "scene", "data file"). *size may be NULL. */
+int vl_io_open_regular(const char *path, const char *what, FILE **out, uint64_t *size,
+                       vl_err *err);
+/* The same for a character device (V4L2, hidraw, fbdev): open(flags | O_NONBLOCK). */
+int vl_io_open_char_device(const char *path, const char *what, int flags, int *out,
+                           vl_err *err);
+/* A regular file of at most max_bytes, whole and NUL-terminated (len excludes the NUL). */
+int vl_io_read_all(const char *path, const char *what, size_t max_bytes, char **out,
+                   size_t *len, vl_err *err);
+/* fread that survives EINTR and short counts; returns the items read, as fread. */
+size_t vl_io_fread(void *dst, size_t size, size_t count, FILE *f);
+const char *vl_io_file_kind(unsigned mode);
+
 /* A volume as read from a file: samples in host byte order, x fastest, then y, then z. */
 typedef struct {
     uint32_t dims[3];
@@ -25,8 +43,8 @@ typedef struct {
     double data_min, data_max;  /* over all samples (NaN-free: NaN samples are an error) */
 } vl_raw_volume;
 
-/* Largest volume the readers accept, checked before any large allocation. */
-#define VL_MAX_DIM 16384u
+/* Largest volume the readers accept, checked on the header before any data is read:
+ * VL_MAX_DIM a side (src/vl_limits.h), and a padded size the core can hold. */
 #define VL_MAX_VOXELS ((uint64_t)1 << 31)
 
 /* NRRD: attached or detached header, raw or gzip, see io/nrrd.c for what is supported. */
@@ -44,6 +62,12 @@ int vl_rawfile_load(const char *path, const uint32_t dims[3], vl_sample_type typ
 int vl_volume_file_load(const vl_scene_volume *sv, const char *scene_dir,
                         vl_raw_volume *out, vl_err *err);
 void vl_raw_volume_free(vl_raw_volume *v);
+/* What the scene and its loaded volume must satisfy together, checked before either
+ * renderer sees them (io/scene_check.c): spacings, data units (slope x values +
+ * intercept), camera distance, shells order, image size. The message names the key, the
+ * limit and what to change; `name` (the scene's path) prefixes it. */
+int vl_scene_check_volume(const vl_scene *s, const vl_raw_volume *raw, const char *name,
+                          vl_err *err);
 /* Sample i as a double, in data units. */
 double vl_raw_volume_value(const vl_raw_volume *v, size_t i);
 
