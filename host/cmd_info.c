@@ -14,7 +14,9 @@ static void vl_info_usage(FILE *f)
             "--spacing A,B,C]\n"
             "\n"
             "Prints dims, sample type, value range, spacing and box size of a volume file.\n"
-            "NRRD files (.nrrd, .nhdr) describe themselves; a headerless raw file needs\n"
+            "NRRD (.nrrd, .nhdr), NIfTI (.nii, .nii.gz, .hdr/.img), MetaImage (.mha, .mhd)\n"
+            "and DICOM series (a folder, or one of its files) describe themselves, with\n"
+            "their orientation; a headerless raw file needs\n"
             "--dims and --type (uint8 int8 uint16 int16 uint32 int32 float32 float64, or\n"
             "the NRRD spellings), optionally --endian (default little), --skip (bytes\n"
             "before the data, default 0) and --spacing (default 1,1,1).\n");
@@ -136,10 +138,26 @@ static int vl_info_args(int argc, char **argv, vl_scene_volume *sv, int *help)
     return 0;
 }
 
-static void vl_info_print(const char *path, int is_nrrd, const vl_raw_volume *v)
+/* What the file said about the patient frame, and what the renderer's axes now are. */
+static void vl_info_print_orientation(const vl_orientation *o)
+{
+    if (!o->known) {
+        printf("orientation: none in the file; axes as stored\n");
+        return;
+    }
+    printf("orientation: stored %s (the file's +i +j +k towards %c %c %c, from the %s); "
+           "reordered to LSA: +x left, +y superior, +z anterior, so azimuth 0, elevation 0 "
+           "shows the front, head up\n", o->stored, o->stored[0], o->stored[1], o->stored[2],
+           o->source);
+    if (o->has_origin)
+        printf("origin: %.10g %.10g %.10g (LPS mm, centre of voxel 0 0 0)\n",
+               o->origin_lps_mm[0], o->origin_lps_mm[1], o->origin_lps_mm[2]);
+}
+
+static void vl_info_print(const char *path, vl_file_format format, const vl_raw_volume *v)
 {
     printf("file: %s\n", path);
-    printf("format: %s\n", is_nrrd ? "nrrd" : "raw");
+    printf("format: %s\n", vl_file_format_name(format));
     printf("dims: %u %u %u\n", v->dims[0], v->dims[1], v->dims[2]);
     printf("voxels: %llu\n",
            (unsigned long long)v->dims[0] * v->dims[1] * (unsigned long long)v->dims[2]);
@@ -148,6 +166,7 @@ static void vl_info_print(const char *path, int is_nrrd, const vl_raw_volume *v)
     printf("spacing: %.10g %.10g %.10g\n", v->spacing[0], v->spacing[1], v->spacing[2]);
     printf("box: %.10g %.10g %.10g\n", v->dims[0] * v->spacing[0], v->dims[1] * v->spacing[1],
            v->dims[2] * v->spacing[2]);
+    vl_info_print_orientation(&v->orient);
     printf("units: transfer-function values are in data units (the range above); opacities "
            "are per unit distance, in voxels (transfer unit_vox)\n");
 }
@@ -166,9 +185,10 @@ int vl_cmd_info(int argc, char **argv)
         vl_info_usage(stdout);
         return 0;
     }
-    int is_nrrd = vl_volume_file_is_nrrd(sv.file, &err);
-    if (is_nrrd >= 0 && vl_volume_file_load(&sv, NULL, &v, &err) >= 0) {
-        vl_info_print(sv.file, is_nrrd, &v);
+    vl_file_format format;
+    if (vl_volume_file_format(sv.file, &format, &err) >= 0 &&
+        vl_volume_file_load(&sv, NULL, &v, &err) >= 0) {
+        vl_info_print(sv.file, format, &v);
         vl_raw_volume_free(&v);
         return 0;
     }

@@ -16,6 +16,16 @@ typedef struct {
 int vl_fail(vl_err *err, int code, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
+/* Where a volume's axes point in the patient's frame, when its file says (io/orient.c).
+ * All zero: the file names no anatomical frame and the axes are kept as stored. */
+typedef struct {
+    int known;
+    char stored[4];             /* where the file's +i, +j, +k pointed, e.g. "RAS" */
+    const char *source;         /* what said so: "sform", "qform", "space directions", ... */
+    int has_origin;
+    double origin_lps_mm[3];    /* centre of voxel (0,0,0) after reorientation, LPS */
+} vl_orientation;
+
 /* A volume as read from a file: samples in host byte order, x fastest, then y, then z. */
 typedef struct {
     uint32_t dims[3];
@@ -23,6 +33,7 @@ typedef struct {
     vl_sample_type type;
     void *data;                 /* dims[0]*dims[1]*dims[2] samples of `type` */
     double data_min, data_max;  /* over all samples (NaN-free: NaN samples are an error) */
+    vl_orientation orient;      /* known: axes reordered to +x left, +y superior, +z anterior */
 } vl_raw_volume;
 
 /* Largest volume the readers accept, checked before any large allocation. */
@@ -39,8 +50,9 @@ int vl_int_pattern_count(const char *fmt);
 int vl_rawfile_load(const char *path, const uint32_t dims[3], vl_sample_type type,
                     vl_endian endian, uint64_t byte_skip, const double spacing[3],
                     vl_raw_volume *out, vl_err *err);
-/* What a scene's [volume] section names: NRRD when the file says NRRD, else raw with
- * the section's dims/type. Relative paths are resolved against scene_dir (may be NULL). */
+/* What a scene's [volume] section names: NRRD, NIfTI, MetaImage or a DICOM series when
+ * the file says so (io/vl_volume.h, vl_volume_file_format), else raw with the section's
+ * dims/type. Relative paths are resolved against scene_dir (may be NULL). */
 int vl_volume_file_load(const vl_scene_volume *sv, const char *scene_dir,
                         vl_raw_volume *out, vl_err *err);
 void vl_raw_volume_free(vl_raw_volume *v);

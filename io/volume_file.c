@@ -1,4 +1,5 @@
-/* Volume files as a scene names them: NRRD or headerless raw, plus what both readers share. */
+/* Volume files as a scene names them: NRRD, NIfTI, MetaImage, DICOM or headerless raw, plus
+ * what the readers share. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -137,11 +138,15 @@ static int vl_volume_raw_load(const vl_scene_volume *sv, const char *path, vl_ra
                            sv->has_spacing ? sv->spacing : unit, out, err);
 }
 
-/* A NRRD header says its own dims; a scene that also gives dims must agree with it. */
+/* A file that describes itself says its own dims; a scene that also gives dims must agree
+ * with them (after reorientation: the dims the renderer sees). */
 static int vl_volume_nrrd_load(const vl_scene_volume *sv, const char *path, vl_raw_volume *out,
-                               vl_err *err)
+                               vl_err *err, vl_file_format format)
 {
-    int rc = vl_nrrd_load(path, out, err);
+    int rc = format == VL_FILE_NIFTI       ? vl_nifti_load(path, out, err)
+             : format == VL_FILE_METAIMAGE ? vl_metaimage_load(path, out, err)
+             : format == VL_FILE_DICOM     ? vl_dicom_load(path, out, err)
+                                           : vl_nrrd_load(path, out, err);
     if (rc < 0 || !sv->has_dims)
         return rc;
     if (memcmp(sv->dims, out->dims, sizeof out->dims) != 0) {
@@ -164,8 +169,10 @@ int vl_volume_file_load(const vl_scene_volume *sv, const char *scene_dir, vl_raw
     int rc = vl_resolve(sv->file, scene_dir, path, sizeof path, err);
     if (rc < 0)
         return rc;
-    rc = vl_volume_file_is_nrrd(path, err);
+    vl_file_format format;
+    rc = vl_volume_file_format(path, &format, err);
     if (rc < 0)
         return rc;
-    return rc ? vl_volume_nrrd_load(sv, path, out, err) : vl_volume_raw_load(sv, path, out, err);
+    return format != VL_FILE_RAW ? vl_volume_nrrd_load(sv, path, out, err, format)
+                                 : vl_volume_raw_load(sv, path, out, err);
 }
