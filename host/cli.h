@@ -44,5 +44,9 @@ int vl_cmd_accuracy(int argc, char **argv);
 int vl_cmd_capture(int argc, char **argv);
 int vl_cmd_knobs(int argc, char **argv);
 int vl_cmd_kiosk(int argc, char **argv);
+int vl_cmd_convert(int argc, char **argv);
+/* One raw-volume option (--dims, --type, --endian, --skip, --spacing; host/cmd_info.c) of
+ * `voxlum cmd` into sv: 0, 1 when it was bad (reported), -1 when argv[*i] is none of them. */
+int vl_cli_volume_opt(const char *cmd, int argc, char **argv, int *i, vl_scene_volume *sv);
 
 #endif

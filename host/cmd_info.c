@@ -75,33 +75,33 @@ static int vl_info_skip(const char *s, uint64_t *out)
     return 0;
 }
 
-static int vl_info_bad(const char *what, const char *value)
+static int vl_info_bad(const char *cmd, const char *what, const char *value)
 {
-    fprintf(stderr, "voxlum info: %s: '%s' is not valid (voxlum info --help)\n", what, value);
+    fprintf(stderr, "voxlum %s: %s: '%s' is not valid (voxlum %s --help)\n", cmd, what, value,
+            cmd);
     return 1;
 }
 
-/* One option into sv; 1 when it was bad (already reported), -1 when it is not an option. */
-static int vl_info_parse_opt(int argc, char **argv, int *i, vl_scene_volume *sv)
+int vl_cli_volume_opt(const char *cmd, int argc, char **argv, int *i, vl_scene_volume *sv)
 {
     const char *v;
     if ((v = vl_info_opt(argc, argv, i, "--dims"))) {
         sv->has_dims = 1;
-        return vl_info_dims(v, sv->dims) ? vl_info_bad("--dims", v) : 0;
+        return vl_info_dims(v, sv->dims) ? vl_info_bad(cmd, "--dims", v) : 0;
     }
     if ((v = vl_info_opt(argc, argv, i, "--type"))) {
         sv->has_type = 1;
-        return vl_type_parse(v, &sv->type) ? vl_info_bad("--type", v) : 0;
+        return vl_type_parse(v, &sv->type) ? vl_info_bad(cmd, "--type", v) : 0;
     }
     if ((v = vl_info_opt(argc, argv, i, "--endian"))) {
         sv->endian = !strcmp(v, "big") ? VL_ENDIAN_BIG : VL_ENDIAN_LITTLE;
-        return strcmp(v, "big") && strcmp(v, "little") ? vl_info_bad("--endian", v) : 0;
+        return strcmp(v, "big") && strcmp(v, "little") ? vl_info_bad(cmd, "--endian", v) : 0;
     }
     if ((v = vl_info_opt(argc, argv, i, "--skip")))
-        return vl_info_skip(v, &sv->byte_skip) ? vl_info_bad("--skip", v) : 0;
+        return vl_info_skip(v, &sv->byte_skip) ? vl_info_bad(cmd, "--skip", v) : 0;
     if ((v = vl_info_opt(argc, argv, i, "--spacing"))) {
         sv->has_spacing = 1;
-        return vl_info_spacing(v, sv->spacing) ? vl_info_bad("--spacing", v) : 0;
+        return vl_info_spacing(v, sv->spacing) ? vl_info_bad(cmd, "--spacing", v) : 0;
     }
     return -1;
 }
@@ -114,7 +114,7 @@ static int vl_info_args(int argc, char **argv, vl_scene_volume *sv, int *help)
             *help = 1;
             return 0;
         }
-        int rc = vl_info_parse_opt(argc, argv, &i, sv);
+        int rc = vl_cli_volume_opt("info", argc, argv, &i, sv);
         if (rc > 0)
             return 1;
         if (rc == 0)

@@ -13,6 +13,7 @@
 #pragma weak vl_cmd_info
 #pragma weak vl_cmd_bench
 #pragma weak vl_cmd_render
+#pragma weak vl_cmd_convert
 
 static const struct {
     const char *name;
@@ -22,6 +23,7 @@ static const struct {
     {"render", vl_cmd_render, "render a scene to PNG, PGM/PPM or PFM"},
     {"reference", vl_cmd_reference, "render a scene in double precision to PFM"},
     {"info", vl_cmd_info, "describe a volume file: dims, type, value range, spacing"},
+    {"convert", vl_cmd_convert, "write any volume voxlum reads as NRRD"},
     {"bench", vl_cmd_bench, "time frames of a scene: median, min, max, samples/s"},
     {"compare", vl_cmd_compare, "RMSE, PSNR and maximum error between two images"},
     {"accuracy", vl_cmd_accuracy, "sweep settings: error against the reference vs time"},

@@ -6,6 +6,8 @@
  * spacings or axis-aligned space directions (the vector length becomes the spacing; a tilted
  * axis is refused); byte skip (-1 for raw: data at the end), line skip; data attached after
  * the blank line, or `data file:` as one file, LIST, or "fmt min max step [subdim]".
+ * In RAS, LAS and LPS spaces the space directions (and space origin) are the patient frame
+ * that io/orient.c maps to the volume's axes.
  * space, space dimension, space origin, kinds, centers, units, labels and the other
  * descriptive fields, comments and key:=value pairs are read and ignored. Unknown fields
  * and repeated fields are errors: they usually mean the file is not what it seems.
@@ -49,6 +51,9 @@ typedef struct {
     vl_endian endian;
     nrrd_encoding encoding;
     unsigned space_dim;         /* 0 until space or space dimension */
+    double to_lps[3];           /* anatomical spaces: signs taking them to LPS; else 0 */
+    int have_directions, have_origin;
+    double directions[3][3], origin[3]; /* for io/orient.c */
     long long byte_skip;        /* -1: raw data is at the end of each data file */
     long long line_skip;
     nrrd_data_mode mode;
@@ -306,7 +311,10 @@ static int f_space_directions(nrrd_header *h, char *value)
         rc = nrrd_direction_spacing(h, a, v, &h->spacing[a]);
         if (rc < 0)
             return rc;
+        for (unsigned c = 0; c < 3 && a < 3; c++)
+            h->directions[a][c] = c < h->space_dim ? v[c] : 0;
     }
+    h->have_directions = 1;
     if (*nrrd_trim(p))
         return nrrd_fail(h, VL_ERR_FORMAT, "space directions: expected %u vectors", h->dim);
     return VL_OK;
@@ -325,9 +333,26 @@ static int f_space(nrrd_header *h, char *value)
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
         if (!strcasecmp(value, names[i])) {
             h->space_dim = strstr(names[i], "time") || names[i][3] == 'T' ? 4 : 3;
+            /* RAS, LAS, LPS and their -time forms: the patient frame io/orient.c maps */
+            if (i < 6 || (i >= 9 && i < 15)) {
+                const char *code = i < 6 ? names[i | 1] : names[9 + ((i - 9) | 1)];
+                h->to_lps[0] = code[0] == 'L' ? 1 : -1;
+                h->to_lps[1] = code[1] == 'P' ? 1 : -1;
+                h->to_lps[2] = 1;
+            }
             return VL_OK;
         }
     return nrrd_fail(h, VL_ERR_FORMAT, "space: unknown space '%s'", value);
+}
+
+static int f_space_origin(nrrd_header *h, char *value)
+{
+    int end = 0;
+    double *o = h->origin;
+    if (h->space_dim == 3 && sscanf(value, " ( %lf , %lf , %lf ) %n", &o[0], &o[1], &o[2], &end) == 3 &&
+        value[end] == '\0' && isfinite(o[0]) && isfinite(o[1]) && isfinite(o[2]))
+        h->have_origin = 1;
+    return VL_OK; /* descriptive only: a form voxlum does not use is ignored, as before */
 }
 
 static int f_space_dimension(nrrd_header *h, char *value)
@@ -479,7 +504,7 @@ static const struct {
     {"byte skip", f_byte_skip, 0},
     {"line skip", f_line_skip, 0},
     {"data file", f_data_file, 0},
-    {"space origin", f_ignored, 0},
+    {"space origin", f_space_origin, 0},
     {"kinds", f_ignored, 1},
     {"centers", f_ignored, 1},
     {"units", f_ignored, 1},
@@ -1054,7 +1079,17 @@ static int nrrd_read_stream(nrrd_header *h, FILE *f, uint64_t size, vl_raw_volum
     out->data = sink.buf;
     if (h->encoding == NRRD_ASCII)
         h->endian = nrrd_host_endian();
-    return vl_volume_finish(h->name, out, h->endian, h->err);
+    rc = vl_volume_finish(h->name, out, h->endian, h->err);
+    if (rc < 0 || h->to_lps[0] == 0 || !h->have_directions || h->dim != 3)
+        return rc;
+    double axis[3][3], origin[3];
+    for (unsigned a = 0; a < 3; a++)
+        for (unsigned c = 0; c < 3; c++) {
+            axis[a][c] = h->to_lps[c] * h->directions[a][c];
+            origin[c] = h->to_lps[c] * h->origin[c];
+        }
+    return vl_volume_orient(h->name, out, axis, h->have_origin ? origin : NULL,
+                            "NRRD space directions", h->err);
 free_data:
     free(sink.buf);
     return rc;

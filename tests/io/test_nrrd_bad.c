@@ -175,7 +175,8 @@ static void test_directions(void)
     header_case("directions first", "NRRD0004\ndimension: 3\nspace directions: (1,0,0) (0,1,0) "
                 "(0,0,1)\n\n", "must come after space or space dimension");
     header_case("unknown space", "NRRD0004\nspace: sideways\n\n", "unknown space 'sideways'");
-    /* Rounding noise from a conversion is not a tilt. */
+    /* Rounding noise from a conversion is not a tilt. RAS axes towards L, A, S: reordered to
+     * L, S, A (io/orient.c), so the spacings come out 0.5 3 2. */
     static const uint8_t data[64];
     vl_raw_volume v;
     vl_err err = {{0}};
@@ -183,7 +184,7 @@ static void test_directions(void)
     size_t hl = strlen(buf);
     memcpy(buf + hl, data, sizeof data);
     int rc = vl_nrrd_parse_buffer(buf, hl + sizeof data, "ok.nrrd", &v, &err);
-    CHECK(rc == 0 && fabs(v.spacing[0] - 0.5) < 1e-9 && v.spacing[1] == 2 && v.spacing[2] == 3);
+    CHECK(rc == 0 && fabs(v.spacing[0] - 0.5) < 1e-9 && v.spacing[1] == 3 && v.spacing[2] == 2);
     if (rc == 0)
         vl_raw_volume_free(&v);
 }

@@ -212,7 +212,9 @@ static int test_2d(void)
     return 1;
 }
 
-/* Space directions and the fields that go with them; detached header, relative data file. */
+/* Space directions and the fields that go with them; detached header, relative data file.
+ * The directions are already left, superior, anterior, so the axes stay as stored
+ * (reordering is tested in tests/formats). */
 static int test_space_directions(void)
 {
     char cmd[2048], path[1024];
@@ -222,7 +224,7 @@ static int test_space_directions(void)
     snprintf(path, sizeof path, "%s/dirs.raw", work);
     io_write_file(path, ref, sizeof ref);
     snprintf(cmd, sizeof cmd, "cd '%s' && '%s' make -h -i dirs.raw -t short -s %d %d %d -spc LPS "
-             "-dirs '(-0.5,0,0) (0,1.25,0) (0,0,2)' -orig '(1,2,3)' -k space space space "
+             "-dirs '(0.5,0,0) (0,0,1.25) (0,-2,0)' -orig '(1,2,3)' -k space space space "
              "-cn cell cell cell -l x y z -kv 'origin:=scanner' -en %s -o dirs.nhdr",
              work, unu, NX, NY, NZ, host_endian());
     if (run(cmd))
