@@ -18,3 +18,16 @@ target_include_directories(test_formats_nifti PRIVATE ${NIFTI_INCLUDE_DIR})
 target_link_libraries(test_formats_nifti PRIVATE voxlum_io)
 add_test(NAME formats_nifti COMMAND test_formats_nifti ${VL_FORMATS_TEST_WORK}/nifti)
 set_tests_properties(formats_nifti PROPERTIES LABELS "formats")
+
+# ITK, through plastimatch, is the second implementation the readers are checked against.
+# Required like teem-unu for io_nrrd_unu: without it the test fails and says so.
+find_program(PLASTIMATCH NAMES plastimatch)
+if(NOT PLASTIMATCH)
+  set(PLASTIMATCH "")
+  message(WARNING "plastimatch not found: test formats_cross will fail (install plastimatch)")
+endif()
+add_executable(test_formats_cross ${CMAKE_SOURCE_DIR}/tests/formats/test_cross.c)
+target_include_directories(test_formats_cross PRIVATE ${NIFTI_INCLUDE_DIR})
+target_link_libraries(test_formats_cross PRIVATE voxlum_io)
+add_test(NAME formats_cross COMMAND test_formats_cross "${PLASTIMATCH}" ${VL_FORMATS_TEST_WORK}/cross)
+set_tests_properties(formats_cross PROPERTIES LABELS "formats")
