@@ -410,8 +410,11 @@ static int mha_read_detached(mha_header *h, const char *header_path, vl_raw_volu
         return mha_fail(h, VL_ERR_RANGE, "ElementDataFile: path too long");
     int rc;
     FILE *f = vl_formats_open(path, h->err, &rc);
-    if (!f)
-        return rc;
+    if (!f) {
+        char why[sizeof h->err->msg];
+        snprintf(why, sizeof why, "%s", h->err->msg);
+        return mha_fail(h, rc, "ElementDataFile: %s", why);
+    }
     uint64_t size = 0, skip = (uint64_t)h->header_size;
     if (fseeko(f, 0, SEEK_END) == 0)
         size = (uint64_t)ftello(f);

@@ -31,3 +31,16 @@ target_include_directories(test_formats_cross PRIVATE ${NIFTI_INCLUDE_DIR})
 target_link_libraries(test_formats_cross PRIVATE voxlum_io)
 add_test(NAME formats_cross COMMAND test_formats_cross "${PLASTIMATCH}" ${VL_FORMATS_TEST_WORK}/cross)
 set_tests_properties(formats_cross PROPERTIES LABELS "formats")
+
+add_executable(test_formats_metaimage ${CMAKE_SOURCE_DIR}/tests/formats/test_metaimage.c)
+target_link_libraries(test_formats_metaimage PRIVATE voxlum_io ZLIB::ZLIB)
+add_test(NAME formats_metaimage COMMAND test_formats_metaimage ${VL_FORMATS_TEST_WORK}/metaimage)
+set_tests_properties(formats_metaimage PROPERTIES LABELS "formats")
+
+# The MetaImage fuzz target over its corpus, in every build (and so under ASan+UBSan).
+add_executable(test_formats_fuzz_replay ${CMAKE_SOURCE_DIR}/tests/io/fuzz_replay.c
+               ${CMAKE_SOURCE_DIR}/fuzz/fuzz_metaimage.c)
+target_link_libraries(test_formats_fuzz_replay PRIVATE voxlum_io)
+add_test(NAME formats_metaimage_fuzz_corpus COMMAND test_formats_fuzz_replay
+         ${CMAKE_SOURCE_DIR}/fuzz/corpus/metaimage)
+set_tests_properties(formats_metaimage_fuzz_corpus PROPERTIES LABELS "formats")
