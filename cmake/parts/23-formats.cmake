@@ -44,3 +44,12 @@ target_link_libraries(test_formats_fuzz_replay PRIVATE voxlum_io)
 add_test(NAME formats_metaimage_fuzz_corpus COMMAND test_formats_fuzz_replay
          ${CMAKE_SOURCE_DIR}/fuzz/corpus/metaimage)
 set_tests_properties(formats_metaimage_fuzz_corpus PROPERTIES LABELS "formats")
+
+# `voxlum convert` on its own (with cmd_info.c for the raw options), read back by teem-unu
+# (TEEM_UNU from 20-io-tests.cmake).
+add_executable(test_formats_convert ${CMAKE_SOURCE_DIR}/tests/formats/test_convert.c
+               ${CMAKE_SOURCE_DIR}/host/cmd_convert.c ${CMAKE_SOURCE_DIR}/host/cmd_info.c)
+target_include_directories(test_formats_convert PRIVATE ${CMAKE_SOURCE_DIR}/host ${NIFTI_INCLUDE_DIR})
+target_link_libraries(test_formats_convert PRIVATE voxlum_io)
+add_test(NAME formats_convert COMMAND test_formats_convert "${TEEM_UNU}" ${VL_FORMATS_TEST_WORK}/convert)
+set_tests_properties(formats_convert PROPERTIES LABELS "formats")
