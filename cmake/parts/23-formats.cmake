@@ -53,3 +53,10 @@ target_include_directories(test_formats_convert PRIVATE ${CMAKE_SOURCE_DIR}/host
 target_link_libraries(test_formats_convert PRIVATE voxlum_io)
 add_test(NAME formats_convert COMMAND test_formats_convert "${TEEM_UNU}" ${VL_FORMATS_TEST_WORK}/convert)
 set_tests_properties(formats_convert PROPERTIES LABELS "formats")
+
+add_executable(test_formats_orientation_render ${CMAKE_SOURCE_DIR}/tests/formats/test_orientation_render.c)
+target_include_directories(test_formats_orientation_render PRIVATE ${NIFTI_INCLUDE_DIR})
+target_link_libraries(test_formats_orientation_render PRIVATE voxlum_io)
+add_test(NAME formats_orientation_render COMMAND test_formats_orientation_render
+         $<TARGET_FILE:voxlum> ${VL_FORMATS_TEST_WORK}/render)
+set_tests_properties(formats_orientation_render PROPERTIES LABELS "formats")
