@@ -60,3 +60,26 @@ target_link_libraries(test_formats_orientation_render PRIVATE voxlum_io)
 add_test(NAME formats_orientation_render COMMAND test_formats_orientation_render
          $<TARGET_FILE:voxlum> ${VL_FORMATS_TEST_WORK}/render)
 set_tests_properties(formats_orientation_render PROPERTIES LABELS "formats")
+
+# DICOM series through DCMTK's dcmdata (C++): a desktop feature, on by default on the host,
+# off for cross builds (-DVL_DICOM=OFF), where `voxlum` says it was built without it.
+if(CMAKE_CROSSCOMPILING)
+  set(VL_DICOM_DEFAULT OFF)
+else()
+  set(VL_DICOM_DEFAULT ON)
+endif()
+option(VL_DICOM "DICOM series reader (DCMTK, C++; desktop tools)" ${VL_DICOM_DEFAULT})
+if(VL_DICOM)
+  enable_language(CXX)
+  find_path(DCMTK_INCLUDE_DIR dcmtk/dcmdata/dctk.h REQUIRED)
+  foreach(lib dcmdata oflog ofstd)
+    find_library(DCMTK_${lib}_LIBRARY ${lib} REQUIRED)
+  endforeach()
+  target_sources(voxlum_io PRIVATE ${CMAKE_SOURCE_DIR}/io/dicom.cc)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/io/dicom.cc PROPERTIES
+                              COMPILE_OPTIONS "-std=c++17")
+  target_include_directories(voxlum_io SYSTEM PRIVATE ${DCMTK_INCLUDE_DIR})
+  target_compile_definitions(voxlum_io PRIVATE VL_HAVE_DICOM)
+  target_link_libraries(voxlum_io PUBLIC ${DCMTK_dcmdata_LIBRARY} ${DCMTK_oflog_LIBRARY}
+                        ${DCMTK_ofstd_LIBRARY})
+endif()
