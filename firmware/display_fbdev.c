@@ -1,4 +1,4 @@
-/* The fbdev display: tiles copied into the mmapped Linux frame buffer at its stride. */
+/* The fbdev display: the mmapped Linux frame buffer, drawn in place at its stride. */
 #define _DEFAULT_SOURCE
 #include <errno.h>
 #include <fcntl.h>
@@ -9,51 +9,41 @@
 #include <sys/ioctl.h>
 #include <sys/mman.h>
 #include <unistd.h>
-#include "display.h"
+#include "display_driver.h"
 #include "vl_error.h"
 
 typedef struct {
-    vl_display base;            /* first: the kiosk holds a vl_display * */
     int fd;
     void *map;                  /* the whole mapping, for munmap */
     size_t map_len;
     uint8_t *mem;               /* the visible page's first pixel */
-    size_t line_bytes, bytes_pp;
-    uint32_t xres, yres;        /* visible screen */
+    size_t line_bytes;
 } fbdev_display;
 
-static int fbdev_flush(vl_display *d, const vl_area *a, const void *pixels, size_t stride)
+static int fbdev_back_buffer(vl_display *d, uint8_t **pixels, size_t *pitch)
 {
-    fbdev_display *f = (fbdev_display *)d;
-    if (a->x >= f->xres || a->y >= f->yres)
-        return 0;
-    uint32_t w = a->width, h = a->height;
-    if (w > f->xres - a->x)
-        w = f->xres - a->x;
-    if (h > f->yres - a->y)
-        h = f->yres - a->y;
-    const uint8_t *src = pixels;
-    for (uint32_t row = 0; row < h; row++)
-        memcpy(f->mem + (size_t)(a->y + row) * f->line_bytes + (size_t)a->x * f->bytes_pp,
-               src + (size_t)row * stride, (size_t)w * f->bytes_pp);
+    fbdev_display *f = d->drv;
+    *pixels = f->mem;           /* the mapping is the screen */
+    *pitch = f->line_bytes;
     return 0;
 }
 
-static int fbdev_frame_done(vl_display *d)
+static int fbdev_present(vl_display *d)
 {
-    (void)d;    /* the mapping is the screen: nothing to hand over */
+    (void)d;    /* drawn in place: nothing to hand over */
     return 0;
 }
 
 static void fbdev_destroy(vl_display *d)
 {
-    fbdev_display *f = (fbdev_display *)d;
+    fbdev_display *f = d->drv;
+    vl_display_console_leave();
     munmap(f->map, f->map_len);
     close(f->fd);
     free(f);
 }
 
-static const vl_display_ops fbdev_ops = {fbdev_flush, fbdev_frame_done, fbdev_destroy};
+static const vl_display_ops fbdev_ops = {fbdev_back_buffer, fbdev_present, fbdev_destroy};
 
 /* The kiosk produces R5G6B5 and X8R8G8B8 (red highest); other layouts are refused. */
 static int pick_format(const struct fb_var_screeninfo *v, vl_format *out)
@@ -71,12 +61,13 @@ static int pick_format(const struct fb_var_screeninfo *v, vl_format *out)
     return -1;
 }
 
-int vl_display_fbdev_open(vl_display **out, const char *device, char *err, size_t err_len)
+int vl_display_fbdev_open(vl_display *d, const char *device, const vl_display_options *o,
+                          char *err, size_t err_len)
 {
     struct fb_var_screeninfo var;
     struct fb_fix_screeninfo fix;
     int rc;
-    *out = NULL;
+    (void)o;
     fbdev_display *f = calloc(1, sizeof *f);
     if (!f) {
         snprintf(err, err_len, "%s: out of memory", device);
@@ -94,19 +85,17 @@ int vl_display_fbdev_open(vl_display **out, const char *device, char *err, size_
         rc = VL_ERR_NO_DEVICE;
         goto fail_open;
     }
-    if (pick_format(&var, &f->base.format)) {
+    if (pick_format(&var, &d->format)) {
         snprintf(err, err_len, "%s: %u bits per pixel (red at %u, green at %u, blue at %u): "
                  "only RGB565 and XRGB8888 are supported", device, var.bits_per_pixel,
                  var.red.offset, var.green.offset, var.blue.offset);
         rc = VL_ERR_UNSUPPORTED;
         goto fail_open;
     }
-    f->bytes_pp = var.bits_per_pixel / 8;
+    size_t bytes_pp = var.bits_per_pixel / 8;
     f->line_bytes = fix.line_length;
-    f->xres = var.xres;
-    f->yres = var.yres;
     f->map_len = fix.smem_len;
-    if (f->line_bytes < (size_t)f->xres * f->bytes_pp ||
+    if (!var.xres || !var.yres || f->line_bytes < (size_t)(var.xoffset + var.xres) * bytes_pp ||
         (size_t)(var.yoffset + var.yres) * f->line_bytes > f->map_len) {
         snprintf(err, err_len, "%s: line length %u and memory %u do not hold %ux%u", device,
                  fix.line_length, fix.smem_len, var.xres, var.yres);
@@ -121,11 +110,16 @@ int vl_display_fbdev_open(vl_display **out, const char *device, char *err, size_
     }
     /* draw into the page being shown (panned displays show one of several) */
     f->mem = (uint8_t *)f->map + (size_t)var.yoffset * f->line_bytes +
-             (size_t)var.xoffset * f->bytes_pp;
-    f->base.ops = &fbdev_ops;
-    f->base.width = f->xres;
-    f->base.height = f->yres;
-    *out = &f->base;
+             (size_t)var.xoffset * bytes_pp;
+    vl_display_console_enter();
+    /* what the console or the last program left goes: the screen is ours, black */
+    for (uint32_t y = 0; y < var.yres; y++)
+        memset(f->mem + (size_t)y * f->line_bytes, 0, (size_t)var.xres * bytes_pp);
+    d->ops = &fbdev_ops;
+    d->drv = f;
+    d->screen_width = var.xres;
+    d->screen_height = var.yres;
+    d->buffers = 1;
     return 0;
 
 fail_open:
