@@ -33,3 +33,8 @@ foreach(src ${VL_DISPLAY_TESTS})
   add_test(NAME display.${name} COMMAND ${name})
   set_tests_properties(display.${name} PROPERTIES LABELS "display" SKIP_RETURN_CODE 77)
 endforeach()
+
+# Device-test helper (tests/devices/cases/display_*.sh): copied into the VM, and run on the
+# host by tests/devices/run-vm.sh to check qemu's screendumps.
+add_executable(vl_devtest_display_play ${CMAKE_SOURCE_DIR}/tests/devices/display/display_play.c)
+target_link_libraries(vl_devtest_display_play PRIVATE voxlum_fw)

@@ -143,7 +143,7 @@ done | sort -u | while read -r lib; do
 done
 
 # modules the cases load, with what they depend on
-for m in vivid uhid hid-generic configfs; do
+for m in vivid uhid hid-generic configfs bochs; do
   modprobe -d "$K/kroot" -S "$KVER" --show-depends "$m"
 done | awk '$1 == "insmod" {print $2}' | sort -u | while read -r ko; do
   rel=${ko#*/lib/modules/$KVER/}

@@ -88,3 +88,33 @@ rate_sweep() {
     log "[info, not gating] rate $rate slices/s: dropped=$(kv /tmp/$TAG.cap dropped) committed=$(kv /tmp/$TAG.cap committed)/$sz filled=$(kv /tmp/$TAG.cap filled) byte-exact=$same capture-exit=$CRC producer: $(tail -1 /tmp/$TAG.prod | sed 's/^voxlum-produce: //')"
   done
 }
+
+# screen_check TAG CHECK-ARGS...: has the host take qemu's screendump of what is on the
+# screen now and check it (vl_devtest_display_play check SCREEN CHECK-ARGS...); true if
+# its verdict, read back from the second serial port, is PASS.
+screen_check() {
+  tag=$1; shift
+  [ -e /dev/ttyS1 ] || { log "no /dev/ttyS1: no way to ask for a screendump"; return 1; }
+  # open (raw, no echo) before asking: bytes that reach a closed port are lost
+  exec 3<>/dev/ttyS1
+  stty raw -echo <&3
+  # straight to the console: a case's own output reaches it only when the case ends
+  echo "VL-SCREENDUMP $tag $*" > /dev/console
+  verdict=
+  read -t 120 -r verdict <&3
+  exec 3<&-
+  log "screendump $tag: ${verdict:-no answer from the host}"
+  case "$verdict" in "VL-SCREEN $tag PASS"*) return 0 ;; esac
+  return 1
+}
+
+# The display cases' screen: bochs-drm (qemu -vga std), its nodes owned by group video
+# (44) as the shipped udev rules make them, and tty1 given to the user (1000) as a
+# kiosk's unit gives it its console; the helper runs as that user.
+DISPLAY_USER=1000:1000:44
+display_setup() {
+  modprobe bochs || return 1
+  waitfor /dev/dri/card0 100 && waitfor /dev/fb0 100 || return 1
+  for n in /dev/dri/card0 /dev/fb0; do chgrp 44 $n && chmod 660 $n || return 1; done
+  chown 1000 /dev/tty1
+}

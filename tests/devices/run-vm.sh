@@ -21,23 +21,60 @@ for f in vmlinuz initrd.cpio.gz; do
   [ -s "$OUT/$f" ] || { loud "THE VM CANNOT START: $OUT/$f is missing (build-initramfs.sh)"; exit 2; }
 done
 
-APPEND="console=ttyS0 quiet panic=-1"
+# The screen (qemu -vga std: bochs-drm once the guest loads it) is read back on request:
+# a case prints "VL-SCREENDUMP TAG CHECK-ARGS..." and waits on its second serial port;
+# here the monitor's screendump goes to OUT/screens/TAG.ppm, vl_devtest_display_play
+# checks it (check SCREEN CHECK-ARGS...) and its one-line verdict goes back to the guest.
+mkdir -p "$OUT/screens"; rm -f "$OUT"/screens/*.ppm
+for f in mon ctl; do rm -f "$OUT/$f.in" "$OUT/$f.out"; mkfifo "$OUT/$f.in" "$OUT/$f.out"; done
+cat "$OUT/mon.out" > "$OUT/monitor.log" & mpid=$!
+cat "$OUT/ctl.out" > /dev/null & cpid=$!
+CHECKER=$(grep '/vl_devtest_display_play$' "$OUT/guest-bins.txt" 2>/dev/null | head -1)
+
+APPEND="console=ttyS0 quiet panic=-1 vt.global_cursor_default=0"
 [ -n "${VL_DEVICES_ONLY:-}" ] && APPEND="$APPEND VL_ONLY=$VL_DEVICES_ONLY"
 APPEND="$APPEND ${VL_DEVICES_APPEND:-}"
 t0=$(date +%s.%N)
 timeout -k 5 "$TMO" qemu-system-x86_64 \
   -m "${VL_DEVICES_MEM:-1G}" -smp "${VL_DEVICES_SMP:-2}" -accel tcg,thread=multi \
   -kernel "$OUT/vmlinuz" -initrd "$OUT/initrd.cpio.gz" -append "$APPEND" \
-  -display none -vga none -monitor none -serial stdio -no-reboot \
+  -display none -vga std -serial stdio -serial "pipe:$OUT/ctl" -monitor "pipe:$OUT/mon" \
+  -no-reboot \
   -device isa-debug-exit,iobase=0xf4,iosize=0x04 \
   < /dev/null > "$LOG" 2>&1 &
 qpid=$!
 # Show the console as it comes (CTest keeps it in the test's output).
 tail -n +1 -f --pid=$qpid "$LOG" &
 tpid=$!
+# (every write to a FIFO under timeout: it would block for ever if qemu had just died)
+screendump() {   # screendump TAG CHECK-ARGS...: the screen to OUT/screens/TAG.ppm, checked
+  tag=$1; shift
+  shot=$OUT/screens/$tag.ppm last=-1
+  timeout 5 sh -c "echo 'screendump $shot' > '$OUT/mon.in'"
+  for _ in $(seq 100); do   # written once its size holds still
+    size=$(stat -c %s "$shot" 2>/dev/null || echo 0)
+    [ "$size" -gt 0 ] && [ "$size" = "$last" ] && break
+    last=$size; sleep 0.1
+  done
+  if [ ! -s "$shot" ]; then verdict="FAIL no screendump"
+  elif [ -z "$CHECKER" ]; then verdict="FAIL vl_devtest_display_play is not built"
+  else verdict=$("$CHECKER" check "$shot" "$@" 2>&1 | head -n 1); fi
+  echo "devices: screendump $tag: $verdict" >&2
+  timeout 5 sh -c "echo 'VL-SCREEN $tag $verdict' > '$OUT/ctl.in'"
+}
+dumps=0
+while kill -0 $qpid 2>/dev/null; do
+  n=$(tr -d '\r' < "$LOG" | grep -c '^VL-SCREENDUMP ')
+  while [ "$dumps" -lt "$n" ]; do
+    dumps=$((dumps + 1))
+    # shellcheck disable=SC2046
+    screendump $(tr -d '\r' < "$LOG" | grep '^VL-SCREENDUMP ' | sed -n "${dumps}p" | cut -d' ' -f2-)
+  done
+  sleep 0.2
+done
 wait $qpid
 qrc=$?
-sleep 0.3; kill $tpid 2>/dev/null; wait $tpid 2>/dev/null
+sleep 0.3; kill $tpid $mpid $cpid 2>/dev/null; wait $tpid $mpid $cpid 2>/dev/null
 wall=$(echo "$(date +%s.%N) $t0" | awk '{printf "%.1f", $1 - $2}')
 
 tr -d '\r' < "$LOG" | grep '^VL-RESULT ' > "$RES"
