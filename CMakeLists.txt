@@ -27,17 +27,23 @@ file(GLOB VL_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
 add_library(voxlum_core STATIC ${VL_CORE_SOURCES})
 target_include_directories(voxlum_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(voxlum_core PUBLIC m)
-# The files that hold the per-sample path are integer-only. On aarch64 they are built a
-# second time without floating-point or SIMD registers (-mgeneral-regs-only), so any float
-# that creeps in fails the build. (The SIMD sample path is x86-64 AVX2 only, chosen at run
-# time; it runs the same integer arithmetic as the scalar loops, and the tests require the
-# same bits from both.)
-set(VL_SAMPLE_PATH_SOURCES ${CMAKE_SOURCE_DIR}/src/raycast_loops.c ${CMAKE_SOURCE_DIR}/src/fixed.c)
-if(CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64")
+# The files that hold the per-sample path are integer-only (integer NEON allowed). For the
+# ARM ABIs they are built a second time as objects that tools/check-integer-only.sh
+# disassembles before the core is built: any floating-point arithmetic, conversion or
+# compare in them fails the build. (The SIMD sample paths, AVX2 on x86-64 and NEON on
+# ARM, chosen at run time, run the same integer arithmetic as the scalar loops, and the
+# tests require the same bits from both.)
+set(VL_SAMPLE_PATH_SOURCES ${CMAKE_SOURCE_DIR}/src/raycast_loops.c ${CMAKE_SOURCE_DIR}/src/fixed.c
+                           ${CMAKE_SOURCE_DIR}/src/backend_neon.c)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm)")
   add_library(voxlum_integer_only OBJECT ${VL_SAMPLE_PATH_SOURCES})
   target_include_directories(voxlum_integer_only PRIVATE ${CMAKE_SOURCE_DIR}/src)
-  target_compile_options(voxlum_integer_only PRIVATE -mgeneral-regs-only)
-  add_dependencies(voxlum_core voxlum_integer_only)
+  add_custom_target(voxlum_integer_only_check ALL
+    COMMAND sh ${CMAKE_SOURCE_DIR}/tools/check-integer-only.sh ${CMAKE_OBJDUMP}
+            $<TARGET_OBJECTS:voxlum_integer_only>
+    DEPENDS voxlum_integer_only COMMAND_EXPAND_LISTS VERBATIM
+    COMMENT "Checking that the sample path has no floating point")
+  add_dependencies(voxlum_core voxlum_integer_only_check)
 endif()
 
 if(NOT VL_CORE_ONLY)

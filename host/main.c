@@ -2,6 +2,10 @@
 #include <stdio.h>
 #include <string.h>
 #include "cli.h"
+#include "backend_neon.h"
+#if defined(__arm__)
+#include <sys/auxv.h>
+#endif
 
 /* Subcommands that a build may leave out are weak, so the table lists only what is in. */
 #pragma weak vl_cmd_accuracy
@@ -41,6 +45,10 @@ static void usage(FILE *f)
 int main(int argc, char **argv)
 {
     vl_use_huge_pages();
+#if defined(__arm__)
+    /* the NEON sample path where the CPU has it (the core reads no OS interface) */
+    vl_neon_set_available((getauxval(AT_HWCAP) & HWCAP_ARM_NEON) != 0);
+#endif
     if (argc < 2) {
         usage(stderr);
         return 2;

@@ -1,10 +1,12 @@
-/* The sample loops: integer only (built with -mgeneral-regs-only for aarch64 to prove it).
+/* The sample loops: integer only (tools/check-integer-only.sh disassembles their ARM
+ * objects to prove it).
  * Each loop is one generic function specialised at compile time by constant arguments,
  * so the per-sample path has no branch on a scene option. */
 #include <string.h>
 #include "raycast.h"
 #include "precision.h"
 #include "vl_fixed.h"
+#include "backend_neon.h"
 
 #define ALWAYS_INLINE static inline __attribute__((always_inline))
 
@@ -688,6 +690,11 @@ ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const
         (zpair ? sample_chunk_q8_zpair : sample_chunk_q8)(&ctx->vox, p, d, &ctx->steps, out, top);
         return 1;
     }
+#elif VL_HAVE_NEON
+    if (simd && sm != VL_SAMPLE_NEAREST) {
+        vl_neon_sample_chunk(&ctx->vox, p, d, &ctx->steps, sm == VL_SAMPLE_TRILINEAR_Q8, out, top);
+        return 1;
+    }
 #else
     (void)ctx, (void)p, (void)d, (void)sm, (void)simd, (void)out, (void)top;
 #endif
@@ -1147,7 +1154,8 @@ int vl_simd_available(void)
 static int ftb_variant(vl_loop_kind k)
 {
     int plain = k.compositor == VL_COMPOSITE_PREINT;
-    int simd = !plain && k.simd && k.sampler != VL_SAMPLE_NEAREST && vl_simd_available();
+    int simd = !plain && k.simd && k.sampler != VL_SAMPLE_NEAREST &&
+               (vl_simd_available() || vl_neon_available());
     return simd | (!plain && k.grey) << 1;
 }
 
