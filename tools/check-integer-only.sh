@@ -4,8 +4,9 @@
 # The per-sample path must be integer-only so that every ABI gives the same bits. Integer
 # NEON is allowed; this disassembles each object (aarch64 or 32-bit ARM) and rejects
 # floating-point arithmetic, conversions and compares, and calls to the soft-float or
-# libm routines that stand for them. Moves between register files (fmov/vmov without a
-# float type) are data movement and allowed.
+# libm routines that stand for them. Register-to-register moves (fmov, vmov, even when
+# the disassembler names a float type) only copy bits and are allowed; a float
+# immediate is not.
 # Exit status: 0 clean, 1 floating point found (each instruction listed), 2 cannot check.
 set -u
 if [ $# -lt 2 ]; then
@@ -64,7 +65,10 @@ for obj in "$@"; do
                     flag("instruction")
             } else {
                 # VFP and NEON: a float element type, or an operation that only exists for
-                # floats (conversions, compares setting FPSCR flags, square roots, ...)
+                # floats (conversions, compares setting FPSCR flags, square roots, ...);
+                # vmov.f64 between registers is how a D register is copied, bits unchanged
+                if (m ~ /^vmov/ && ops !~ /#/)
+                    next
                 if (m ~ /\.f(16|32|64)/ || m ~ /^vcvt/ || m ~ /^vcmpe?(\.|$)/ ||
                     m ~ /^v(sqrt|div|nmul|nmla|nmls|fma|fms|fnma|fnms|rint)/ ||
                     m ~ /^vm(rs|sr)$/ || m ~ /^bf/)
