@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
-# Every test: the suite, the suite under ASan+UBSan, the core on armhf and aarch64 under
-# qemu-user, and each fuzzer for a bounded time.
+# Every test: the suite, the suite under ASan+UBSan, the whole tree cross-built for aarch64
+# and armhf with its tests under qemu-user, and each fuzzer for a bounded time.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 out=${VL_TEST_DIR:-$here/build-tests}
 fuzz_seconds=${VL_FUZZ_SECONDS:-60}
 jobs=$(nproc)
 
-bash "$here/tools/deps.sh"
+bash "$here/tools/deps.sh" --cross arm64 armhf
 mkdir -p "$out"
 status=0
 step() { echo; echo "=== $*"; }
@@ -22,12 +22,16 @@ cmake -S "$here" -B "$out/asan" -DCMAKE_BUILD_TYPE=Debug -DVL_SANITIZE=ON >/dev/
 cmake --build "$out/asan" -j"$jobs"
 (cd "$out/asan" && ASAN_OPTIONS=detect_leaks=1 ctest --output-on-failure -j"$jobs" -LE devices) || status=1
 
-for board in generic-armhf generic-aarch64; do
-    step "core and numerics on $board (qemu-user)"
-    cmake -S "$here" -B "$out/$board" -DCMAKE_BUILD_TYPE=Release -DVL_CORE_ONLY=ON \
+# The whole tree (CLI, firmware, every test program) for the two ARM ABIs, each on its
+# board's CPU model under qemu-user (boards/<board>/toolchain.cmake, docs/boards.md).
+for board in rpi-zero2w beaglebone-black; do
+    step "whole tree on $board (cross-built, tests under qemu-user)"
+    started=$SECONDS
+    cmake -S "$here" -B "$out/$board" -DCMAKE_BUILD_TYPE=Release \
         -DCMAKE_TOOLCHAIN_FILE="$here/boards/$board/toolchain.cmake" >/dev/null
     cmake --build "$out/$board" -j"$jobs"
-    (cd "$out/$board" && ctest --output-on-failure) || status=1
+    (cd "$out/$board" && ctest --output-on-failure -j"$jobs" -LE devices) || status=1
+    echo "voxlum: $board took $((SECONDS - started)) s"
 done
 
 step "fuzzers, ${fuzz_seconds}s each"
