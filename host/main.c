@@ -3,6 +3,10 @@
 #include <string.h>
 #include "cli.h"
 
+#if !defined VL_VERSION || !defined VL_TARGET_ARCH
+#error "VL_VERSION and VL_TARGET_ARCH come from cmake/parts/89-install.cmake"
+#endif
+
 /* Subcommands that a build may leave out are weak, so the table lists only what is in. */
 #pragma weak vl_cmd_accuracy
 #pragma weak vl_cmd_capture
@@ -44,6 +48,10 @@ int main(int argc, char **argv)
     if (argc < 2) {
         usage(stderr);
         return 2;
+    }
+    if (!strcmp(argv[1], "--version")) {
+        printf("voxlum %s (%s)\n", VL_VERSION, VL_TARGET_ARCH);
+        return 0;
     }
     if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
         usage(stdout);
