@@ -16,7 +16,9 @@ file(MAKE_DIRECTORY ${VL_FORMATS_TEST_WORK})
 add_executable(test_formats_nifti ${CMAKE_SOURCE_DIR}/tests/formats/test_nifti.c)
 target_include_directories(test_formats_nifti PRIVATE ${NIFTI_INCLUDE_DIR})
 target_link_libraries(test_formats_nifti PRIVATE voxlum_io)
-add_test(NAME formats_nifti COMMAND test_formats_nifti ${VL_FORMATS_TEST_WORK}/nifti)
+target_link_libraries(test_formats_nifti PRIVATE ZLIB::ZLIB)
+add_test(NAME formats_nifti COMMAND test_formats_nifti ${VL_FORMATS_TEST_WORK}/nifti
+         ${CMAKE_SOURCE_DIR}/tests/data/formats/fuel.nii.gz)
 set_tests_properties(formats_nifti PROPERTIES LABELS "formats")
 
 # ITK, through plastimatch, is the second implementation the readers are checked against.
@@ -82,4 +84,21 @@ if(VL_DICOM)
   target_compile_definitions(voxlum_io PRIVATE VL_HAVE_DICOM)
   target_link_libraries(voxlum_io PUBLIC ${DCMTK_dcmdata_LIBRARY} ${DCMTK_oflog_LIBRARY}
                         ${DCMTK_ofstd_LIBRARY})
+endif()
+
+# The DICOM tests make their series with DCMTK's own tools (dcmodify, dump2dcm) and check
+# them against its dcmdump, all from Debian's dcmtk package.
+if(VL_DICOM)
+  find_program(DCMTK_DCMDUMP NAMES dcmdump)
+  get_filename_component(DCMTK_BIN_DIR "${DCMTK_DCMDUMP}" DIRECTORY)
+  if(NOT DCMTK_DCMDUMP)
+    message(WARNING "dcmdump not found: test formats_dicom will fail (install dcmtk)")
+    set(DCMTK_BIN_DIR /nonexistent)
+  endif()
+  add_executable(test_formats_dicom ${CMAKE_SOURCE_DIR}/tests/formats/test_dicom.c)
+  target_link_libraries(test_formats_dicom PRIVATE voxlum_io)
+  add_test(NAME formats_dicom COMMAND test_formats_dicom ${DCMTK_BIN_DIR}
+           ${CMAKE_SOURCE_DIR}/tests/data/formats/CT_small.dcm
+           ${CMAKE_SOURCE_DIR}/scenes/data/headsq ${VL_FORMATS_TEST_WORK}/dicom)
+  set_tests_properties(formats_dicom PROPERTIES LABELS "formats")
 endif()

@@ -1,7 +1,8 @@
 /* NIfTI-1 and NIfTI-2 through nifti_clib: files written by the library's own writer in
  * every layout, sform and qform, each sample type, scl_slope/scl_inter, .nii.gz and
- * .hdr/.img, and the refusals. Usage: test_nifti WORKDIR */
+ * .hdr/.img, the refusals, and one real file. Usage: test_nifti WORKDIR FUEL.nii.gz */
 #include <sys/stat.h>
+#include <zlib.h>
 #include <nifti2_io.h>
 #include "formats_nifti.h"
 
@@ -221,10 +222,54 @@ static void test_refusals(void)
     expect_refusal("short.nii", "cannot read the NIfTI data");
 }
 
+/* A NIfTI file from a public collection (fuel, 64 x 33 x 32, RAS sform): the voxels after
+ * the 352-byte header, unzipped here with zlib alone, must be where the convention puts
+ * them: stored +i right, +j anterior, +k superior, so LSA (x, y, z) is stored
+ * (63 - x, z, y). */
+static void test_real_file(const char *path)
+{
+    static uint8_t raw[352 + 64 * 33 * 32];
+    gzFile g = gzopen(path, "rb");
+    int n = g ? gzread(g, raw, sizeof raw) : -1;
+    if (g)
+        gzclose(g);
+    if (n != (int)sizeof raw) {
+        fprintf(stderr, "%s: cannot unzip\n", path);
+        io_failures++;
+        return;
+    }
+    vl_raw_volume v;
+    vl_err err = {{0}};
+    vl_scene_volume sv;
+    memset(&sv, 0, sizeof sv);
+    snprintf(sv.file, sizeof sv.file, "%s", path);
+    if (vl_volume_file_load(&sv, NULL, &v, &err) < 0) {
+        fprintf(stderr, "%s\n", err.msg);
+        io_failures++;
+        return;
+    }
+    CHECK(v.dims[0] == 64 && v.dims[1] == 32 && v.dims[2] == 33 && v.type == VL_U8);
+    CHECK(!strcmp(v.orient.stored, "RAS") && !strcmp(v.orient.source, "NIfTI sform"));
+    /* srow: x = i - 31, y = j - 16, z = k - 16 (RAS): voxel (63, 0, 0) stored is LSA (0,0,0). */
+    CHECK(v.orient.origin_lps_mm[0] == -32 && v.orient.origin_lps_mm[1] == 16 &&
+          v.orient.origin_lps_mm[2] == -16);
+    int bad = 0;
+    for (uint32_t z = 0; z < 33 && v.dims[2] == 33; z++)
+        for (uint32_t y = 0; y < 32; y++)
+            for (uint32_t x = 0; x < 64; x++)
+                bad += ((uint8_t *)v.data)[(z * 32 + y) * 64 + x] !=
+                       raw[352 + (63 - x) + 64 * (z + 33 * y)];
+    if (bad) {
+        fprintf(stderr, "%s: %d voxels out of place\n", path, bad);
+        io_failures++;
+    }
+    vl_raw_volume_free(&v);
+}
+
 int main(int argc, char **argv)
 {
-    if (argc != 2) {
-        fprintf(stderr, "usage: test_nifti WORKDIR\n");
+    if (argc != 3) {
+        fprintf(stderr, "usage: test_nifti WORKDIR FUEL.nii.gz\n");
         return 2;
     }
     work = argv[1];
@@ -233,6 +278,7 @@ int main(int argc, char **argv)
     test_types();
     test_rescale();
     test_refusals();
+    test_real_file(argv[2]);
     if (io_failures) {
         fprintf(stderr, "test_nifti: %d failure(s)\n", io_failures);
         return 1;
