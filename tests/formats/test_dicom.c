@@ -125,6 +125,31 @@ static void test_ct_series(void)
     }
 }
 
+/* The same series with one slice in each other transfer syntax DCMTK's tools write
+ * (RLE Lossless, Explicit VR Big Endian, Implicit VR Little Endian): the same volume. */
+static void test_transfer_syntaxes(void)
+{
+    make_ct_series("mixed-syntax"); /* "ct" is test_ct_series's */
+    char a[1024], b[1024];
+    snprintf(a, sizeof a, "%s/ct", work);
+    snprintf(b, sizeof b, "%s/mixed-syntax", work);
+    static const char *const tools[][2] = {{"dcmcrle", ""}, {"dcmconv", "+tb"}, {"dcmconv", "+ti"}};
+    for (int i = 0; i < 3; i++)
+        run("'%s/%s' %s '%s/f%d.dcm' '%s/t.dcm' && mv '%s/t.dcm' '%s/f%d.dcm'", bin, tools[i][0],
+            tools[i][1], b, i, b, b, b, i);
+    vl_raw_volume va, vb;
+    vl_err err = {{0}};
+    if (load(a, &va, &err) < 0 || load(b, &vb, &err) < 0) {
+        fprintf(stderr, "%s\n", err.msg);
+        io_failures++;
+        return;
+    }
+    CHECK(!memcmp(va.dims, vb.dims, sizeof va.dims) && va.type == vb.type);
+    CHECK(!memcmp(va.data, vb.data, (size_t)va.dims[0] * va.dims[1] * va.dims[2] * 2));
+    vl_raw_volume_free(&va);
+    vl_raw_volume_free(&vb);
+}
+
 /* The bundled head as 93 DICOM slices written by dump2dcm, the top of the head first:
  * Image Position z = -1.5 k for quarter.(k+1), 12 bits stored, unsigned. */
 static void test_head_series(void)
@@ -246,6 +271,12 @@ static void test_refusals(void)
         io_failures++;
     }
 
+    /* JPEG is refused by name; a single slice file names it as the input. */
+    make_ct_series("bad");
+    run("'%s/dcmcjpeg' '%s/f3.dcm' '%s/j.dcm' && mv '%s/j.dcm' '%s/f3.dcm'", bin, dir, dir, dir,
+        dir);
+    expect_refusal("jpeg", dir, "is compressed; voxlum reads uncompressed and RLE");
+
     run("rm -rf '%s' && mkdir -p '%s' && echo text > '%s/readme.txt'", dir, dir, dir);
     expect_refusal("empty", dir, "no DICOM image files");
 }
@@ -259,6 +290,7 @@ int main(int argc, char **argv)
     bin = argv[1], ct_small = argv[2], headsq = argv[3], work = argv[4];
     mkdir(work, 0755);
     test_ct_series();
+    test_transfer_syntaxes();
     test_head_series();
     test_refusals();
     if (io_failures) {
