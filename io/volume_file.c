@@ -140,7 +140,7 @@ static int vl_volume_raw_load(const vl_scene_volume *sv, const char *path, vl_ra
 
 /* A file that describes itself says its own dims; a scene that also gives dims must agree
  * with them (after reorientation: the dims the renderer sees). */
-static int vl_volume_nrrd_load(const vl_scene_volume *sv, const char *path, vl_raw_volume *out,
+static int vl_volume_described_load(const vl_scene_volume *sv, const char *path, vl_raw_volume *out,
                                vl_err *err, vl_file_format format)
 {
     int rc = format == VL_FILE_NIFTI       ? vl_nifti_load(path, out, err)
@@ -173,6 +173,6 @@ int vl_volume_file_load(const vl_scene_volume *sv, const char *scene_dir, vl_raw
     rc = vl_volume_file_format(path, &format, err);
     if (rc < 0)
         return rc;
-    return format != VL_FILE_RAW ? vl_volume_nrrd_load(sv, path, out, err, format)
+    return format != VL_FILE_RAW ? vl_volume_described_load(sv, path, out, err, format)
                                  : vl_volume_raw_load(sv, path, out, err);
 }
