@@ -71,6 +71,8 @@ static void test_replay(const char *letters, int nifti)
     CHECK(vl_capture_read_back(v, VL_U16, out) == 0);
     vl_raw_volume got = {.dims = {FT_NX, FT_NY, FT_NZ}, .type = VL_U16, .data = out,
                          .spacing = {ft_spacing[0], ft_spacing[1], ft_spacing[2]}};
+    /* The source hands over samples, not the frame: only dims, values and spacing are
+     * checked here; the frame fields are filled in as expected so ft_check_lsa passes them. */
     got.orient.known = 1;
     got.orient.has_origin = 1;
     memcpy(got.orient.origin_lps_mm, ft_origin_lps, sizeof ft_origin_lps);
