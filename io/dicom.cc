@@ -384,6 +384,7 @@ int load(const std::string &path, vl_raw_volume *out, vl_err *err)
     }
     std::vector<Slice> slices;
     std::vector<std::string> series;
+    uint64_t voxels = 0;
     for (const std::string &f : files) {
         Slice s;
         rc = read_slice(f, false, s, err);
@@ -393,6 +394,11 @@ int load(const std::string &path, vl_raw_volume *out, vl_err *err)
             continue;
         if (std::find(series.begin(), series.end(), s.series) == series.end())
             series.push_back(s.series);
+        // Checked as the slices come, so a huge folder fails before it fills the memory.
+        voxels += (uint64_t)s.rows * s.cols;
+        if (voxels > VL_MAX_VOXELS)
+            return fail(err, VL_ERR_RANGE, path, "more than " + std::to_string(VL_MAX_VOXELS) +
+                        " voxels in the series");
         slices.push_back(std::move(s));
     }
     if (slices.empty())
