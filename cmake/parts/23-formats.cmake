@@ -5,9 +5,12 @@ if(VL_CORE_ONLY)
 endif()
 
 # nifti_clib: Debian's libnifti2-dev (also built for armhf and arm64), NIfTI-1 and -2.
-find_path(NIFTI_INCLUDE_DIR nifti2_io.h PATH_SUFFIXES nifti REQUIRED)
-find_library(NIFTI2_LIBRARY nifti2 REQUIRED)
-find_library(ZNZ_LIBRARY znz REQUIRED)
+find_path(NIFTI_INCLUDE_DIR nifti2_io.h PATH_SUFFIXES nifti)
+find_library(NIFTI2_LIBRARY nifti2)
+find_library(ZNZ_LIBRARY znz)
+if(NOT NIFTI_INCLUDE_DIR OR NOT NIFTI2_LIBRARY OR NOT ZNZ_LIBRARY)
+  message(FATAL_ERROR "nifti_clib not found (install libnifti2-dev)")
+endif()
 target_include_directories(voxlum_io PRIVATE ${NIFTI_INCLUDE_DIR})
 target_link_libraries(voxlum_io PUBLIC ${NIFTI2_LIBRARY} ${ZNZ_LIBRARY} ZLIB::ZLIB m)
 
@@ -16,7 +19,9 @@ file(MAKE_DIRECTORY ${VL_FORMATS_TEST_WORK})
 add_executable(test_formats_nifti ${CMAKE_SOURCE_DIR}/tests/formats/test_nifti.c)
 target_include_directories(test_formats_nifti PRIVATE ${NIFTI_INCLUDE_DIR})
 target_link_libraries(test_formats_nifti PRIVATE voxlum_io)
-add_test(NAME formats_nifti COMMAND test_formats_nifti ${VL_FORMATS_TEST_WORK}/nifti)
+target_link_libraries(test_formats_nifti PRIVATE ZLIB::ZLIB)
+add_test(NAME formats_nifti COMMAND test_formats_nifti ${VL_FORMATS_TEST_WORK}/nifti
+         ${CMAKE_SOURCE_DIR}/tests/data/formats/fuel.nii.gz)
 set_tests_properties(formats_nifti PROPERTIES LABELS "formats")
 
 # ITK, through plastimatch, is the second implementation the readers are checked against.
@@ -71,10 +76,16 @@ endif()
 option(VL_DICOM "DICOM series reader (DCMTK, C++; desktop tools)" ${VL_DICOM_DEFAULT})
 if(VL_DICOM)
   enable_language(CXX)
-  find_path(DCMTK_INCLUDE_DIR dcmtk/dcmdata/dctk.h REQUIRED)
+  find_path(DCMTK_INCLUDE_DIR dcmtk/dcmdata/dctk.h)
   foreach(lib dcmdata oflog ofstd)
-    find_library(DCMTK_${lib}_LIBRARY ${lib} REQUIRED)
+    find_library(DCMTK_${lib}_LIBRARY ${lib})
+    if(NOT DCMTK_${lib}_LIBRARY)
+      message(FATAL_ERROR "DCMTK's ${lib} not found (install libdcmtk-dev, or -DVL_DICOM=OFF)")
+    endif()
   endforeach()
+  if(NOT DCMTK_INCLUDE_DIR)
+    message(FATAL_ERROR "DCMTK headers not found (install libdcmtk-dev, or -DVL_DICOM=OFF)")
+  endif()
   target_sources(voxlum_io PRIVATE ${CMAKE_SOURCE_DIR}/io/dicom.cc)
   set_source_files_properties(${CMAKE_SOURCE_DIR}/io/dicom.cc PROPERTIES
                               COMPILE_OPTIONS "-std=c++17")
@@ -82,4 +93,21 @@ if(VL_DICOM)
   target_compile_definitions(voxlum_io PRIVATE VL_HAVE_DICOM)
   target_link_libraries(voxlum_io PUBLIC ${DCMTK_dcmdata_LIBRARY} ${DCMTK_oflog_LIBRARY}
                         ${DCMTK_ofstd_LIBRARY})
+endif()
+
+# The DICOM tests make their series with DCMTK's own tools (dcmodify, dump2dcm) and check
+# them against its dcmdump, all from Debian's dcmtk package.
+if(VL_DICOM)
+  find_program(DCMTK_DCMDUMP NAMES dcmdump)
+  get_filename_component(DCMTK_BIN_DIR "${DCMTK_DCMDUMP}" DIRECTORY)
+  if(NOT DCMTK_DCMDUMP)
+    message(WARNING "dcmdump not found: test formats_dicom will fail (install dcmtk)")
+    set(DCMTK_BIN_DIR /nonexistent)
+  endif()
+  add_executable(test_formats_dicom ${CMAKE_SOURCE_DIR}/tests/formats/test_dicom.c)
+  target_link_libraries(test_formats_dicom PRIVATE voxlum_io)
+  add_test(NAME formats_dicom COMMAND test_formats_dicom ${DCMTK_BIN_DIR}
+           ${CMAKE_SOURCE_DIR}/tests/data/formats/CT_small.dcm
+           ${CMAKE_SOURCE_DIR}/scenes/data/headsq ${VL_FORMATS_TEST_WORK}/dicom)
+  set_tests_properties(formats_dicom PROPERTIES LABELS "formats")
 endif()
