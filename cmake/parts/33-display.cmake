@@ -38,3 +38,16 @@ endforeach()
 # host by tests/devices/run-vm.sh to check qemu's screendumps.
 add_executable(vl_devtest_display_play ${CMAKE_SOURCE_DIR}/tests/devices/display/display_play.c)
 target_link_libraries(vl_devtest_display_play PRIVATE voxlum_fw)
+
+# The SDL2 window, in a virtual X server when xvfb-run is there (else it skips).
+if(VL_SDL2_FOUND)
+  add_executable(test_display_sdl ${CMAKE_SOURCE_DIR}/tests/display/sdl_window.c)
+  target_link_libraries(test_display_sdl PRIVATE voxlum_fw)
+  find_program(VL_XVFB_RUN xvfb-run)
+  if(VL_XVFB_RUN)
+    add_test(NAME display.sdl_window COMMAND ${VL_XVFB_RUN} -a $<TARGET_FILE:test_display_sdl>)
+  else()
+    add_test(NAME display.sdl_window COMMAND test_display_sdl)
+  endif()
+  set_tests_properties(display.sdl_window PROPERTIES LABELS "display" SKIP_RETURN_CODE 77)
+endif()

@@ -6,7 +6,11 @@ set -uo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 OUT=
 args=("$@")
-while [ $# -gt 0 ]; do [ "$1" = --out ] && OUT=$2; shift; done
+while [ $# -gt 0 ]; do
+  [ "$1" = --out ] && OUT=$2
+  [ "$1" = --bins ] && export VL_DEVICES_BINS=$2   # run-vm.sh checks screendumps with one
+  shift
+done
 [ -n "$OUT" ] || { echo "run-devices: needs --out" >&2; exit 2; }
 mkdir -p "$OUT"; rm -f "$OUT/results.txt"
 t0=$(date +%s)

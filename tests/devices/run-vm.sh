@@ -6,6 +6,8 @@
 #        VL_DEVICES_ONLY     comma-separated case names to run (default all)
 #        VL_DEVICES_MEM / VL_DEVICES_SMP   (default 1G / 2)
 #        VL_DEVICES_APPEND   more NAME=value words for the guest's environment
+#        VL_DEVICES_BINS     the guest programs' list (default OUT/guest-bins.txt), where
+#                            the screendump checker is found
 # Writes OUT/console.log and OUT/results.txt (the VL-RESULT lines).
 # Exit: 0 every case passed, 1 a case failed, 2 the VM did not start or finish.
 set -uo pipefail
@@ -29,7 +31,7 @@ mkdir -p "$OUT/screens"; rm -f "$OUT"/screens/*.ppm
 for f in mon ctl; do rm -f "$OUT/$f.in" "$OUT/$f.out"; mkfifo "$OUT/$f.in" "$OUT/$f.out"; done
 cat "$OUT/mon.out" > "$OUT/monitor.log" & mpid=$!
 cat "$OUT/ctl.out" > /dev/null & cpid=$!
-CHECKER=$(grep '/vl_devtest_display_play$' "$OUT/guest-bins.txt" 2>/dev/null | head -1)
+CHECKER=$(grep '/vl_devtest_display_play$' "${VL_DEVICES_BINS:-$OUT/guest-bins.txt}" 2>/dev/null | head -1)
 
 APPEND="console=ttyS0 quiet panic=-1 vt.global_cursor_default=0"
 [ -n "${VL_DEVICES_ONLY:-}" ] && APPEND="$APPEND VL_ONLY=$VL_DEVICES_ONLY"
