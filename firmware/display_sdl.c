@@ -86,6 +86,16 @@ int vl_display_sdl_open(vl_display *d, const char *arg, const vl_display_options
         snprintf(err, err_len, "display sdl: no window system: %s", SDL_GetError());
         return VL_ERR_NO_DEVICE;
     }
+    /* SDL falls back to drawing nowhere; a kiosk asked for a window wants one (unless
+     * SDL_VIDEODRIVER asks for that driver by name) */
+    const char *driver = SDL_GetCurrentVideoDriver(), *asked = getenv("SDL_VIDEODRIVER");
+    if (driver && (!strcmp(driver, "offscreen") || !strcmp(driver, "dummy")) &&
+        !(asked && strstr(asked, driver))) {
+        snprintf(err, err_len, "display sdl: no window system (DISPLAY and WAYLAND_DISPLAY "
+                 "unset or unusable); SDL offers only its %s driver", driver);
+        SDL_QuitSubSystem(SDL_INIT_VIDEO);
+        return VL_ERR_NO_DEVICE;
+    }
     sdl_display *s = calloc(1, sizeof *s);
     if (!s) {
         SDL_QuitSubSystem(SDL_INIT_VIDEO);

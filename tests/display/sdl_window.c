@@ -37,6 +37,7 @@ int main(void)
     CHECK(rc == 0, "open: %s", err);
     if (rc)
         return vl_test_finish("sdl_window");
+    printf("sdl_window: SDL video driver %s\n", SDL_GetCurrentVideoDriver());
     CHECK(vl_display_screen_width(d) == 160 && vl_display_screen_height(d) == 120,
           "the window is the mode's size: %ux%u", vl_display_screen_width(d),
           vl_display_screen_height(d));
