@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "display_driver.h"
+#include "overlay.h"
 #include "vl_error.h"
 #include "vl_io.h"
 
@@ -307,21 +308,54 @@ static void place_area(const vl_display *d, vl_area a, uint8_t *screen, size_t p
     }
 }
 
+void vl_display_set_overlay(vl_display *d, const char *const *lines, int n_lines)
+{
+    if (n_lines < 0)
+        n_lines = 0;
+    if (n_lines > VL_DISPLAY_OVERLAY_LINES)
+        n_lines = VL_DISPLAY_OVERLAY_LINES;
+    for (int i = 0; i < n_lines; i++)
+        snprintf(d->overlay[i], sizeof d->overlay[i], "%s", lines[i] ? lines[i] : "");
+    d->overlay_lines = n_lines;
+}
+
+/* The frame pixels that footprint box b shows (b relative to the footprint's corner). */
+static vl_area frame_area_of(const vl_display *d, vl_area b)
+{
+    if (!b.width || !b.height)
+        return b;
+    uint32_t x0 = d->col_src[b.x], x1 = d->col_src[b.x + b.width - 1] + 1;
+    uint32_t y0 = d->row_src[b.y], y1 = d->row_src[b.y + b.height - 1] + 1;
+    return (vl_area){x0, y0, x1 - x0, y1 - y0};
+}
+
 int vl_display_frame_done(vl_display *d)
 {
     /* a second buffer last drawn two frames ago misses the frame before this one too */
     vl_area stale = d->buffers > 1 ? area_union(d->damage[0], d->damage[1]) : d->damage[0];
-    if (stale.width && stale.height) {
+    int back = d->buffers > 1 ? (int)(d->presents % 2) : 0;
+    /* where this buffer holds an overlay, the frame goes back first */
+    stale = area_union(stale, frame_area_of(d, d->overlay_box[back]));
+    if ((stale.width && stale.height) || d->overlay_lines) {
         uint8_t *screen;
         size_t pitch;
         int rc = d->ops->back_buffer(d, &screen, &pitch);
         if (rc)
             return rc;
         place_area(d, stale, screen, pitch);
+        const char *lines[VL_DISPLAY_OVERLAY_LINES];
+        for (int i = 0; i < d->overlay_lines; i++)
+            lines[i] = d->overlay[i];
+        uint8_t *origin = screen + (size_t)d->place.y * pitch + (size_t)d->place.x * d->bytes_pp;
+        d->overlay_box[back] = vl_overlay_draw(origin, d->place.width, d->place.height, pitch,
+                                               d->format, lines, d->overlay_lines);
     }
     d->damage[1] = d->damage[0];
     d->damage[0] = (vl_area){0, 0, 0, 0};
-    return d->ops->present(d);
+    int rc = d->ops->present(d);
+    if (!rc)
+        d->presents++;  /* a buffer not shown stays the back buffer */
+    return rc;
 }
 
 int vl_display_snapshot(vl_display *d, const char *path)

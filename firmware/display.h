@@ -95,6 +95,15 @@ const char *vl_display_error(const vl_display *d);
 int vl_display_flush(vl_display *d, const vl_area *area, const void *pixels, size_t stride);
 /* Shows the frame: its changed part placed on the screen, then flipped or written. */
 int vl_display_frame_done(vl_display *d);
+/* The overlay (overlay.h) drawn on the screen over the frame from the next frame_done
+ * on, at the top left of the frame's footprint, at the screen's scale; up to
+ * VL_DISPLAY_OVERLAY_LINES lines of VL_DISPLAY_OVERLAY_CHARS characters are kept (copied;
+ * longer ones are cut). n_lines 0 takes it away. The frame itself (what flush gave, what
+ * a snapshot writes) never holds the overlay, so with none the screen is the frame. */
+#define VL_DISPLAY_OVERLAY_LINES 8
+#define VL_DISPLAY_OVERLAY_CHARS 80
+void vl_display_set_overlay(vl_display *d, const char *const *lines, int n_lines);
+
 /* Writes the last frame flushed, at the frame's size, as an 8-bit image (PNG when path
  * ends in .png and the build has libpng, else PGM/PPM). 0 or VL_ERR_IO (message in d). */
 int vl_display_snapshot(vl_display *d, const char *path);

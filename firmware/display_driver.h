@@ -30,6 +30,12 @@ struct vl_display {
     vl_area place;              /* the frame's scaled footprint on the screen */
     uint32_t *col_src, *row_src;    /* per screen column/row of place: the frame's */
     vl_area damage[2];          /* frame pixels changed this frame and the one before */
+    /* the overlay: its lines (copied), and the box drawn into each buffer (footprint
+     * pixels), put back from the frame before the next overlay is drawn there */
+    char overlay[VL_DISPLAY_OVERLAY_LINES][VL_DISPLAY_OVERLAY_CHARS + 1];
+    int overlay_lines;
+    vl_area overlay_box[2];
+    uint64_t presents;          /* frames shown: presents % buffers is the back buffer */
     char err[256];              /* the last error, one line */
 };
 

@@ -8,6 +8,7 @@
 #include <string.h>
 #include <unistd.h>
 #include "display_driver.h"
+#include "overlay.h"
 #include "vl_error.h"
 #include "vl_io.h"
 #include "../stream/stream_test.h"
@@ -248,6 +249,67 @@ static void test_frames(void)
         }
 }
 
+/* The screen expected: the frame placed (black around), then the overlay's lines drawn
+ * at the footprint's corner as vl_overlay_draw draws them on any buffer. */
+static void expected_screen(const vl_display *d, const uint8_t *frame, const char *const *lines,
+                            int n, uint8_t *out)
+{
+    size_t bpp = vl_format_bytes_per_pixel(vl_display_format(d));
+    uint32_t sw = vl_display_screen_width(d), sh = vl_display_screen_height(d);
+    uint32_t fw = vl_display_width(d), fh = vl_display_height(d);
+    vl_area p = vl_display_placement(d);
+    memset(out, 0, (size_t)sw * sh * bpp);
+    for (uint32_t y = p.y; y < p.y + p.height; y++)
+        for (uint32_t x = p.x; x < p.x + p.width; x++) {
+            uint64_t fx = (uint64_t)(x - p.x) * fw / p.width;
+            uint64_t fy = (uint64_t)(y - p.y) * fh / p.height;
+            memcpy(out + ((size_t)y * sw + x) * bpp, frame + (fy * fw + fx) * bpp, bpp);
+        }
+    vl_overlay_draw(out + ((size_t)p.y * sw + p.x) * bpp, p.width, p.height, (size_t)sw * bpp,
+                    vl_display_format(d), lines, n);
+}
+
+/* The overlay comes, changes, shrinks and goes over frames that change under it: each
+ * buffer shown must hold exactly the frame and the current overlay, no remnant. */
+static void test_overlay(int buffers, vl_format f)
+{
+    vl_display *d;
+    char err[256] = "";
+    if (open_mem(&d, 700, 500, f, buffers, 300, 200, VL_FIT_INTEGER, err, sizeof err)) {
+        CHECK(0, "open: %s", err);
+        return;
+    }
+    size_t bpp = vl_format_bytes_per_pixel(f);
+    uint8_t *frame = calloc(300 * 200, bpp), *want = malloc(700 * 500 * bpp);
+    const char *texts[6][2] = {{"opacity 0.50", "live 30 fps"}, {"window 40..200", NULL},
+                               {"x", NULL}, {NULL, NULL}, {"back again", "2"},
+                               {NULL, NULL}};
+    const int counts[6] = {2, 1, 1, 0, 2, 0};
+    for (int n = 0; n < 6; n++) {
+        /* the frame changes under the overlay's corner at first, later far from it; in
+         * between only the overlay changes (nothing else would redraw its remnants) */
+        vl_area a = n == 0 ? (vl_area){0, 0, 40, 20} : (vl_area){200, 150, 40, 20};
+        if (n == 0 || n == 4) {
+            for (uint32_t y = 0; y < a.height; y++)
+                for (size_t b = 0; b < a.width * bpp; b++)
+                    frame[((a.y + y) * 300 + a.x) * bpp + b] = (uint8_t)(n * 37 + y + b);
+            CHECK(vl_display_flush(d, &a, frame + (a.y * 300 + a.x) * bpp, 300 * bpp) == 0,
+                  "flush");
+        }
+        vl_display_set_overlay(d, texts[n], counts[n]);
+        CHECK(vl_display_frame_done(d) == 0, "frame_done");
+        expected_screen(d, frame, texts[n], counts[n], want);
+        long wrong = 0;
+        for (size_t i = 0; i < (size_t)700 * 500 * bpp; i++)
+            wrong += g_mem.buf[g_mem.shown][i] != want[i];
+        CHECK(wrong == 0, "overlay frame %d, %d buffers, bpp %zu: %ld bytes differ from the "
+              "frame with its overlay", n, buffers, bpp, wrong);
+    }
+    free(frame);
+    free(want);
+    vl_display_close(d);
+}
+
 static void test_snapshot(void)
 {
     vl_display *d;
@@ -324,6 +386,9 @@ int main(void)
     test_too_large();
     test_follow();
     test_frames();
+    test_overlay(1, VL_RGB565);
+    test_overlay(2, VL_RGB565);
+    test_overlay(2, VL_XRGB8888);
     test_snapshot();
     test_parse();
     test_specs();
