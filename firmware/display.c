@@ -9,59 +9,6 @@
 #include "vl_error.h"
 #include "vl_io.h"
 
-void vl_display_options_default(vl_display_options *o)
-{
-    memset(o, 0, sizeof *o);
-    o->scene_format = VL_RGB565;
-    o->fit = VL_FIT_INTEGER;
-}
-
-int vl_display_parse_fit(const char *s, vl_display_fit *out, char *err, size_t err_len)
-{
-    if (!strcmp(s, "integer"))
-        *out = VL_FIT_INTEGER;
-    else if (!strcmp(s, "letterbox"))
-        *out = VL_FIT_LETTERBOX;
-    else if (!strcmp(s, "centre") || !strcmp(s, "center"))
-        *out = VL_FIT_CENTRE;
-    else {
-        snprintf(err, err_len, "fit '%s': expected integer, letterbox or centre", s);
-        return VL_ERR_ARG;
-    }
-    return 0;
-}
-
-/* A positive decimal below 65536 (no sign, no spaces); its end in *end. -1 if none. */
-static long parse_side(const char *s, const char **end)
-{
-    long v = 0;
-    const char *p = s;
-    while (*p >= '0' && *p <= '9' && v < 65536)
-        v = v * 10 + (*p++ - '0');
-    *end = p;
-    return p == s || v <= 0 || v >= 65536 ? -1 : v;
-}
-
-int vl_display_parse_mode(const char *s, uint32_t *width, uint32_t *height, char *err,
-                          size_t err_len)
-{
-    if (!strcmp(s, "auto")) {
-        *width = *height = 0;
-        return 0;
-    }
-    const char *p;
-    long w = parse_side(s, &p), h = -1;
-    if (w > 0 && *p == 'x')
-        h = parse_side(p + 1, &p);
-    if (w <= 0 || h <= 0 || *p) {
-        snprintf(err, err_len, "mode '%s': expected auto or WIDTHxHEIGHT (1..65535 each)", s);
-        return VL_ERR_ARG;
-    }
-    *width = (uint32_t)w;
-    *height = (uint32_t)h;
-    return 0;
-}
-
 static const char *fit_name(vl_display_fit f)
 {
     return f == VL_FIT_INTEGER ? "integer" : f == VL_FIT_LETTERBOX ? "letterbox" : "centre";
