@@ -118,3 +118,9 @@ display_setup() {
   for n in /dev/dri/card0 /dev/fb0; do chgrp 44 $n && chmod 660 $n || return 1; done
   chown 1000 /dev/tty1
 }
+
+# send_file NAME PATH: the file to the host (base64 on the console), for a screen_check
+# argument @NAME
+send_file() {
+  { echo "VL-FILE-BEGIN $1"; base64 "$2"; echo "VL-FILE-END $1"; } > /dev/console
+}

@@ -49,8 +49,23 @@ qpid=$!
 tail -n +1 -f --pid=$qpid "$LOG" &
 tpid=$!
 # (every write to a FIFO under timeout: it would block for ever if qemu had just died)
+# A case may send a file first (VL-FILE-BEGIN NAME, base64 lines, VL-FILE-END NAME on the
+# console); an argument @NAME stands for it, as OUT/screens/NAME.
+files_arg() {
+  for a in "$@"; do
+    case $a in
+      @*) f=$OUT/screens/${a#@}
+          tr -d '\r' < "$LOG" | sed -n "/^VL-FILE-BEGIN ${a#@}\$/,/^VL-FILE-END ${a#@}\$/p" |
+            sed '1d;$d' | base64 -d > "$f" 2>/dev/null
+          echo "$f" ;;
+      *) echo "$a" ;;
+    esac
+  done
+}
 screendump() {   # screendump TAG CHECK-ARGS...: the screen to OUT/screens/TAG.ppm, checked
   tag=$1; shift
+  # shellcheck disable=SC2046
+  set -- $(files_arg "$@")
   shot=$OUT/screens/$tag.ppm last=-1
   timeout 5 sh -c "echo 'screendump $shot' > '$OUT/mon.in'"
   for _ in $(seq 100); do   # written once its size holds still

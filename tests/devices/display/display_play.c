@@ -3,7 +3,7 @@
  * on the host it checks qemu's screendump of that picture, pixel for pixel.
  *
  *   vl_devtest_display_play draw SPEC WxH FIT [MODE] [--as UID:GID:GROUP]
- *   vl_devtest_display_play check SCREEN.ppm WxH FIT
+ *   vl_devtest_display_play check SCREEN.ppm WxH|FRAME.ppm FIT
  *   vl_devtest_display_play kdmode TTY        (prints text or graphics)
  *
  * The frames: frame 0 fills the whole WxH frame with pattern 0; frames 1 and 2 flush one
@@ -134,18 +134,43 @@ done:
     return rc;
 }
 
-/* The expected screen, worked out from the documented fit rules. */
+/* A P6 image's size, the file left at its first pixel; NULL if it is none. */
+static FILE *open_ppm(const char *path, unsigned *w, unsigned *h)
+{
+    FILE *f = fopen(path, "rb");
+    unsigned maxval;
+    if (f && (fscanf(f, "P6 %u %u %u", w, h, &maxval) != 3 || maxval != 255 ||
+              fgetc(f) == EOF || !*w || !*h)) {
+        fclose(f);
+        f = NULL;
+    }
+    return f;
+}
+
+/* The expected screen, worked out from the documented fit rules. The frame: the three
+ * patterns (WxH), or an image (FRAME.ppm, e.g. what `voxlum render` wrote). */
 static int check(int argc, char **argv)
 {
     uint32_t fw, fh;
-    if (argc < 3 || parse_size(argv[1], &fw, &fh)) {
-        fprintf(stderr, "check: SCREEN.ppm WxH FIT\n");
+    uint8_t *image = NULL;
+    if (argc >= 3 && parse_size(argv[1], &fw, &fh)) {
+        unsigned iw, ih;
+        FILE *fi = open_ppm(argv[1], &iw, &ih);
+        image = fi ? malloc((size_t)iw * ih * 3) : NULL;
+        if (!image || fread(image, 3, (size_t)iw * ih, fi) != (size_t)iw * ih) {
+            printf("FAIL cannot read the frame %s as a P6 image\n", argv[1]);
+            return 1;
+        }
+        fclose(fi);
+        fw = iw;
+        fh = ih;
+    } else if (argc < 3) {
+        fprintf(stderr, "check: SCREEN.ppm WxH|FRAME.ppm FIT\n");
         return 2;
     }
-    FILE *f = fopen(argv[0], "rb");
-    unsigned sw, sh, maxval;
-    if (!f || fscanf(f, "P6 %u %u %u", &sw, &sh, &maxval) != 3 || maxval != 255 ||
-        fgetc(f) == EOF) {
+    unsigned sw, sh;
+    FILE *f = open_ppm(argv[0], &sw, &sh);
+    if (!f) {
         printf("FAIL cannot read %s as a P6 image\n", argv[0]);
         return 1;
     }
@@ -174,7 +199,10 @@ static int check(int argc, char **argv)
             }
             if (x >= px0 && x < px0 + pw && y >= py0 && y < py0 + ph) {
                 uint32_t fx = (uint32_t)((x - px0) * fw / pw), fy = (uint32_t)((y - py0) * fh / ph);
-                pattern(final_pattern(fx, fy), fx, fy, want);
+                if (image)
+                    memcpy(want, image + ((size_t)fy * fw + fx) * 3, 3);
+                else
+                    pattern(final_pattern(fx, fy), fx, fy, want);
             }
             if (memcmp(got, want, 3) && !wrong++) {
                 first_x = x;
@@ -182,6 +210,7 @@ static int check(int argc, char **argv)
             }
         }
     fclose(f);
+    free(image);
     if (wrong) {
         printf("FAIL %ld of %u pixels differ (first at %ld,%ld), screen %ux%u\n", wrong,
                sw * sh, first_x, first_y, sw, sh);
