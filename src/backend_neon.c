@@ -31,21 +31,37 @@ void vl_neon_set_available(int has_neon)
 
 #define ALWAYS_INLINE static inline __attribute__((always_inline))
 
-/* 32 bits at voxel index i + off: the voxel and its x-neighbour (any alignment). */
-ALWAYS_INLINE uint32_t pair_at(const uint16_t *q, uint32_t i, size_t off)
+/* 32 bits at byte offset off from a voxel: the voxel and its x-neighbour (any alignment). */
+ALWAYS_INLINE uint32_t pair_at(const uint8_t *voxel, size_t off)
 {
     uint32_t w;
-    memcpy(&w, q + i + off, sizeof w);
+    memcpy(&w, voxel + off, sizeof w);
     return w;
 }
 
-/* One row of the four that trilinear samples read, for four samples at indices at. */
-ALWAYS_INLINE uint32x4_t row4(const uint16_t *q, const uint32_t at[4], size_t off)
+/* The four rows that trilinear samples read (at z: y, y + 1; at z + 1: y, y + 1), for
+ * four samples at indices at; off holds the rows' byte offsets. Each lane's voxel
+ * address is found once and the rows are read at offsets from it. */
+ALWAYS_INLINE void rows4(const uint16_t *q, uint32x4_t at, const size_t off[4], uint32x4_t row[4])
 {
-    uint32x4_t r = vdupq_n_u32(pair_at(q, at[0], off));
-    r = vsetq_lane_u32(pair_at(q, at[1], off), r, 1);
-    r = vsetq_lane_u32(pair_at(q, at[2], off), r, 2);
-    return vsetq_lane_u32(pair_at(q, at[3], off), r, 3);
+    const uint8_t *v0 = (const uint8_t *)(q + vgetq_lane_u32(at, 0));
+    const uint8_t *v1 = (const uint8_t *)(q + vgetq_lane_u32(at, 1));
+    const uint8_t *v2 = (const uint8_t *)(q + vgetq_lane_u32(at, 2));
+    const uint8_t *v3 = (const uint8_t *)(q + vgetq_lane_u32(at, 3));
+    /* written out: a loop over the rows is left rolled, through the stack */
+#define VL_NEON_ROW(r)                                                                   \
+    row[r] = vsetq_lane_u32(pair_at(v3, off[r]),                                         \
+                            vsetq_lane_u32(pair_at(v2, off[r]),                          \
+                                           vsetq_lane_u32(pair_at(v1, off[r]),           \
+                                                          vdupq_n_u32(pair_at(v0, off[r])), \
+                                                          1),                            \
+                                           2),                                           \
+                            3)
+    VL_NEON_ROW(0);
+    VL_NEON_ROW(1);
+    VL_NEON_ROW(2);
+    VL_NEON_ROW(3);
+#undef VL_NEON_ROW
 }
 
 /* vl_lerp_q15 (or the Q8 lerp) on four lanes: a + round((b - a) w / 2^bits). The product
@@ -65,7 +81,7 @@ ALWAYS_INLINE int32x4_t lerp_row4(uint32x4_t row, int32x4_t w, int q8)
     return lerp4(a, b, w, q8);
 }
 
-/* Four samples at clamped indices at with positions' low words f: sample()'s trilinear. */
+/* Four samples at clamped indices at_v with positions' low words f: sample()'s trilinear. */
 ALWAYS_INLINE uint32x4_t trilinear4(const vl_voxels *v, uint32x4_t at_v, const uint32x4_t f[3],
                                     int q8)
 {
@@ -73,13 +89,12 @@ ALWAYS_INLINE uint32x4_t trilinear4(const vl_voxels *v, uint32x4_t at_v, const u
     for (int a = 0; a < 3; a++)
         w[a] = vreinterpretq_s32_u32(q8 ? vshrq_n_u32(f[a], 24)
                                         : vshrq_n_u32(f[a], VL_WEIGHT_SHIFT));
-    uint32_t at[4];
-    vst1q_u32(at, at_v);
-    size_t sy = v->stride_y, sz = v->stride_z;
-    int32x4_t a0 = lerp_row4(row4(v->q16, at, 0), w[0], q8);
-    int32x4_t a1 = lerp_row4(row4(v->q16, at, sy), w[0], q8);
-    int32x4_t b0 = lerp_row4(row4(v->q16, at, sz), w[0], q8);
-    int32x4_t b1 = lerp_row4(row4(v->q16, at, sz + sy), w[0], q8);
+    size_t sy = v->stride_y * 2, sz = v->stride_z * 2;
+    const size_t off[4] = {0, sy, sz, sz + sy};
+    uint32x4_t row[4];
+    rows4(v->q16, at_v, off, row);
+    int32x4_t a0 = lerp_row4(row[0], w[0], q8), a1 = lerp_row4(row[1], w[0], q8);
+    int32x4_t b0 = lerp_row4(row[2], w[0], q8), b1 = lerp_row4(row[3], w[0], q8);
     int32x4_t val = lerp4(lerp4(a0, a1, w[1], q8), lerp4(b0, b1, w[1], q8), w[2], q8);
     return vreinterpretq_u32_s32(val);
 }
