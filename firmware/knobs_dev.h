@@ -38,6 +38,12 @@ int vl_knobs_hid_poll(vl_knobs_hid *h, uint64_t now_us, vl_knob_event *ev, int m
  * 256c:0060 ..."); 0 when there are none. */
 int vl_knobs_hid_notice(vl_knobs_hid *h, char *buf, size_t len);
 int vl_knobs_hid_open_count(const vl_knobs_hid *h);
+/* The hidraw path of open device i (0 .. open_count - 1), or NULL: an event loop opens
+ * it too, as a wake-up to poll for POLLIN (each reader of a hidraw node gets every report),
+ * and reads its own copy empty before calling vl_knobs_hid_poll. */
+const char *vl_knobs_hid_open_path(const vl_knobs_hid *h, int i);
+/* When the next rescan for absent devices is due (vl_knobs_now_us clock). */
+uint64_t vl_knobs_hid_next_scan_us(const vl_knobs_hid *h);
 /* Every hidraw device present, whether or not it has knobs. Returns the count written. */
 int vl_knobs_hid_list(vl_knobs_hid_info *out, int max);
 

@@ -225,6 +225,16 @@ int vl_knobs_hid_open_count(const vl_knobs_hid *h)
     return h->n_open;
 }
 
+const char *vl_knobs_hid_open_path(const vl_knobs_hid *h, int i)
+{
+    return i >= 0 && i < h->n_open ? h->open[i].path : NULL;
+}
+
+uint64_t vl_knobs_hid_next_scan_us(const vl_knobs_hid *h)
+{
+    return h->next_scan_us;
+}
+
 static void summarize(const vl_hid_dev *dv, char *s, size_t len)
 {
     size_t at = 0;

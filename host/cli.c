@@ -1,11 +1,11 @@
 /* Shared pieces of the subcommands: scene and volume loading, threaded frames, timing. */
-#include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
 #include "cli.h"
+#include "vl_pool.h"
 #include "vl_error.h"
 
 static void dirname_of(const char *path, char *dir, size_t len)
@@ -83,45 +83,29 @@ double vl_cli_now_ms(void)
 
 typedef struct {
     vl_renderer *r;
-    uint32_t tiles;
-    atomic_uint next;
     atomic_uint_fast64_t samples;
 } frame_job;
 
-static void *render_worker(void *arg)
+static void render_one_tile(void *ctx, uint32_t tile, uint32_t worker)
 {
-    frame_job *job = arg;
-    uint64_t samples = 0;
-    for (;;) {
-        uint32_t t = atomic_fetch_add(&job->next, 1);
-        if (t >= job->tiles)
-            break;
-        samples += vl_renderer_render_tile(job->r, t);
-    }
-    atomic_fetch_add(&job->samples, samples);
-    return NULL;
+    frame_job *job = ctx;
+    (void)worker;
+    atomic_fetch_add(&job->samples, vl_renderer_render_tile(job->r, tile));
 }
 
 uint64_t vl_cli_render_frame(vl_renderer *r, uint32_t threads)
 {
     frame_job job;
     job.r = r;
-    job.tiles = vl_renderer_tile_count(r);
-    atomic_init(&job.next, 0);
     atomic_init(&job.samples, 0);
-    if (!threads)
-        threads = vl_cli_cpu_count();
-    if (threads > job.tiles)
-        threads = job.tiles ? job.tiles : 1;
-    pthread_t tid[256];
-    uint32_t started = 0;
-    /* the calling thread is worker 0; a thread that cannot start leaves its share to the others */
-    for (uint32_t i = 1; i < threads; i++)
-        if (!pthread_create(&tid[started], NULL, render_worker, &job))
-            started++;
-    render_worker(&job);
-    for (uint32_t i = 0; i < started; i++)
-        pthread_join(tid[i], NULL);
+    uint32_t tiles = vl_renderer_tile_count(r);
+    vl_pool *pool = vl_pool_shared(threads);
+    if (pool) {
+        vl_pool_run(pool, tiles, render_one_tile, &job, threads);
+    } else {
+        for (uint32_t t = 0; t < tiles; t++)
+            render_one_tile(&job, t, 0);
+    }
     return atomic_load(&job.samples);
 }
 

@@ -50,11 +50,11 @@
  *    below 1e-20 times the largest colour or background. No other early termination.
  */
 #include <math.h>
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 #include "reference.h"
+#include "vl_pool.h"
 #include "tf.h"
 #include "vl_error.h"
 
@@ -663,37 +663,22 @@ const vl_camera *vl_reference_camera(const vl_reference *r)
 typedef struct {
     const vl_reference *r;
     float *rgb;
-    pthread_mutex_t lock;
-    uint32_t next_row;
-    vl_reference_stats stats;
+    vl_reference_stats stats[VL_POOL_MAX_THREADS]; /* per worker, summed at the end */
 } render_job;
 
-static void *render_rows(void *arg)
+static void render_row(void *ctx, uint32_t y, uint32_t worker)
 {
-    render_job *job = arg;
+    render_job *job = ctx;
     const vl_reference *r = job->r;
-    vl_reference_stats st = {0, 0, 0};
-    for (;;) {
-        pthread_mutex_lock(&job->lock);
-        uint32_t y = job->next_row++;
-        pthread_mutex_unlock(&job->lock);
-        if (y >= r->cam.height)
-            break;
-        for (uint32_t x = 0; x < r->cam.width; x++) {
-            double o[3], d[3], c[3];
-            vl_camera_ray(&r->cam, x, y, o, d);
-            vl_reference_ray(r, o, d, r->cam.t_min, c, NULL, &st);
-            float *px = job->rgb + 3 * ((size_t)y * r->cam.width + x);
-            for (int k = 0; k < 3; k++)
-                px[k] = (float)c[k];
-        }
+    vl_reference_stats *st = &job->stats[worker];
+    for (uint32_t x = 0; x < r->cam.width; x++) {
+        double o[3], d[3], c[3];
+        vl_camera_ray(&r->cam, x, y, o, d);
+        vl_reference_ray(r, o, d, r->cam.t_min, c, NULL, st);
+        float *px = job->rgb + 3 * ((size_t)y * r->cam.width + x);
+        for (int k = 0; k < 3; k++)
+            px[k] = (float)c[k];
     }
-    pthread_mutex_lock(&job->lock);
-    job->stats.pieces += st.pieces;
-    job->stats.skipped += st.skipped;
-    job->stats.substeps += st.substeps;
-    pthread_mutex_unlock(&job->lock);
-    return NULL;
 }
 
 int vl_reference_render_stats(const vl_scene *s, const vl_raw_volume *vol,
@@ -704,27 +689,30 @@ int vl_reference_render_stats(const vl_scene *s, const vl_raw_volume *vol,
     int err = vl_reference_create(&r, s, vol, opts);
     if (err)
         return err;
-    uint32_t n = r->threads;
-    if (n == 0) {
-        long cores = sysconf(_SC_NPROCESSORS_ONLN);
-        n = cores > 0 ? (uint32_t)cores : 1;
+    render_job *job = calloc(1, sizeof *job);
+    if (!job) {
+        vl_reference_destroy(r);
+        return VL_ERR_NOMEM;
     }
-    if (n > r->cam.height)
-        n = r->cam.height;
-    if (n > 256)
-        n = 256;
-    render_job job = {r, rgb, PTHREAD_MUTEX_INITIALIZER, 0, {0, 0, 0}};
-    pthread_t tid[256];
-    uint32_t started = 0;
-    for (; started + 1 < n; started++)
-        if (pthread_create(&tid[started], NULL, render_rows, &job))
-            break; /* fewer threads: the same image, later */
-    render_rows(&job);
-    for (uint32_t i = 0; i < started; i++)
-        pthread_join(tid[i], NULL);
-    pthread_mutex_destroy(&job.lock);
-    if (stats)
-        *stats = job.stats;
+    job->r = r;
+    job->rgb = rgb;
+    vl_pool *pool = vl_pool_shared(r->threads);
+    if (pool) {
+        vl_pool_run(pool, r->cam.height, render_row, job, r->threads);
+    } else { /* fewer threads: the same image, later */
+        for (uint32_t y = 0; y < r->cam.height; y++)
+            render_row(job, y, 0);
+    }
+    if (stats) {
+        vl_reference_stats sum = {0, 0, 0};
+        for (uint32_t i = 0; i < VL_POOL_MAX_THREADS; i++) {
+            sum.pieces += job->stats[i].pieces;
+            sum.skipped += job->stats[i].skipped;
+            sum.substeps += job->stats[i].substeps;
+        }
+        *stats = sum;
+    }
+    free(job);
     vl_reference_destroy(r);
     return VL_OK;
 }

@@ -28,19 +28,19 @@ sed -e "s|^file = .*|file = $SRC/scenes/data/headsq/quarter.nhdr|" \
 check "the expected scene halves four opacities" [ "$(diff "$SRC/scenes/headsq.scene" "$D/expected.scene" | grep -c '^>')" = 5 ]
 
 cd "$SRC" || exit 1
-# 40 periods at 30 Hz: 1.33 s of virtual time, the stream needs 0.47 s and the knob 0.3 s
+# virtual time: the stream needs 0.47 s and the knob 0.3 s; the run ends once nothing
+# more can happen (the last refined frame shown)
 "$VOXLUM" kiosk scenes/headsq.scene --display "file:$D/frames/frame-%04d.png" \
     --source file:scenes/data/headsq/quarter.nhdr@200 --knobs "$D/knobs.conf" \
-    --events "$D/events" --frames 40 > "$D/log" 2> "$D/err"
+    --events "$D/events" > "$D/log" 2> "$D/err"
 rc=$?
 cat "$D/log" "$D/err"
-check "kiosk exits 0 at --frames" [ $rc = 0 ]
+check "kiosk exits 0 at the end" [ $rc = 0 ]
 check "every slice arrived, none dropped" grep -q 'received=93 committed=93 dropped=0' "$D/log"
 check "every slice was shown" grep -q 'slices_shown=93 ' "$D/log"
 check "four knob events, two parameter changes" grep -q 'knob_events=4 param_changes=2 ' "$D/log"
 check "opacity scale reached 0.5" grep -q 'opacity_scale=0.5 ' "$D/log"
 check "the source's end is logged once" [ "$(grep -c 'last slice' "$D/err")" = 1 ]
-check "frames were skipped once nothing changed" grep -q 'frames_skipped=[1-9]' "$D/log"
 last=$(ls "$D"/frames/frame-*.png | tail -n 1)
 first=$D/frames/frame-0000.png
 "$VOXLUM" render "$D/expected.scene" -o "$D/expected.png" || { echo "FAIL render"; exit 1; }
@@ -51,7 +51,7 @@ check "and the unturned scene differs too" sh -c \
 # only the last frame: a pattern without a number
 "$VOXLUM" kiosk scenes/headsq.scene --display "file:$D/last.png" \
     --source file:scenes/data/headsq/quarter.nhdr@200 --knobs "$D/knobs.conf" \
-    --events "$D/events" --frames 40 > /dev/null 2>&1
+    --events "$D/events" > /dev/null 2>&1
 check "file:last.png holds the same last frame" cmp "$D/last.png" "$D/expected.png"
 echo "$fails failure(s)"
 [ $fails = 0 ]

@@ -1,0 +1,47 @@
+/* The board file (boards/<board>/board.conf): display, render, kiosk and source settings
+ * of one board, and its knob mapping. Keys: docs/kiosk.md. */
+#ifndef VL_BOARD_H
+#define VL_BOARD_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "knob.h"
+#include "scene.h"
+
+typedef enum { VL_FIT_INTEGER, VL_FIT_LETTERBOX, VL_FIT_CENTRE } vl_board_fit;
+
+/* Every key is optional: has_* says whether the file gave it (command-line options and
+ * --set override what it gives; what neither gives keeps the program's default). */
+typedef struct {
+    char name[64], cpu[64];
+    uint32_t memory_mb;             /* 0: not given */
+
+    char display_device[VL_PATH_MAX];   /* drm, drm:/dev/dri/cardN, fbdev:..., sdl, file:... */
+    char connector[32];             /* "auto" (default) or a libdrm connector name */
+    uint32_t mode_width, mode_height;   /* 0 x 0: auto (the preferred mode) */
+    vl_board_fit fit;               /* default integer */
+    uint32_t render_width, render_height;   /* 0: follow the display */
+
+    int has_tile, has_threads, has_format;
+    uint32_t tile, threads;
+    vl_format format;
+
+    int has_frame_budget, has_idle, has_overlay, has_overlay_seconds;
+    double frame_budget_ms, idle_ms, overlay_seconds;
+    int overlay;
+
+    char source_device[VL_PATH_MAX];    /* v4l2:/dev/videoN or file:PATH[@RATE]; "" not given */
+    uint32_t pixel_fourcc;          /* 0: auto */
+    char input[32];                 /* "" not given */
+    int marker;                     /* 1: slice index from the marker row */
+} vl_board;
+
+void vl_board_defaults(vl_board *b);
+/* Parses a whole board file's text; name is its path (for messages). The [knobs] section
+ * goes to knobs (which the caller has filled with defaults or earlier sources). On error
+ * err gets "NAME:LINE: problem" naming the key or section, and the result is
+ * VL_ERR_FORMAT. */
+int vl_board_parse(vl_board *b, vl_knob_config *knobs, const char *text, size_t len,
+                   const char *name, char *err, size_t err_len);
+
+#endif

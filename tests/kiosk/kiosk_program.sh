@@ -1,0 +1,78 @@
+#!/bin/sh
+# voxlum-kiosk's desktop simulation: its own loop with a file source and scripted knob
+# events, PNG frames and the --log CSV. Under a budget no full frame of the test scene
+# meets, a turn gives coarse frames and, idle_ms after the last turn, the refined frame,
+# which equals `voxlum render` of the mapped scene byte for byte; every frame a knob event
+# caused is flushed within one budget of it on the simulated clock.
+# usage: kiosk_program.sh VOXLUM_KIOSK VOXLUM SOURCE_DIR TMP_DIR
+set -u
+KIOSK=$1 VOXLUM=$2 SRC=$3 D=$4
+rm -rf "$D"; mkdir -p "$D/frames" || exit 1
+fails=0
+check() { what=$1; shift; if "$@"; then echo "ok   $what"; else echo "FAIL $what"; fails=$((fails + 1)); fi; }
+cd "$SRC" || exit 1
+
+cat > "$D/events" <<'EV'
+# t_ms knob delta: two detents down, a pause longer than idle_ms, one more (the first
+# frame, with the whole volume, is long over by 1 s even in a sanitizer build)
+1000 0 -1
+1040 0 -1
+3000 0 -1
+EV
+cat > "$D/board.conf" <<'BOARD'
+[board]
+name = desktop-test
+[render]
+tile = 32
+[kiosk]
+idle_ms = 200
+overlay = off
+[knobs]
+knob.0 = opacity_scale
+knob.0.step = 0.125
+BOARD
+# The budget: a full frame's time, measured here, so that coarse frames are needed on any
+# machine (a full frame and its flush do not fit), and they fit: the kiosk aims its coarse
+# frames at half the budget, and the coarsest level costs about 1/100 of a full frame and
+# writing a 256x256 PNG, the file display's flush, a tenth.
+"$VOXLUM" bench scenes/headsq.scene --frames 3 --threads 2 > "$D/bench" || { echo "FAIL bench"; exit 1; }
+full_ms=$(sed -n 's/.*median[^0-9]*\([0-9.]*\).*/\1/p' "$D/bench" | head -n 1)
+budget=$(awk -v f="$full_ms" 'BEGIN { b = f; if (b < 1) b = 1; printf "%.1f", b }')
+echo "full frame ${full_ms} ms, budget ${budget} ms"
+
+"$KIOSK" scenes/headsq.scene --board "$D/board.conf" --threads 2 \
+    --display "file:$D/frames/f-%04d.png" --events "$D/events" --budget "$budget" \
+    --log "$D/log.csv" > "$D/out" 2> "$D/err"
+rc=$?
+cat "$D/out" "$D/err" "$D/log.csv"
+check "voxlum-kiosk exits 0" [ $rc = 0 ]
+check "the log's header" [ "$(head -n 1 "$D/log.csv")" = "frame,t_ms,kind,render_ms,tiles,latency_ms" ]
+check "one row per frame written" [ "$(($(wc -l < "$D/log.csv") - 1))" = "$(ls "$D"/frames | wc -l)" ]
+check "every row has six fields, kind coarse or refined" awk -F, 'NR > 1 && (NF != 6 || ($3 != "coarse" && $3 != "refined")) { bad = 1 } END { exit bad }' "$D/log.csv"
+# the turns at 100 and 600 ms: a coarse frame for each, then a refined one
+check "coarse frames while the knob turns" [ "$(grep -c ',coarse,' "$D/log.csv")" -ge 2 ]
+check "each run of coarse frames is followed by a refined one" awk -F, '
+    NR > 1 { if ($3 == "coarse") open = 1; else if (open) { refined++; open = 0 } }
+    END { exit !(refined >= 2 && !open) }' "$D/log.csv"
+check "the refined frame after a turn comes at least idle_ms after it, without a cause" awk -F, '
+    NR > 1 && $3 == "refined" && prev == "coarse" { if ($6 != "" || $2 < 1240) bad = 1; seen++ }
+    NR > 1 { prev = $3 } END { exit bad || !seen }' "$D/log.csv"
+check "frames a knob caused are flushed within one budget of it" awk -F, -v b="$budget" '
+    NR > 1 && $2 >= 1000 && $6 != "" { n++; if ($6 > b) bad = 1 } END { exit bad || n < 2 }' "$D/log.csv"
+check "the knob reached 0.625" grep -q 'opacity_scale=0.625 ' "$D/out"
+# the expected scene: every opacity x 0.625 (exact in binary: 5/8)
+sed -e "s|^file = .*|file = $SRC/scenes/data/headsq/quarter.nhdr|" \
+    -e 's|^\(point = [0-9]* *[0-9.]* *[0-9.]* *[0-9.]* *\)0\.01$|\10.00625|' \
+    -e 's|^\(point = [0-9]* *[0-9.]* *[0-9.]* *[0-9.]* *\)0\.03$|\10.01875|' \
+    -e 's|^\(point = [0-9]* *[0-9.]* *[0-9.]* *[0-9.]* *\)0\.3$|\10.1875|' \
+    -e 's|^\(point = [0-9]* *[0-9.]* *[0-9.]* *[0-9.]* *\)0\.8$|\10.5|' \
+    scenes/headsq.scene > "$D/expected.scene"
+"$VOXLUM" render "$D/expected.scene" -o "$D/expected.png" || { echo "FAIL render"; exit 1; }
+last=$(ls "$D"/frames/f-*.png | tail -n 1)
+check "the last (refined) frame equals voxlum render of the mapped scene" cmp "$last" "$D/expected.png"
+# a coarse frame differs from it (it is coarse)
+first_coarse=$(awk -F, 'NR > 1 && $3 == "coarse" { print $1; exit }' "$D/log.csv")
+check "a coarse frame is not the refined picture" sh -c "! cmp -s '$D/frames/f-$(printf %04d "$first_coarse").png' '$D/expected.png'"
+check "the program does not link the desktop tools" sh -c "! nm '$KIOSK' 2>/dev/null | grep -q -e vl_reference_render -e vl_cli_"
+echo "$fails failure(s)"
+[ $fails = 0 ]
