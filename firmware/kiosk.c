@@ -90,7 +90,10 @@ struct vl_kiosk {
     unsigned changes;       /* VL_KNOB_CHANGED_* not yet rendered */
     uint64_t cause_us;      /* the first input since the last frame, NONE if none */
     uint64_t slice_arrival_us;
-    uint64_t last_input_us;
+    uint64_t last_input_us; /* the last knob event that changed a parameter */
+    uint64_t last_slice_us; /* the last commit */
+    uint64_t prev_slice_us; /* the one before: slices "pour in" when it is recent */
+    int coarse_for_slices;  /* the coarse frame up was for slices whose partial frame missed the budget */
     shown_kind showing;
     int overlay_dirty;
 
@@ -397,7 +400,8 @@ int vl_kiosk_create(vl_kiosk **out, const vl_kiosk_config *cfg, const vl_kiosk_p
         k->cfg.log = log_stderr;
     k->parts = *parts;
     set_scene(k, parts->scene, parts->knobs);
-    k->cause_us = k->last_input_us = k->slice_arrival_us = NONE;
+    k->cause_us = k->last_input_us = k->last_slice_us = k->prev_slice_us =
+        k->slice_arrival_us = NONE;
     k->full_ms = -1;
     for (int i = 0; i < N_LEVELS; i++)
         k->level_ms[i] = -1;
@@ -779,8 +783,8 @@ static void commit_slices(vl_kiosk *k, uint64_t now_us)
     k->slice_arrival_us = NONE;
     if (k->cause_us == NONE || arrival < k->cause_us)
         k->cause_us = arrival;
-    if (k->last_input_us == NONE || now_us > k->last_input_us)
-        k->last_input_us = now_us;
+    k->prev_slice_us = k->last_slice_us;
+    k->last_slice_us = now_us;
 }
 
 void vl_kiosk_note_slices(vl_kiosk *k, uint64_t arrival_us)
@@ -870,16 +874,26 @@ static int overlay_on(const vl_kiosk *k)
 #endif
 }
 
+static int recent(const vl_kiosk *k, uint64_t t_us, uint64_t now_us)
+{
+    return t_us != NONE && now_us < t_us + (uint64_t)(k->cfg.idle_ms * 1000);
+}
+
+/* A knob turning makes coarse frames; slices alone make partial refined frames (coarse
+ * ones only when even those miss the budget), and a coarse frame is followed by the
+ * refined one once knobs (and slices that needed coarse frames) are idle. */
 static action decide(vl_kiosk *k, uint64_t now_us, int *level)
 {
-    int active = k->last_input_us != NONE &&
-                 now_us < k->last_input_us + (uint64_t)(k->cfg.idle_ms * 1000);
+    int active = recent(k, k->last_input_us, now_us);
     int full_fits = k->full_ms >= 0 && k->full_ms + k->flush_ms <= k->cfg.frame_budget_ms;
     int coarse_ok = k->cfg.coarse && active && !full_fits && k->full_ms >= 0;
     if (k->showing == SHOWN_NONE)
         return DO_FULL;
+    int pouring = k->cfg.coarse && !full_fits && k->full_ms >= 0 &&
+                  recent(k, k->prev_slice_us, now_us);
     if (k->changes || (k->slices_pending && k->showing == SHOWN_COARSE)) {
-        if (coarse_ok) {
+        if (coarse_ok || (!k->changes && pouring && k->coarse_for_slices)) {
+            k->coarse_for_slices = !coarse_ok;
             *level = choose_level(k);
             return DO_COARSE;
         }
@@ -887,7 +901,7 @@ static action decide(vl_kiosk *k, uint64_t now_us, int *level)
     }
     if (k->slices_pending)
         return DO_PARTIAL; /* may turn coarse once the tiles are counted */
-    if (k->showing == SHOWN_COARSE && !active)
+    if (k->showing == SHOWN_COARSE && !active && !recent(k, k->last_slice_us, now_us))
         return DO_FULL;
     return k->overlay_dirty && overlay_on(k) ? DO_OVERLAY : DO_NOTHING;
 }
@@ -932,12 +946,15 @@ int vl_kiosk_update(vl_kiosk *k, uint64_t now_us, uint64_t *took_us)
     if (a == DO_PARTIAL) {
         rc = vl_renderer_prepare(k->renderer, &k->scene);
         if (!rc) {
+            /* the prepare (bricks, cover) is paid whatever the share of tiles */
+            double prep_ms = (double)(vl_fw_now_us() - t0) / 1e3;
             uint32_t n = touched_tiles(k), total = vl_renderer_tile_count(k->renderer);
-            double est = k->full_ms * n / (total ? total : 1);
-            int active = k->last_input_us != NONE &&
-                         now_us < k->last_input_us + (uint64_t)(k->cfg.idle_ms * 1000);
-            if (k->cfg.coarse && active && est > k->cfg.frame_budget_ms) {
+            double est = prep_ms + k->full_ms * n / (total ? total : 1);
+            int active = recent(k, k->last_input_us, now_us) ||
+                         recent(k, k->prev_slice_us, now_us);
+            if (k->cfg.coarse && active && est + k->flush_ms > k->cfg.frame_budget_ms) {
                 a = DO_COARSE;
+                k->coarse_for_slices = 1;
                 level = choose_level(k);
             } else {
                 run_tiles(k, k->frame, k->touched, 1);
@@ -1024,8 +1041,13 @@ int vl_kiosk_update(vl_kiosk *k, uint64_t now_us, uint64_t *took_us)
 uint64_t vl_kiosk_deadline(const vl_kiosk *k)
 {
     uint64_t d = NONE;
-    if (k->showing == SHOWN_COARSE && k->last_input_us != NONE)
-        d = k->last_input_us + (uint64_t)(k->cfg.idle_ms * 1000);
+    if (k->showing == SHOWN_COARSE) {
+        uint64_t last = k->last_input_us;
+        if (k->last_slice_us != NONE && (last == NONE || k->last_slice_us > last))
+            last = k->last_slice_us;
+        if (last != NONE)
+            d = last + (uint64_t)(k->cfg.idle_ms * 1000);
+    }
     if (overlay_on(k) && k->st.param && k->st.param_us != NONE) {
         uint64_t e = k->st.param_us + (uint64_t)(k->cfg.overlay_seconds * 1e6);
         d = e < d ? e : d;
