@@ -5,10 +5,12 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include "display.h"
 #include "knob.h"
 #include "scene.h"
 
-typedef enum { VL_FIT_INTEGER, VL_FIT_LETTERBOX, VL_FIT_CENTRE } vl_board_fit;
+/* The display's own fit modes (display.h). */
+typedef vl_display_fit vl_board_fit;
 
 /* Every key is optional: has_* says whether the file gave it (command-line options and
  * --set override what it gives; what neither gives keeps the program's default). */

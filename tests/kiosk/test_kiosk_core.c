@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "display_driver.h"
 #include "kiosk.h"
 #include "vl_error.h"
 #include "vl_io.h"
@@ -14,30 +15,66 @@ static int fails;
 #define CHECK(cond, ...) do { if (!(cond)) { fails++; printf("FAIL %s:%d: ", __FILE__, __LINE__); \
     printf(__VA_ARGS__); printf("\n"); } } while (0)
 
-/* ---- a display in memory that counts what it is given ---- */
+/* ---- a display driver in memory: its one buffer is the screen, of the frame's size ---- */
 typedef struct {
-    vl_display d;
-    uint8_t *px;
-    uint32_t flushed, frames;
+    vl_display *d;
+    uint8_t *px;                /* the screen's pixels, width x bytes per pixel a line */
 } mem_display;
 
-static int mem_flush(vl_display *d, const vl_area *a, const void *pixels, size_t stride)
+static struct {
+    uint32_t width, height;
+    vl_format format;
+    uint8_t *px;
+} mem_next;                     /* what mem_open gives the display it opens */
+
+static int mem_back_buffer(vl_display *d, uint8_t **pixels, size_t *pitch)
 {
-    mem_display *m = (mem_display *)d;
-    size_t bpp = vl_format_bytes_per_pixel(d->format);
-    for (uint32_t y = 0; y < a->height; y++)
-        memcpy(m->px + ((size_t)(a->y + y) * d->width + a->x) * bpp,
-               (const uint8_t *)pixels + y * stride, a->width * bpp);
-    m->flushed++;
+    *pixels = d->drv;
+    *pitch = (size_t)d->screen_width * vl_format_bytes_per_pixel(d->format);
     return 0;
 }
-static int mem_done(vl_display *d)
-{
-    ((mem_display *)d)->frames++;
-    return 0;
-}
+static int mem_present(vl_display *d) { (void)d; return 0; }
 static void mem_destroy(vl_display *d) { (void)d; }
-static const vl_display_ops mem_ops = {mem_flush, mem_done, mem_destroy};
+static const vl_display_ops mem_ops = {mem_back_buffer, mem_present, mem_destroy};
+
+static int mem_open(vl_display *d, const char *arg, const vl_display_options *o, char *err,
+                    size_t err_len)
+{
+    (void)arg, (void)o, (void)err, (void)err_len;
+    d->ops = &mem_ops;
+    d->drv = mem_next.px;
+    d->screen_width = mem_next.width;
+    d->screen_height = mem_next.height;
+    d->format = mem_next.format;
+    d->buffers = 1;
+    return 0;
+}
+
+/* The screen of a frame of the scene's size and format; md->d NULL on failure. */
+static void mem_display_open(mem_display *md, const vl_scene *s)
+{
+    char err[256];
+    vl_display_options o;
+    vl_display_options_default(&o);
+    o.frame_width = s->render.width;
+    o.frame_height = s->render.height;
+    o.scene_format = s->render.format;
+    mem_next.width = s->render.width;
+    mem_next.height = s->render.height;
+    mem_next.format = s->render.format;
+    mem_next.px = md->px = calloc((size_t)s->render.width * s->render.height, 4);
+    md->d = NULL;
+    if (md->px && vl_display_open_driver(&md->d, mem_open, "", &o, err, sizeof err)) {
+        printf("FAIL display: %s\n", err);
+        md->d = NULL;
+    }
+}
+static void mem_display_close(mem_display *md)
+{
+    vl_display_close(md->d);
+    free(md->px);
+    md->px = NULL;
+}
 
 /* ---- the frames the kiosk reports ---- */
 typedef struct {
@@ -111,11 +148,9 @@ static void close_world(world *w)
 static vl_kiosk *make_kiosk(world *w, mem_display *md, frames_seen *fs, double budget_ms)
 {
     memset(md, 0, sizeof *md);
-    md->d.ops = &mem_ops;
-    md->d.width = w->scene.render.width;
-    md->d.height = w->scene.render.height;
-    md->d.format = w->scene.render.format;
-    md->px = calloc((size_t)md->d.width * md->d.height, 4);
+    mem_display_open(md, &w->scene);
+    if (!md->d)
+        return NULL;
     vl_kiosk_config cfg;
     vl_kiosk_config_defaults(&cfg);
     cfg.log = quiet;
@@ -124,7 +159,7 @@ static vl_kiosk *make_kiosk(world *w, mem_display *md, frames_seen *fs, double b
     cfg.frame_budget_ms = budget_ms;
     cfg.idle_ms = 50;
     cfg.virtual_clock = 1;
-    vl_kiosk_parts parts = {&w->scene, w->vol, w->inbox, &md->d, NULL};
+    vl_kiosk_parts parts = {&w->scene, w->vol, w->inbox, md->d, NULL};
     vl_kiosk *k;
     char err[256];
     if (vl_kiosk_create(&k, &cfg, &parts, err, sizeof err)) {
@@ -168,16 +203,17 @@ static void slice_update(const char *src, double az, double el, vl_projection p,
     if (!k)
         goto out;
     CHECK(vl_kiosk_update(k, 0, &took) == 1, "first frame");
-    uint32_t all = md.flushed;
+    uint64_t all = vl_kiosk_get_counters(k).tiles_flushed;
     replace_slices(&w, 40, 43, 1000);
     vl_kiosk_note_slices(k, 5000);
     CHECK(vl_kiosk_update(k, 10000, &took) == 1, "the slice update shows a frame");
     vl_kiosk_counters c = vl_kiosk_get_counters(k);
     CHECK(c.partial_frames == 1, "az %g: a partial frame (%llu)", az, (unsigned long long)c.partial_frames);
-    uint32_t part = md.flushed - all;
+    uint64_t part = vl_kiosk_get_counters(k).tiles_flushed - all;
     CHECK(part > 0, "az %g: some tiles flushed", az);
     if (expect_fewer)
-        CHECK(part < all, "az %g: only the tiles across the slices flushed (%u of %u)", az, part, all);
+        CHECK(part < all, "az %g: only the tiles across the slices flushed (%llu of %llu)", az,
+              (unsigned long long)part, (unsigned long long)all);
     CHECK(fs.last.kind == VL_FRAME_REFINED && fs.last.has_latency &&
           fs.last.latency_ms >= 5.0, "az %g: refined, latency from the slices' arrival (%g ms)",
           az, fs.last.latency_ms);
@@ -187,7 +223,7 @@ static void slice_update(const char *src, double az, double el, vl_projection p,
     free(want);
     vl_kiosk_destroy(k);
 out:
-    free(md.px);
+    mem_display_close(&md);
     close_world(&w);
 }
 
@@ -208,11 +244,9 @@ static void coarse_then_refined(const char *src)
     frames_seen fs = {{0}, 0};
     /* a budget no full frame meets: a turn must give a coarse frame */
     memset(&md, 0, sizeof md);
-    md.d.ops = &mem_ops;
-    md.d.width = w.scene.render.width;
-    md.d.height = w.scene.render.height;
-    md.d.format = w.scene.render.format;
-    md.px = calloc((size_t)md.d.width * md.d.height, 4);
+    mem_display_open(&md, &w.scene);
+    if (!md.d)
+        goto out;
     vl_kiosk_config cfg;
     vl_kiosk_config_defaults(&cfg);
     cfg.log = quiet;
@@ -221,7 +255,7 @@ static void coarse_then_refined(const char *src)
     cfg.frame_budget_ms = 0.001;
     cfg.idle_ms = 50;
     cfg.virtual_clock = 1;
-    vl_kiosk_parts parts = {&w.scene, w.vol, NULL, &md.d, &kc};
+    vl_kiosk_parts parts = {&w.scene, w.vol, NULL, md.d, &kc};
     vl_kiosk *k;
     uint64_t took, t = 0;
     if (vl_kiosk_create(&k, &cfg, &parts, err, sizeof err)) {
@@ -256,12 +290,12 @@ static void coarse_then_refined(const char *src)
     free(want);
     free(start);
     /* nothing changed: no frame, nothing flushed */
-    uint32_t before = md.flushed;
-    CHECK(vl_kiosk_update(k, deadline + 10000000, &took) == 0 && md.flushed == before,
+    uint64_t before = vl_kiosk_get_counters(k).tiles_flushed;
+    CHECK(vl_kiosk_update(k, deadline + 10000000, &took) == 0 && vl_kiosk_get_counters(k).tiles_flushed == before,
           "an idle update shows nothing");
     vl_kiosk_destroy(k);
 out:
-    free(md.px);
+    mem_display_close(&md);
     close_world(&w);
 }
 
@@ -325,7 +359,7 @@ static void black_warning(const char *src)
               "black: data ..%g, visible from %g", st.data_max, st.visible_min);
         vl_kiosk_destroy(k);
     }
-    free(md.px);
+    mem_display_close(&md);
     close_world(&w);
     memset(&w, 0, sizeof w);
     if (load_world(&w, src) || !(k = make_kiosk(&w, &md, &fs, 1e6)))
@@ -333,7 +367,7 @@ static void black_warning(const char *src)
     vl_kiosk_update(k, 0, &took);
     CHECK(!vl_kiosk_get_status(k).black, "the bundled scene is not black");
     vl_kiosk_destroy(k);
-    free(md.px);
+    mem_display_close(&md);
     close_world(&w);
 }
 
