@@ -140,8 +140,8 @@ static int vl_volume_raw_load(const vl_scene_volume *sv, const char *path, vl_ra
 
 /* A file that describes itself says its own dims; a scene that also gives dims must agree
  * with them (after reorientation: the dims the renderer sees). */
-static int vl_volume_described_load(const vl_scene_volume *sv, const char *path, vl_raw_volume *out,
-                               vl_err *err, vl_file_format format)
+static int vl_volume_described_load(const vl_scene_volume *sv, const char *path,
+                                    vl_raw_volume *out, vl_err *err, vl_file_format format)
 {
     int rc = format == VL_FILE_NIFTI       ? vl_nifti_load(path, out, err)
              : format == VL_FILE_METAIMAGE ? vl_metaimage_load(path, out, err)
