@@ -57,6 +57,8 @@ static void sdl_free(sdl_display *s)
     if (s->window)
         SDL_DestroyWindow(s->window);
     SDL_QuitSubSystem(SDL_INIT_VIDEO);
+    if (!SDL_WasInit(0))
+        SDL_Quit();     /* nothing else of SDL in use: what it set up besides (D-Bus) goes */
     free(s->fb);
     free(s);
 }
