@@ -107,7 +107,7 @@ static void check_place(uint32_t sw, uint32_t sh, uint32_t fw, uint32_t fh, vl_d
 
 static void test_rules(void)
 {
-    /* the case: 256x256 on an 800x480 panel, no longer in the corner */
+    /* 256x256 on an 800x480 panel: centred, no longer in the corner */
     check_place(800, 480, 256, 256, VL_FIT_INTEGER, 272, 112, 256, 256);
     check_place(800, 480, 100, 60, VL_FIT_INTEGER, 0, 0, 800, 480);        /* x8 both ways */
     check_place(800, 480, 120, 100, VL_FIT_INTEGER, 160, 40, 480, 400);    /* x4, height */
