@@ -6,6 +6,7 @@
 #include <fcntl.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -480,6 +481,9 @@ typedef struct {
     uint8_t *dst;           /* frame or small */
     const uint8_t *only;    /* renderer tiles to render, NULL: all */
     int compare;            /* 1: copy a tile into dst only where it changed */
+    int abortable;          /* 1: stop when cfg.input_pending says input waits */
+    uint64_t t0_us;
+    atomic_int aborted;
 } frame_job;
 
 static void mark_area(vl_kiosk *k, vl_area a)
@@ -501,8 +505,14 @@ static void render_tile_job(void *ctx, uint32_t t, uint32_t worker)
     frame_job *job = ctx;
     vl_kiosk *k = job->k;
     k->tile_changed[t] = 0;
-    if (job->only && !job->only[t])
+    if ((job->only && !job->only[t]) || atomic_load(&job->aborted))
         return;
+    /* the loop's own thread asks, between its tiles, whether input waits */
+    if (job->abortable && worker == 0 &&
+        k->cfg.input_pending(k->cfg.input_user, vl_fw_now_us() - job->t0_us)) {
+        atomic_store(&job->aborted, 1);
+        return;
+    }
     vl_renderer_render_tile(k->renderer, t);
     vl_area a = vl_renderer_tile_area(k->renderer, t);
     uint8_t *dst = job->dst + (size_t)a.y * k->stride + (size_t)a.x * k->bpp;
@@ -524,19 +534,30 @@ static void render_tile_job(void *ctx, uint32_t t, uint32_t worker)
     k->tile_changed[t] = 1;
 }
 
-/* Renders the prepared frame's tiles (all, or those in only) into dst. */
-static void run_tiles(vl_kiosk *k, uint8_t *dst, const uint8_t *only, int compare)
+/* Renders the prepared frame's tiles (all, or those in only) into dst. With abortable
+ * (and compare), stops early when input waits; returns 1 then. The tiles already
+ * copied are marked dirty either way, so a later frame flushes them. */
+static int run_tiles_abortable(vl_kiosk *k, uint8_t *dst, const uint8_t *only, int compare,
+                               int abortable, uint64_t t0_us)
 {
-    frame_job job = {k, dst, only, compare};
+    frame_job job = {k, dst, only, compare, abortable && compare && k->cfg.input_pending,
+                     t0_us, 0};
+    atomic_init(&job.aborted, 0);
     uint32_t n = vl_renderer_tile_count(k->renderer);
     vl_pool_run(k->pool, n, render_tile_job, &job, 0);
     if (!compare)
-        return;
+        return 0;
     /* the grid tiles of every renderer tile that changed (marked after the run: the
      * dirty map is not shared with the workers) */
     for (uint32_t t = 0; t < n; t++)
         if (k->tile_changed[t])
             mark_area(k, vl_renderer_tile_area(k->renderer, t));
+    return atomic_load(&job.aborted);
+}
+
+static void run_tiles(vl_kiosk *k, uint8_t *dst, const uint8_t *only, int compare)
+{
+    run_tiles_abortable(k, dst, only, compare, 0, 0);
 }
 
 /* A coarse frame at level L: the scene with a larger step and/or a lower resolution,
@@ -927,8 +948,13 @@ int vl_kiosk_update(vl_kiosk *k, uint64_t now_us, uint64_t *took_us)
     }
     commit_slices(k, now_us);
     poll_devices(k, now_us);
-    if (k->changes)
+    if (k->changes) {
         k->c.param_changes++;
+        /* idleness counts from when a change is seen: an event that waited for a long
+         * frame is input as fresh as one that did not */
+        if (k->last_input_us == NONE || now_us > k->last_input_us)
+            k->last_input_us = now_us;
+    }
     apply_changes(k);
     if (k->st.param && (double)(now_us - k->st.param_us) >= k->cfg.overlay_seconds * 1e6 &&
         k->st.param_us != NONE) {
@@ -967,8 +993,16 @@ int vl_kiosk_update(vl_kiosk *k, uint64_t now_us, uint64_t *took_us)
         kind = VL_FRAME_COARSE;
     } else if (!rc && a == DO_FULL) {
         rc = vl_renderer_prepare(k->renderer, &k->scene);
-        if (!rc)
-            run_tiles(k, k->frame, NULL, k->showing != SHOWN_NONE);
+        /* a full frame that misses the budget gives way to input that comes meanwhile:
+         * the coarse frame for it is due within the budget */
+        int abortable = k->cfg.coarse && k->showing != SHOWN_NONE && k->full_ms >= 0 &&
+                        k->full_ms + k->flush_ms > k->cfg.frame_budget_ms;
+        if (!rc && run_tiles_abortable(k, k->frame, NULL, k->showing != SHOWN_NONE,
+                                       abortable, t0)) {
+            k->c.aborted_frames++;
+            *took_us = vl_fw_now_us() - t0;
+            return 0;
+        }
         if (k->showing == SHOWN_NONE)
             memset(k->dirty, 1, (size_t)k->grid_w * k->grid_h);
     }

@@ -29,7 +29,8 @@
  *        byte-identical to `voxlum render` of the same scene and values;
  *   4. flushes only the tiles that changed.
  * vl_kiosk_deadline() says when the kiosk wants its next update without any input
- * (the refined frame, the overlay's expiry, a device retry).
+ * (the refined frame, the overlay's expiry, a device retry). A full frame that misses the
+ * budget is dropped when knob input comes while it renders (cfg.input_pending).
  *
  * Errors while running (an absent knob device, a display that refuses a frame) are logged
  * once, again at most every log_repeat_s with the count of repeats, and once more when
@@ -67,6 +68,12 @@ typedef struct {
     void *log_user;
     vl_kiosk_frame_fn on_frame; /* called after every flushed frame, or NULL */
     void *frame_user;
+    /* Asked by the loop's thread between the tiles of a full frame that misses the
+     * budget, elapsed_us into it: 1 when knob input waits, and the frame is dropped for
+     * the coarse frame the input calls for (vl_kiosk_update then returns 0 with the time
+     * spent in *took_us). NULL: full frames always finish. */
+    int (*input_pending)(void *user, uint64_t elapsed_us);
+    void *input_user;
 } vl_kiosk_config;
 
 typedef struct {
@@ -79,6 +86,7 @@ typedef struct {
     uint64_t param_changes;     /* updates where the mapping changed a parameter */
     uint64_t display_errors;    /* frames the display refused (or part of) */
     uint64_t late_frames;       /* frames whose latency exceeded the budget */
+    uint64_t aborted_frames;    /* full frames dropped for input that came meanwhile */
     uint64_t render_us_sum, render_us_max;
 } vl_kiosk_counters;
 
@@ -135,9 +143,9 @@ void vl_kiosk_inject(vl_kiosk *k, const vl_knob_event *ev, int n);
 void vl_kiosk_note_slices(vl_kiosk *k, uint64_t arrival_us);
 /* The source's state, for the overlay. */
 void vl_kiosk_set_source_state(vl_kiosk *k, vl_source_state s, uint64_t since_us);
-/* One update at now_us (see above). The time the frame took (real time, microseconds) is
- * written to *took_us (0 when no frame was shown), so a simulation on virtual time can
- * advance its clock by it. Returns 1 if a frame was flushed, 0 if not. */
+/* One update at now_us (see above). The time the update spent rendering (real time,
+ * microseconds; 0 when it rendered nothing) is written to *took_us, so a simulation on
+ * virtual time can advance its clock by it. Returns 1 if a frame was flushed, 0 if not. */
 int vl_kiosk_update(vl_kiosk *k, uint64_t now_us, uint64_t *took_us);
 /* When the kiosk wants an update without input (UINT64_MAX: never). */
 uint64_t vl_kiosk_deadline(const vl_kiosk *k);

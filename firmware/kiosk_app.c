@@ -252,6 +252,8 @@ typedef struct {
     atomic_uint_fast64_t first_arrival_us, last_slice_us;
     atomic_int source_done, device_open;
     char dir[VL_PATH_MAX];
+    uint64_t update_now;            /* the clock at the update under way */
+    int sig_fd;
 } app;
 
 static void scene_dir(const char *path, char *dir, size_t len)
@@ -580,6 +582,26 @@ static uint64_t next_script_us(const app *a)
                                        : NONE;
 }
 
+/* Whether knob input waits (a full frame then gives way): on the virtual clock, a script
+ * event due by the update's time plus what the frame has taken; on the real clock, a
+ * script event due, a knob device readable, or a signal. */
+static int input_pending(void *user, uint64_t elapsed_us)
+{
+    app *a = user;
+    uint64_t next = next_script_us(a);
+    if (a->virtual_clock)
+        return next <= a->update_now + elapsed_us;
+    if (next <= vl_fw_now_us())
+        return 1;
+    struct pollfd p[33];
+    int kf[32];
+    int n = vl_kiosk_knob_fds(a->kiosk, kf, 32);
+    for (int i = 0; i < n; i++)
+        p[i] = (struct pollfd){kf[i], POLLIN, 0};
+    p[n++] = (struct pollfd){a->sig_fd, POLLIN, 0};
+    return poll(p, (nfds_t)n, 0) > 0;
+}
+
 static int reload(app *a)
 {
     vl_scene scene;
@@ -625,10 +647,11 @@ static void run_virtual(app *a)
         feed_script(a, now);
         source_state(a, now);
         uint64_t took;
-        if (vl_kiosk_update(a->kiosk, now, &took)) {
-            now += took;
+        a->update_now = now;
+        int shown = vl_kiosk_update(a->kiosk, now, &took);
+        now += took;
+        if (shown || took)
             continue;
-        }
         uint64_t next = next_script_us(a), d = vl_kiosk_deadline(a->kiosk);
         next = d < next ? d : next;
         if (a->fs && !source_done) {
@@ -683,9 +706,11 @@ static int run_real(app *a)
 {
     int sig_fd = -1, timer_fd = -1;
     if (make_fds(a, &sig_fd, &timer_fd)) {
+        a->sig_fd = -1;
         die_line("cannot set up the event loop: %s", strerror(errno));
         return -1;
     }
+    a->sig_fd = sig_fd;
     if (a->inbox) {
         if (pthread_create(&a->source_thread, NULL, source_main, a)) {
             die_line("cannot start the source thread");
@@ -712,7 +737,8 @@ static int run_real(app *a)
         feed_script(a, now);
         source_state(a, now);
         uint64_t took;
-        if (vl_kiosk_update(a->kiosk, now, &took))
+        a->update_now = now;
+        if (vl_kiosk_update(a->kiosk, now, &took) || took)
             continue; /* input may have come during the frame: look again at once */
         uint64_t next = next_script_us(a), d = vl_kiosk_deadline(a->kiosk);
         next = d < next ? d : next;
@@ -762,11 +788,12 @@ static void report(const app *a, double seconds)
 {
     vl_kiosk_counters c = vl_kiosk_get_counters(a->kiosk);
     const vl_knob_params *p = vl_kiosk_params(a->kiosk);
-    printf("kiosk frames=%llu coarse=%llu refined=%llu partial=%llu tiles=%llu late=%llu "
-           "seconds=%.3f render_ms_mean=%.2f render_ms_max=%.2f\n",
+    printf("kiosk frames=%llu coarse=%llu refined=%llu partial=%llu aborted=%llu tiles=%llu "
+           "late=%llu seconds=%.3f render_ms_mean=%.2f render_ms_max=%.2f\n",
            (unsigned long long)c.frames, (unsigned long long)c.coarse_frames,
            (unsigned long long)c.refined_frames, (unsigned long long)c.partial_frames,
-           (unsigned long long)c.tiles_flushed, (unsigned long long)c.late_frames, seconds,
+           (unsigned long long)c.aborted_frames, (unsigned long long)c.tiles_flushed,
+           (unsigned long long)c.late_frames, seconds,
            c.frames ? (double)c.render_us_sum / (double)c.frames / 1e3 : 0,
            (double)c.render_us_max / 1e3);
     if (a->inbox) {
@@ -851,6 +878,8 @@ static int start(app *a)
     cfg.log = kiosk_log;
     cfg.on_frame = on_frame;
     cfg.frame_user = a;
+    cfg.input_pending = input_pending;
+    cfg.input_user = a;
     if (a->board.has_frame_budget)
         cfg.frame_budget_ms = a->board.frame_budget_ms;
     if (a->board.has_idle)
@@ -890,7 +919,7 @@ int vl_kiosk_main(int argc, char **argv, const char *name)
     static app a; /* large (the knob and board configurations); one per process */
     memset(&a, 0, sizeof a);
     prog = name;
-    a.wake_fd = a.stop_fd = -1;
+    a.wake_fd = a.stop_fd = a.sig_fd = -1;
     atomic_init(&a.first_arrival_us, NONE);
     atomic_init(&a.last_slice_us, NONE);
     atomic_init(&a.source_done, 0);

@@ -14,10 +14,11 @@ cd "$SRC" || exit 1
 
 cat > "$D/events" <<'EV'
 # t_ms knob delta: two detents down, a pause longer than idle_ms, one more (the first
-# frame, with the whole volume, is long over by 1 s even in a sanitizer build)
+# frame, with the whole volume, is long over by 1 s even in a sanitizer build; each turn
+# comes after the frame of the one before, so its latency is its own frame's)
 1000 0 -1
-1040 0 -1
-3000 0 -1
+1400 0 -1
+3500 0 -1
 EV
 cat > "$D/board.conf" <<'BOARD'
 [board]
@@ -25,7 +26,7 @@ name = desktop-test
 [render]
 tile = 32
 [kiosk]
-idle_ms = 200
+idle_ms = 600
 overlay = off
 [knobs]
 knob.0 = opacity_scale
@@ -55,7 +56,7 @@ check "each run of coarse frames is followed by a refined one" awk -F, '
     NR > 1 { if ($3 == "coarse") open = 1; else if (open) { refined++; open = 0 } }
     END { exit !(refined >= 2 && !open) }' "$D/log.csv"
 check "the refined frame after a turn comes at least idle_ms after it, without a cause" awk -F, '
-    NR > 1 && $3 == "refined" && prev == "coarse" { if ($6 != "" || $2 < 1240) bad = 1; seen++ }
+    NR > 1 && $3 == "refined" && prev == "coarse" { if ($6 != "" || $2 < 2000) bad = 1; seen++ }
     NR > 1 { prev = $3 } END { exit bad || !seen }' "$D/log.csv"
 check "frames a knob caused are flushed within one budget of it" awk -F, -v b="$budget" '
     NR > 1 && $2 >= 1000 && $6 != "" { n++; if ($6 > b) bad = 1 } END { exit bad || n < 2 }' "$D/log.csv"
