@@ -12,34 +12,31 @@ fails=0
 check() { what=$1; shift; if "$@"; then echo "ok   $what"; else echo "FAIL $what"; fails=$((fails + 1)); fi; }
 cd "$SRC" || exit 1
 
-cat > "$D/events" <<'EV'
-# t_ms knob delta: two detents down, a pause longer than idle_ms, one more (the first
-# frame, with the whole volume, is long over by 1 s even in a sanitizer build; each turn
-# comes after the frame of the one before, so its latency is its own frame's)
-1000 0 -1
-1400 0 -1
-3500 0 -1
-EV
-cat > "$D/board.conf" <<'BOARD'
+# The time scale: a full frame's time F, measured here (sanitizer builds are many times
+# slower). The budget is 3/4 F, so that a full frame misses it and coarse frames are
+# needed on any machine, and they fit: the kiosk aims its coarse frames at half the
+# budget, and the coarsest level costs about 1/100 of a full frame and writing a 256x256
+# PNG, the file display's flush, a tenth. The turns: two at 4 F and 5.5 F (each after the
+# frame of the one before), a pause longer than idle_ms (3 F), one more at 12 F.
+"$VOXLUM" bench scenes/headsq.scene --frames 3 --threads 2 > "$D/bench" || { echo "FAIL bench"; exit 1; }
+full_ms=$(sed -n 's/.*median[^0-9]*\([0-9.]*\).*/\1/p' "$D/bench" | head -n 1)
+F=$(awk -v f="$full_ms" 'BEGIN { if (f < 20) f = 20; printf "%.0f", f }')
+budget=$(awk -v f="$F" 'BEGIN { printf "%.1f", 0.75 * f }')
+idle=$((3 * F)) t1=$((4 * F)) t2=$((11 * F / 2)) t3=$((12 * F))
+echo "full frame ${full_ms} ms: F ${F} ms, budget ${budget} ms, idle ${idle} ms"
+printf '# t_ms knob delta\n%s 0 -1\n%s 0 -1\n%s 0 -1\n' $t1 $t2 $t3 > "$D/events"
+cat > "$D/board.conf" <<BOARD
 [board]
 name = desktop-test
 [render]
 tile = 32
 [kiosk]
-idle_ms = 600
+idle_ms = $idle
 overlay = off
 [knobs]
 knob.0 = opacity_scale
 knob.0.step = 0.125
 BOARD
-# The budget: a full frame's time, measured here, so that coarse frames are needed on any
-# machine (a full frame and its flush do not fit), and they fit: the kiosk aims its coarse
-# frames at half the budget, and the coarsest level costs about 1/100 of a full frame and
-# writing a 256x256 PNG, the file display's flush, a tenth.
-"$VOXLUM" bench scenes/headsq.scene --frames 3 --threads 2 > "$D/bench" || { echo "FAIL bench"; exit 1; }
-full_ms=$(sed -n 's/.*median[^0-9]*\([0-9.]*\).*/\1/p' "$D/bench" | head -n 1)
-budget=$(awk -v f="$full_ms" 'BEGIN { b = f; if (b < 1) b = 1; printf "%.1f", b }')
-echo "full frame ${full_ms} ms, budget ${budget} ms"
 
 "$KIOSK" scenes/headsq.scene --board "$D/board.conf" --threads 2 \
     --display "file:$D/frames/f-%04d.png" --events "$D/events" --budget "$budget" \
@@ -55,11 +52,11 @@ check "coarse frames while the knob turns" [ "$(grep -c ',coarse,' "$D/log.csv")
 check "each run of coarse frames is followed by a refined one" awk -F, '
     NR > 1 { if ($3 == "coarse") open = 1; else if (open) { refined++; open = 0 } }
     END { exit !(refined >= 2 && !open) }' "$D/log.csv"
-check "the refined frame after a turn comes at least idle_ms after it, without a cause" awk -F, '
-    NR > 1 && $3 == "refined" && prev == "coarse" { if ($6 != "" || $2 < 2000) bad = 1; seen++ }
+check "the refined frame after a turn comes at least idle_ms after it, without a cause" awk -F, -v t2=$t2 -v idle=$idle '
+    NR > 1 && $3 == "refined" && prev == "coarse" { if ($6 != "" || $2 < t2 + idle) bad = 1; seen++ }
     NR > 1 { prev = $3 } END { exit bad || !seen }' "$D/log.csv"
-check "frames a knob caused are flushed within one budget of it" awk -F, -v b="$budget" '
-    NR > 1 && $2 >= 1000 && $6 != "" { n++; if ($6 > b) bad = 1 } END { exit bad || n < 2 }' "$D/log.csv"
+check "frames a knob caused are flushed within one budget of it" awk -F, -v b="$budget" -v t1=$t1 '
+    NR > 1 && $2 >= t1 && $6 != "" { n++; if ($6 > b) bad = 1 } END { exit bad || n < 2 }' "$D/log.csv"
 check "the knob reached 0.625" grep -q 'opacity_scale=0.625 ' "$D/out"
 # the expected scene: every opacity x 0.625 (exact in binary: 5/8)
 sed -e "s|^file = .*|file = $SRC/scenes/data/headsq/quarter.nhdr|" \
