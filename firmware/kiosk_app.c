@@ -665,15 +665,19 @@ static void run_virtual(app *a)
     }
 }
 
+/* The signals the loop takes through its signalfd. */
+static void loop_signals(sigset_t *set)
+{
+    sigemptyset(set);
+    sigaddset(set, SIGTERM);
+    sigaddset(set, SIGINT);
+    sigaddset(set, SIGHUP);
+}
+
 static int make_fds(app *a, int *sig_fd, int *timer_fd)
 {
     sigset_t set;
-    sigemptyset(&set);
-    sigaddset(&set, SIGTERM);
-    sigaddset(&set, SIGINT);
-    sigaddset(&set, SIGHUP);
-    if (pthread_sigmask(SIG_BLOCK, &set, NULL))
-        return -1;
+    loop_signals(&set);
     *sig_fd = signalfd(-1, &set, SFD_CLOEXEC | SFD_NONBLOCK);
     *timer_fd = timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC | TFD_NONBLOCK);
     (void)a;
@@ -928,6 +932,16 @@ int vl_kiosk_main(int argc, char **argv, const char *name)
     if (rc)
         return rc > 0 ? 0 : 2;
     rc = 1;
+    /* On the real clock the signals are blocked before any thread starts (the render
+     * pool, the source thread inherit the mask), so that they reach only the signalfd. */
+    if (!(a.o.clock >= 0 ? a.o.clock : a.o.events != NULL)) {
+        sigset_t set;
+        loop_signals(&set);
+        if (pthread_sigmask(SIG_BLOCK, &set, NULL)) {
+            die_line("cannot block the loop's signals");
+            goto done;
+        }
+    }
     if (start(&a))
         goto done;
     a.start_us = vl_fw_now_us();

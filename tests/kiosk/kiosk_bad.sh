@@ -65,5 +65,19 @@ sed 's/^/     stderr: /' "$D/wait.err"
 check "an absent V4L2 device is waited for, exit 0 at --seconds" [ $rc = 0 ]
 check "the wait is said once" [ "$(grep -c 'video-none.*waiting for it' "$D/wait.err")" = 1 ]
 check "a frame was shown meanwhile" [ -s "$D/wait.png" ]
+# Lifecycle on the real clock: SIGHUP reloads the scene keeping the volume, SIGTERM ends
+# the run cleanly (counters printed, the last frame written, exit 0).
+"$VOXLUM" kiosk scenes/headsq.scene --display "file:$D/life.png" \
+    --source file:scenes/data/headsq/quarter.nhdr@100 --loop --seconds 60 \
+    --set render.width=32 --set render.height=32 > "$D/life.log" 2> "$D/life.err" &
+pid=$!
+sleep 2; kill -HUP $pid; sleep 1; kill -TERM $pid
+wait $pid
+rc=$?
+sed 's/^/     stderr: /' "$D/life.err"
+check "SIGHUP reloads, SIGTERM exits 0" [ $rc = 0 ]
+check "the reload is said, the volume kept" grep -q 'reloaded scenes/headsq.scene; the volume is kept' "$D/life.err"
+check "the counters are printed at SIGTERM" grep -q '^kiosk frames=[1-9]' "$D/life.log"
+check "the last frame is written at SIGTERM" [ -s "$D/life.png" ]
 echo "$fails failure(s)"
 [ $fails = 0 ]
