@@ -937,6 +937,11 @@ int vl_kiosk_main(int argc, char **argv, const char *name)
     if (!(a.o.clock >= 0 ? a.o.clock : a.o.events != NULL)) {
         sigset_t set;
         loop_signals(&set);
+        /* an ignored signal is discarded even while blocked: a parent (a test runner, a
+         * shell's background job) may have left them ignored */
+        signal(SIGTERM, SIG_DFL);
+        signal(SIGINT, SIG_DFL);
+        signal(SIGHUP, SIG_DFL);
         if (pthread_sigmask(SIG_BLOCK, &set, NULL)) {
             die_line("cannot block the loop's signals");
             goto done;
