@@ -30,8 +30,8 @@
 
 /* Coarse levels, finest first: the step multiplied, the resolution divided. The step goes
  * up first because the extinction table makes any step exact for a homogeneous stretch
- * (docs/accuracy.md: step 0.5 voxel is already within 1/255 on the bundled scenes), while
- * a lower resolution blurs every edge. `cost` is the share of the full frame's time
+ * (only thin features and sharp transfer-function peaks lose), while a lower resolution
+ * blurs every edge; the order is a judgement, the times below are measured. `cost` is the share of the full frame's time
  * assumed until a level has been measured. */
 typedef struct {
     double step_factor;
