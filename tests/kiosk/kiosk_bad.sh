@@ -65,5 +65,24 @@ sed 's/^/     stderr: /' "$D/wait.err"
 check "an absent V4L2 device is waited for, exit 0 at --seconds" [ $rc = 0 ]
 check "the wait is said once" [ "$(grep -c 'video-none.*waiting for it' "$D/wait.err")" = 1 ]
 check "a frame was shown meanwhile" [ -s "$D/wait.png" ]
+# Lifecycle on the real clock: SIGHUP reloads the scene keeping the volume, SIGTERM ends
+# the run cleanly (counters printed, the last frame written, exit 0).
+# (The signals are sent once a frame is out: a signal the test runner leaves ignored is
+# discarded if it comes before the program has set it up.)
+mkdir -p "$D/life"
+"$VOXLUM" kiosk scenes/headsq.scene --display "file:$D/life/f-%06d.png" \
+    --source file:scenes/data/headsq/quarter.nhdr@20 --loop --seconds 120 \
+    --set render.width=32 --set render.height=32 > "$D/life.log" 2> "$D/life.err" &
+pid=$!
+n=0
+while [ ! -e "$D/life/f-000001.png" ] && [ $n -lt 600 ]; do sleep 0.1; n=$((n + 1)); done
+kill -HUP $pid; sleep 1; kill -TERM $pid
+wait $pid
+rc=$?
+sed 's/^/     stderr: /' "$D/life.err"
+check "SIGHUP reloads, SIGTERM exits 0" [ $rc = 0 ]
+check "the reload is said, the volume kept" grep -q 'reloaded scenes/headsq.scene; the volume is kept' "$D/life.err"
+check "the counters are printed at SIGTERM" grep -q '^kiosk frames=[1-9]' "$D/life.log"
+check "frames were written" [ -s "$D/life/f-000001.png" ]
 echo "$fails failure(s)"
 [ $fails = 0 ]
