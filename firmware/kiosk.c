@@ -17,12 +17,6 @@
 #include "knobs_dev.h"
 #include "vl_error.h"
 #include "vl_pool.h"
-#if defined(__has_include)
-#if __has_include("overlay.h")
-#include "overlay.h"
-#define VL_KIOSK_HAVE_OVERLAY 1
-#endif
-#endif
 
 #define MAX_EVENTS 64
 #define MAX_WAKE_FDS 16
@@ -73,9 +67,8 @@ struct vl_kiosk {
 
     uint32_t width, height, bpp;
     vl_format format;
-    size_t stride;          /* of frame, shown and small */
+    size_t stride;          /* of frame and small */
     uint8_t *frame;         /* what the renderer made, whole frame */
-    uint8_t *shown;         /* frame with the overlay on it (NULL without an overlay) */
     uint8_t *small;         /* a coarse frame before scaling up */
     uint8_t *scratch;       /* one tile per worker */
     size_t scratch_tile;    /* bytes per worker's tile */
@@ -83,7 +76,6 @@ struct vl_kiosk {
     uint8_t *dirty;         /* grid tiles to flush */
     uint8_t *touched;       /* renderer tiles to render (partial frames) */
     uint8_t *tile_changed;  /* renderer tiles whose pixels changed (written by workers) */
-    vl_area overlay_box;
 
     uint64_t *slice_gen;    /* generation of each slice as last shown */
     uint32_t dirty_z0, dirty_z1;
@@ -358,11 +350,6 @@ static int make_buffers(vl_kiosk *k, char *err, size_t err_len)
     k->touched = calloc((size_t)k->width * k->height, 1);
     k->tile_changed = calloc((size_t)k->width * k->height, 1);
     k->slice_gen = calloc(vl_volume_dims(k->parts.volume)[2], sizeof *k->slice_gen);
-#ifdef VL_KIOSK_HAVE_OVERLAY
-    k->shown = calloc(1, bytes);
-    if (!k->shown)
-        goto fail;
-#endif
     if (!k->frame || !k->small || !k->scratch || !k->dirty || !k->touched || !k->tile_changed || !k->slice_gen)
         goto fail;
     return VL_OK;
@@ -439,7 +426,6 @@ void vl_kiosk_destroy(vl_kiosk *k)
         return;
     close_knobs(k);
     free(k->frame);
-    free(k->shown);
     free(k->small);
     free(k->scratch);
     free(k->dirty);
@@ -709,12 +695,11 @@ int vl_kiosk_overlay_lines(const vl_kiosk_status *st, uint64_t now_us,
     return n;
 }
 
-/* Draws the overlay on a copy of the dirty tiles and the overlay's old and new boxes
- * (without firmware/overlay.h, the frame is flushed as rendered). Returns the buffer to
- * flush from. */
+/* Hands the overlay's lines to the display, which draws them on the screen over the frame
+ * at the next frame_done; the frame itself stays as rendered (a snapshot, or the file
+ * display's frame, equals `voxlum render`). Returns the frame to flush. */
 static const uint8_t *compose(vl_kiosk *k, uint64_t now_us)
 {
-#ifdef VL_KIOSK_HAVE_OVERLAY
     if (!k->cfg.overlay)
         return k->frame;
     char text[VL_OVERLAY_MAX_LINES][VL_OVERLAY_LINE_MAX];
@@ -722,26 +707,8 @@ static const uint8_t *compose(vl_kiosk *k, uint64_t now_us)
     int n = vl_kiosk_overlay_lines(&k->st, now_us - k->origin_us, text);
     for (int i = 0; i < n; i++)
         lines[i] = text[i];
-    mark_area(k, k->overlay_box);
-    for (uint32_t ty = 0; ty < k->grid_h; ty++)
-        for (uint32_t tx = 0; tx < k->grid_w; tx++) {
-            if (!k->dirty[(size_t)ty * k->grid_w + tx])
-                continue;
-            uint32_t x0 = tx * k->tile, y0 = ty * k->tile;
-            uint32_t w = x0 + k->tile > k->width ? k->width - x0 : k->tile;
-            uint32_t h = y0 + k->tile > k->height ? k->height - y0 : k->tile;
-            for (uint32_t y = y0; y < y0 + h; y++)
-                memcpy(k->shown + y * k->stride + (size_t)x0 * k->bpp,
-                       k->frame + y * k->stride + (size_t)x0 * k->bpp, (size_t)w * k->bpp);
-        }
-    k->overlay_box = vl_overlay_draw(k->shown, k->width, k->height, k->stride, k->format,
-                                     lines, n);
-    mark_area(k, k->overlay_box);
-    return k->shown;
-#else
-    (void)now_us;
+    vl_display_set_overlay(k->parts.display, lines, n);
     return k->frame;
-#endif
 }
 
 /* Flushes the dirty grid tiles, then ends the frame. Returns the tiles flushed. */
@@ -887,12 +854,7 @@ typedef enum { DO_NOTHING, DO_OVERLAY, DO_COARSE, DO_PARTIAL, DO_FULL } action;
 
 static int overlay_on(const vl_kiosk *k)
 {
-#ifdef VL_KIOSK_HAVE_OVERLAY
     return k->cfg.overlay;
-#else
-    (void)k;
-    return 0;
-#endif
 }
 
 static int recent(const vl_kiosk *k, uint64_t t_us, uint64_t now_us)

@@ -45,7 +45,7 @@ static void usage(FILE *f)
         "       [--source file:PATH[@RATE]|v4l2:/dev/videoN] [--loop] [--knobs FILE]\n"
         "       [--knob KEY=VALUE]... [--events FILE] [--frames N] [--seconds S]\n"
         "       [--budget MS] [--idle MS] [--log FILE.csv] [--clock real|virtual]\n"
-        "       [--threads T] [--set section.key=value]...\n"
+        "       [--threads T] [--overlay on|off] [--set section.key=value]...\n"
         "  --board    a board file (docs/kiosk.md): display, render, kiosk, source and knobs;\n"
         "             the command line overrides it\n"
         "  --display  where frames go (default fbdev:/dev/fb0); file:out/f-%%04d.png every\n"
@@ -60,6 +60,8 @@ static void usage(FILE *f)
         "  --budget   frame budget, ms (default 100): coarse frames while input is active\n"
         "             fit in it; --idle MS (default 250): idle input before the full frame\n"
         "  --log      one CSV row per flushed frame: frame,t_ms,kind,render_ms,tiles,latency_ms\n"
+        "  --overlay  on (default) draws the knob, source and rate lines over the picture;\n"
+        "             off: the screen shows the frame exactly as `voxlum render` gives it\n"
         "  --clock    virtual (the default with --events): the clock jumps to the next\n"
         "             event and advances by each frame's render time; the run ends when\n"
         "             nothing more can happen. real (default otherwise): the monotonic clock\n",
@@ -115,6 +117,7 @@ typedef struct {
     long frames;
     double seconds, budget_ms, idle_ms;
     int loop, clock;        /* clock: -1 default, 0 real, 1 virtual */
+    int overlay;            /* -1 default (the board's, else on), 0 off, 1 on */
     long threads;
     const char *knob_lines[MAX_KNOB_LINES];
     int n_knob_lines;
@@ -138,6 +141,7 @@ static int number_arg(const char *opt, const char *s, double lo, double hi, doub
 static int parse_args(int argc, char **argv, app_opts *o)
 {
     o->clock = -1;
+    o->overlay = -1;
     o->threads = -1;
     o->budget_ms = o->idle_ms = -1;
     for (int i = 1; i < argc; i++) {
@@ -206,6 +210,12 @@ static int parse_args(int argc, char **argv, app_opts *o)
                 if (number_arg(a, v, 0, 256, &d) || d != (long)d)
                     return -1;
                 o->threads = (long)d;
+            } else if (!strcmp(a, "--overlay")) {
+                if (!v || (strcmp(v, "on") && strcmp(v, "off"))) {
+                    die_line("--overlay: expected on or off, got '%s'", v ? v : "");
+                    return -1;
+                }
+                o->overlay = !strcmp(v, "on");
             } else if (!strcmp(a, "--clock")) {
                 if (strcmp(v, "real") && strcmp(v, "virtual")) {
                     die_line("--clock: expected real or virtual, got '%s'", v);
@@ -892,6 +902,8 @@ static int start(app *a)
         cfg.overlay = a->board.overlay;
     if (a->board.has_overlay_seconds)
         cfg.overlay_seconds = a->board.overlay_seconds;
+    if (a->o.overlay >= 0)
+        cfg.overlay = a->o.overlay;
     if (a->o.budget_ms > 0)
         cfg.frame_budget_ms = a->o.budget_ms;
     if (a->o.idle_ms >= 0)

@@ -30,7 +30,7 @@ check "the expected scene halves four opacities" [ "$(diff "$SRC/scenes/headsq.s
 cd "$SRC" || exit 1
 # virtual time: the stream needs 0.47 s and the knob 0.3 s; the run ends once nothing
 # more can happen (the last refined frame shown)
-"$VOXLUM" kiosk scenes/headsq.scene --display "file:$D/frames/frame-%04d.png" \
+"$VOXLUM" kiosk scenes/headsq.scene --overlay off --display "file:$D/frames/frame-%04d.png" \
     --source file:scenes/data/headsq/quarter.nhdr@200 --knobs "$D/knobs.conf" \
     --events "$D/events" > "$D/log" 2> "$D/err"
 rc=$?
@@ -49,7 +49,7 @@ check "the first frame (before all slices) differs from the last" sh -c "! cmp -
 check "and the unturned scene differs too" sh -c \
     "'$VOXLUM' render scenes/headsq.scene -o '$D/start.png' && ! cmp -s '$D/start.png' '$last'"
 # only the last frame: a pattern without a number
-"$VOXLUM" kiosk scenes/headsq.scene --display "file:$D/last.png" \
+"$VOXLUM" kiosk scenes/headsq.scene --overlay off --display "file:$D/last.png" \
     --source file:scenes/data/headsq/quarter.nhdr@200 --knobs "$D/knobs.conf" \
     --events "$D/events" > /dev/null 2>&1
 check "file:last.png holds the same last frame" cmp "$D/last.png" "$D/expected.png"

@@ -159,6 +159,7 @@ static vl_kiosk *make_kiosk(world *w, mem_display *md, frames_seen *fs, double b
     cfg.frame_budget_ms = budget_ms;
     cfg.idle_ms = 50;
     cfg.virtual_clock = 1;
+    cfg.overlay = 0;    /* the screen is compared with a render */
     vl_kiosk_parts parts = {&w->scene, w->vol, w->inbox, md->d, NULL};
     vl_kiosk *k;
     char err[256];
@@ -255,6 +256,7 @@ static void coarse_then_refined(const char *src)
     cfg.frame_budget_ms = 0.001;
     cfg.idle_ms = 50;
     cfg.virtual_clock = 1;
+    cfg.overlay = 0;    /* the screen is compared with a render */
     vl_kiosk_parts parts = {&w.scene, w.vol, NULL, md.d, &kc};
     vl_kiosk *k;
     uint64_t took, t = 0;

@@ -17,7 +17,7 @@ printf 'point = 128 1 0.5 0.25 0.3\npoint = 255 1 1 1 0.8\n' >> $D/k.scene
 printf '[camera]\nazimuth = 30\nelevation = 20\n[render]\nwidth = 160\nheight = 120\nformat = rgb888\n' >> $D/k.scene
 voxlum render $D/k.scene -o $D/expected.ppm || fail "rendering the expected frame"
 send_file kiosk-expected.ppm $D/expected.ppm
-setsid su -s /bin/sh kiosk -c "exec voxlum kiosk $D/k.scene --display drm:/dev/dri/card0 \
+setsid su -s /bin/sh kiosk -c "exec voxlum kiosk $D/k.scene --overlay off --display drm:/dev/dri/card0 \
   --source file:$D/vol.nhdr@20 < /dev/tty1 > $D/out 2> $D/err" &
 if wait_line $D/err 'last slice' 300; then
   sleep 2   # the last frame rendered and flipped
