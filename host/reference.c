@@ -614,9 +614,12 @@ int vl_reference_create(vl_reference **out, const vl_scene *s, const vl_raw_volu
     }
     double substep = opts->substep_vox == 0 ? VL_REFERENCE_SUBSTEP_VOX : opts->substep_vox;
     const vl_scene_transfer *tf = &s->transfer;
-    if (!vol || !vol->data || !(substep > 0) || !(tf->unit_vox > 0) ||
-        !(s->volume.slope > 0) || !isfinite(s->volume.intercept) || tf->n_points < 0 ||
-        tf->n_points > VL_TF_MAX_POINTS)
+    /* the same refusals as the tools make before the fixed-point renderer: whatever is
+     * accepted here integrates to finite numbers */
+    if (!vol || !vol->data || vl_scene_check_volume(s, vol, "reference", NULL) != VL_OK)
+        return VL_ERR_ARG;
+    if (!(substep > 0) || !(tf->unit_vox > 0) ||
+        !(s->volume.slope > 0) || !isfinite(s->volume.intercept))
         return VL_ERR_ARG;
     for (int i = 0; i < tf->n_points; i++)
         if (!isfinite(tf->points[i].value) ||

@@ -74,10 +74,72 @@ static int check_render(const vl_scene *s, const char *name, vl_err *err)
     return VL_OK;
 }
 
+static int out_of(double v, double lo, double hi)
+{
+    return !(v >= lo && v <= hi);
+}
+
+/* The parser's ranges again, for scenes made in code (the kiosk's knob mapping, tests):
+ * the renderers rely on them whoever filled the struct. */
+int vl_scene_check_values(const vl_scene *s, const char *name, vl_err *err)
+{
+    const vl_scene_transfer *t = &s->transfer;
+    const vl_scene_camera *c = &s->camera;
+    const vl_scene_render *r = &s->render;
+    const char *key = NULL;
+    double v = 0;
+    if (out_of(s->volume.slope, VL_SLOPE_MIN, VL_SLOPE_MAX))
+        key = "[volume] slope", v = s->volume.slope;
+    else if (out_of(s->volume.intercept, -VL_DATA_ABS_MAX, VL_DATA_ABS_MAX))
+        key = "[volume] intercept", v = s->volume.intercept;
+    else if (out_of(t->unit_vox, VL_UNIT_VOX_MIN, VL_UNIT_VOX_MAX))
+        key = "[transfer] unit", v = t->unit_vox;
+    else if (out_of(c->azimuth_deg, -VL_ANGLE_MAX_DEG, VL_ANGLE_MAX_DEG))
+        key = "[camera] azimuth", v = c->azimuth_deg;
+    else if (out_of(c->elevation_deg, -VL_ANGLE_MAX_DEG, VL_ANGLE_MAX_DEG))
+        key = "[camera] elevation", v = c->elevation_deg;
+    else if (out_of(c->roll_deg, -VL_ANGLE_MAX_DEG, VL_ANGLE_MAX_DEG))
+        key = "[camera] roll", v = c->roll_deg;
+    else if (out_of(c->fov_deg, VL_FOV_MIN_DEG, 180) || c->fov_deg == 180)
+        key = "[camera] fov", v = c->fov_deg;
+    else if (!c->pixel_size_fit && out_of(c->pixel_size_vox, VL_PIXEL_VOX_MIN, VL_PIXEL_VOX_MAX))
+        key = "[camera] pixel_size", v = c->pixel_size_vox;
+    else if (!c->distance_fit && out_of(c->distance, 0, HUGE_VAL))
+        key = "[camera] distance", v = c->distance;
+    else if (out_of(r->step_vox, 1.0 / 1024, 1024))
+        key = "[render] step", v = r->step_vox;
+    else if (out_of(r->termination, 0, 1) || r->termination == 1)
+        key = "[render] termination", v = r->termination;
+    if (key)
+        return vl_fail(err, VL_ERR_RANGE, "%s: %s %g is outside its range (docs/scene-format.md)",
+                       name, key, v);
+    if (t->n_points < 0 || t->n_points > VL_TF_MAX_POINTS)
+        return vl_fail(err, VL_ERR_RANGE, "%s: [transfer] %d points, not 0..%d", name,
+                       t->n_points, VL_TF_MAX_POINTS);
+    for (int i = 0; i < t->n_points; i++) {
+        const vl_tf_point *p = &t->points[i];
+        if (out_of(p->value, -VL_DATA_ABS_MAX, VL_DATA_ABS_MAX) || out_of(p->r, 0, 1) ||
+            out_of(p->g, 0, 1) || out_of(p->b, 0, 1) || out_of(p->opacity, 0, 1))
+            return vl_fail(err, VL_ERR_RANGE, "%s: [transfer] point %d (%g %g %g %g %g) is "
+                           "outside -%g..%g data units or 0..1", name, i + 1, p->value, p->r,
+                           p->g, p->b, p->opacity, VL_DATA_ABS_MAX, VL_DATA_ABS_MAX);
+        if (i > 0 && p->value < t->points[i - 1].value)
+            return vl_fail(err, VL_ERR_FORMAT, "%s: [transfer] point %d's value %g is below "
+                           "the one before", name, i + 1, p->value);
+    }
+    for (int k = 0; k < 3; k++)
+        if (out_of(r->background[k], 0, 1))
+            return vl_fail(err, VL_ERR_RANGE, "%s: [render] background %g is outside 0..1",
+                           name, r->background[k]);
+    return VL_OK;
+}
+
 int vl_scene_check_volume(const vl_scene *s, const vl_raw_volume *raw, const char *name,
                           vl_err *err)
 {
-    int rc = vl_volume_check_spacing(name, raw->spacing, err);
+    int rc = vl_scene_check_values(s, name, err);
+    if (rc == VL_OK)
+        rc = vl_volume_check_spacing(name, raw->spacing, err);
     if (rc == VL_OK)
         rc = check_data_units(s, raw, name, err);
     if (rc == VL_OK)

@@ -68,6 +68,9 @@ void vl_raw_volume_free(vl_raw_volume *v);
  * limit and what to change; `name` (the scene's path) prefixes it. */
 int vl_scene_check_volume(const vl_scene *s, const vl_raw_volume *raw, const char *name,
                           vl_err *err);
+/* The scene's own numbers against the parser's ranges (part of vl_scene_check_volume),
+ * for scenes filled in code. */
+int vl_scene_check_values(const vl_scene *s, const char *name, vl_err *err);
 /* Sample i as a double, in data units. */
 double vl_raw_volume_value(const vl_raw_volume *v, size_t i);
 
