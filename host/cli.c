@@ -1,5 +1,6 @@
 /* Shared pieces of the subcommands: scene and volume loading, threaded frames, timing. */
 #include <errno.h>
+#include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
@@ -75,6 +76,26 @@ int vl_cli_renderer_open(vl_renderer **r, const vl_cli_scene *cs, const char *cm
     vl_renderer_destroy(*r);
     *r = NULL;
     return 1;
+}
+
+void vl_cli_warn_if_empty(const char *cmd, const vl_cli_scene *cs, const float *rgb, size_t n)
+{
+    const double *bg = cs->scene.render.background;
+    /* 1/4096: below the 8-bit output's resolution, above the fixed-point rounding */
+    for (size_t i = 0; i < n * 3; i++)
+        if (fabs(rgb[i] - bg[i % 3]) > 1.0 / 4096)
+            return;
+    const vl_scene_transfer *t = &cs->scene.transfer;
+    double lo = cs->scene.volume.slope * cs->raw.data_min + cs->scene.volume.intercept;
+    double hi = cs->scene.volume.slope * cs->raw.data_max + cs->scene.volume.intercept;
+    if (t->n_points == 0)
+        fprintf(stderr, "voxlum %s: warning: %s: every pixel is the background: [transfer] has "
+                "no points, so everything is transparent\n", cmd, cs->path);
+    else
+        fprintf(stderr, "voxlum %s: warning: %s: every pixel is the background: nothing in view "
+                "is visible (the data span %g..%g data units, the transfer points %g..%g; check "
+                "their opacities and the camera)\n", cmd, cs->path, lo, hi, t->points[0].value,
+                t->points[t->n_points - 1].value);
 }
 
 void vl_cli_scene_close(vl_cli_scene *cs)

@@ -28,6 +28,11 @@ int vl_cli_collect_sets(int argc, char **argv, char **sets, int max_sets);
  * line, prefixed "voxlum CMD: ", saying which limit or key is the reason, and returns 1. */
 int vl_cli_renderer_open(vl_renderer **r, const vl_cli_scene *cs, const char *cmd);
 
+/* A frame in which every pixel is the background is almost always a mistake (a transfer
+ * function that misses the data, a camera that misses the volume): says so on stderr in one
+ * line, with the data range and the transfer function's span. rgb: n pixels, 3 floats each. */
+void vl_cli_warn_if_empty(const char *cmd, const vl_cli_scene *cs, const float *rgb, size_t n);
+
 /* Renders a prepared frame on `threads` threads (0 = one per core). Returns samples. */
 uint64_t vl_cli_render_frame(vl_renderer *r, uint32_t threads);
 uint32_t vl_cli_cpu_count(void);

@@ -107,6 +107,7 @@ int vl_cmd_reference(int argc, char **argv)
         goto free_image;
     }
     double ms = vl_cli_now_ms() - t0;
+    vl_cli_warn_if_empty("reference", &cs, img.pixels, (size_t)img.width * img.height);
     vl_err e = {{0}};
     if (vl_image_save_pfm(out_path, &img, &e)) {
         fprintf(stderr, "voxlum reference: %s\n", e.msg);

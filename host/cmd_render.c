@@ -123,6 +123,13 @@ int vl_cmd_render(int argc, char **argv)
     if (vl_cli_renderer_open(&r, &cs, "render"))
         goto done;
     vl_cli_render_frame(r, threads >= 0 ? (uint32_t)threads : s->render.threads);
+    size_t n = (size_t)s->render.width * s->render.height;
+    float *rgb = n <= ((size_t)1 << 24) ? malloc(n * 3 * sizeof *rgb) : NULL;
+    if (rgb) { /* larger images skip the check rather than double their memory */
+        vl_renderer_read_float(r, rgb);
+        vl_cli_warn_if_empty("render", &cs, rgb, n);
+        free(rgb);
+    }
     rc = vl_cli_write_frame(r, s, out_path);
 done:
     vl_renderer_destroy(r);
