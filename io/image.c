@@ -116,7 +116,7 @@ static int hdr_uint(vl_hdr *h, const char *what, uint64_t *v, vl_err *err)
     uint64_t x = 0;
     for (const char *c = tok; *c; c++) {
         if (*c < '0' || *c > '9')
-            return vl_fail(err, VL_ERR_FORMAT, "%s: bad header: %s '%s' is not a number",
+            return vl_fail(err, VL_ERR_FORMAT, "%s: bad header: %s '%.64s' is not a number",
                            h->name, what, tok);
         if (x <= UINT32_MAX)  /* saturate: anything this big is rejected later */
             x = x * 10 + (uint64_t)(*c - '0');
@@ -182,7 +182,7 @@ static int decode_pfm(const uint8_t *buf, size_t len, const char *name, uint32_t
     char *end;
     double scale = strtod(tok, &end);
     if (*end != '\0' || !isfinite(scale) || scale == 0.0)
-        return vl_fail(err, VL_ERR_FORMAT, "%s: bad header: scale '%s' (want a non-zero number)",
+        return vl_fail(err, VL_ERR_FORMAT, "%s: bad header: scale '%.64s' (want a non-zero number)",
                        name, tok);
     /* The scale's sign is the byte order; its magnitude is a hint we ignore, as most
      * readers do: samples are taken as stored. */

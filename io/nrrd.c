@@ -136,11 +136,11 @@ static int nrrd_parse_size(nrrd_header *h, const char *tok, uint32_t *out)
     if (*p == '-' || *p == '+')
         p++;
     if (!*p)
-        return nrrd_fail(h, VL_ERR_FORMAT, "sizes: '%s' is not a number", tok);
+        return nrrd_fail(h, VL_ERR_FORMAT, "sizes: '%.64s' is not a number", tok);
     uint64_t v = 0;
     for (; *p; p++) {
         if (!isdigit((unsigned char)*p))
-            return nrrd_fail(h, VL_ERR_FORMAT, "sizes: '%s' is not a number", tok);
+            return nrrd_fail(h, VL_ERR_FORMAT, "sizes: '%.64s' is not a number", tok);
         v = v * 10 + (uint64_t)(*p - '0');
         if (v > VL_MAX_DIM)
             v = (uint64_t)VL_MAX_DIM + 1;
@@ -176,18 +176,18 @@ static int f_type(nrrd_header *h, char *value)
     }
     for (size_t i = 0; i < sizeof wide / sizeof wide[0]; i++)
         if (!strcmp(value, wide[i]))
-            return nrrd_fail(h, VL_ERR_UNSUPPORTED, "type: 64-bit integer type '%s' is not "
+            return nrrd_fail(h, VL_ERR_UNSUPPORTED, "type: 64-bit integer type '%.64s' is not "
                              "supported", value);
     if (!strcmp(value, "block"))
         return nrrd_fail(h, VL_ERR_UNSUPPORTED, "type: 'block' is not supported");
-    return nrrd_fail(h, VL_ERR_FORMAT, "type: unknown type '%s'", value);
+    return nrrd_fail(h, VL_ERR_FORMAT, "type: unknown type '%.64s'", value);
 }
 
 static int f_dimension(nrrd_header *h, char *value)
 {
     long long d;
     if (nrrd_parse_ll(value, &d) != 0 || d < 1)
-        return nrrd_fail(h, VL_ERR_FORMAT, "dimension: '%s' is not a positive integer", value);
+        return nrrd_fail(h, VL_ERR_FORMAT, "dimension: '%.64s' is not a positive integer", value);
     if (d != 2 && d != 3)
         return nrrd_fail(h, VL_ERR_UNSUPPORTED,
                          "dimension: %lld is not supported (voxlum reads 3D volumes and 2D slices)",
@@ -226,7 +226,7 @@ static int f_spacings(nrrd_header *h, char *value)
         char *tok = nrrd_token(&value), *end;
         double s = strtod(tok, &end);
         if (end == tok || *end)
-            return nrrd_fail(h, VL_ERR_FORMAT, "spacings: '%s' is not a number", tok);
+            return nrrd_fail(h, VL_ERR_FORMAT, "spacings: '%.64s' is not a number", tok);
         if (!isfinite(s) || s == 0)
             return nrrd_fail(h, VL_ERR_FORMAT,
                              "spacings: %s on axis %u is not a usable spacing (voxlum needs a "
@@ -327,7 +327,7 @@ static int f_space(nrrd_header *h, char *value)
             h->space_dim = strstr(names[i], "time") || names[i][3] == 'T' ? 4 : 3;
             return VL_OK;
         }
-    return nrrd_fail(h, VL_ERR_FORMAT, "space: unknown space '%s'", value);
+    return nrrd_fail(h, VL_ERR_FORMAT, "space: unknown space '%.64s'", value);
 }
 
 static int f_space_dimension(nrrd_header *h, char *value)
@@ -336,7 +336,7 @@ static int f_space_dimension(nrrd_header *h, char *value)
     if (h->space_dim)
         return nrrd_fail(h, VL_ERR_FORMAT, "space dimension: cannot be combined with space");
     if (nrrd_parse_ll(value, &d) != 0 || d < 1 || d > 8)
-        return nrrd_fail(h, VL_ERR_FORMAT, "space dimension: '%s' is not in 1..8", value);
+        return nrrd_fail(h, VL_ERR_FORMAT, "space dimension: '%.64s' is not in 1..8", value);
     h->space_dim = (unsigned)d;
     return VL_OK;
 }
@@ -349,7 +349,7 @@ static int f_endian(nrrd_header *h, char *value)
     else if (!strcmp(value, "big"))
         h->endian = VL_ENDIAN_BIG;
     else
-        return nrrd_fail(h, VL_ERR_FORMAT, "endian: '%s' is neither little nor big", value);
+        return nrrd_fail(h, VL_ERR_FORMAT, "endian: '%.64s' is neither little nor big", value);
     h->have_endian = 1;
     return VL_OK;
 }
@@ -367,10 +367,10 @@ static int f_encoding(nrrd_header *h, char *value)
     } else {
         for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
             if (!strcmp(value, known[i]))
-                return nrrd_fail(h, VL_ERR_UNSUPPORTED, "encoding: unsupported encoding '%s' "
+                return nrrd_fail(h, VL_ERR_UNSUPPORTED, "encoding: unsupported encoding '%.64s' "
                                  "(voxlum reads raw, gzip and ascii; convert with unu save -e raw)",
                                  value);
-        return nrrd_fail(h, VL_ERR_FORMAT, "encoding: unknown encoding '%s'", value);
+        return nrrd_fail(h, VL_ERR_FORMAT, "encoding: unknown encoding '%.64s'", value);
     }
     h->have_encoding = 1;
     return VL_OK;
@@ -379,14 +379,14 @@ static int f_encoding(nrrd_header *h, char *value)
 static int f_byte_skip(nrrd_header *h, char *value)
 {
     if (nrrd_parse_ll(value, &h->byte_skip) != 0 || h->byte_skip < -1)
-        return nrrd_fail(h, VL_ERR_FORMAT, "byte skip: '%s' is not -1 or a byte count", value);
+        return nrrd_fail(h, VL_ERR_FORMAT, "byte skip: '%.64s' is not -1 or a byte count", value);
     return VL_OK;
 }
 
 static int f_line_skip(nrrd_header *h, char *value)
 {
     if (nrrd_parse_ll(value, &h->line_skip) != 0 || h->line_skip < 0)
-        return nrrd_fail(h, VL_ERR_FORMAT, "line skip: '%s' is not a line count", value);
+        return nrrd_fail(h, VL_ERR_FORMAT, "line skip: '%.64s' is not a line count", value);
     return VL_OK;
 }
 
@@ -398,7 +398,7 @@ static int nrrd_parse_subdim(nrrd_header *h, const char *tok)
         return VL_OK;
     }
     if (nrrd_parse_ll(tok, &d) != 0 || d < 1 || d > (long long)h->dim)
-        return nrrd_fail(h, VL_ERR_FORMAT, "data file: subdimension '%s' is not in 1..%u", tok,
+        return nrrd_fail(h, VL_ERR_FORMAT, "data file: subdimension '%.64s' is not in 1..%u", tok,
                          h->dim);
     h->subdim = (unsigned)d;
     return VL_OK;
@@ -412,7 +412,7 @@ static int nrrd_parse_pattern(nrrd_header *h, char *value)
         if (nrrd_parse_ll(nrrd_token(&value), &v[i]) != 0 || v[i] < INT_MIN || v[i] > INT_MAX)
             return nrrd_fail(h, VL_ERR_FORMAT, "data file: expected 'format min max step'");
     if (vl_int_pattern_count(fmt) != 1) /* it goes to snprintf */
-        return nrrd_fail(h, VL_ERR_FORMAT, "data file: format '%s' must hold one %%d", fmt);
+        return nrrd_fail(h, VL_ERR_FORMAT, "data file: format '%.64s' must hold one %%d", fmt);
     if (v[2] == 0 || (v[1] - v[0]) / v[2] < 0)
         return nrrd_fail(h, VL_ERR_FORMAT, "data file: step %lld does not lead from %lld to %lld",
                          v[2], v[0], v[1]);
@@ -527,7 +527,7 @@ static int nrrd_field(nrrd_header *h, char *field, char *value)
         h->seen |= 1u << i;
         return rc;
     }
-    return nrrd_fail(h, VL_ERR_FORMAT, "unknown field '%s'", field);
+    return nrrd_fail(h, VL_ERR_FORMAT, "unknown field '%.64s'", field);
 }
 
 /* ---- header lines ----------------------------------------------------------------- */
@@ -595,7 +595,8 @@ static int nrrd_header_line(nrrd_header *h, char *line)
     if (!field_end) {
         size_t n = strlen(line);
         if (n > 0 && line[n - 1] == ':')
-            return nrrd_fail(h, VL_ERR_FORMAT, "%.*s: no value", (int)(n - 1), line);
+            return nrrd_fail(h, VL_ERR_FORMAT, "%.*s: no value", n - 1 < 64 ? (int)(n - 1) : 64,
+                             line);
         return nrrd_fail(h, VL_ERR_FORMAT, "expected 'field: value', found '%.40s'", line);
     }
     *field_end = '\0';

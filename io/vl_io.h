@@ -17,6 +17,9 @@ typedef struct {
 /* Fills err->msg (printf-style) and returns code, so callers can `return vl_fail(...)`. */
 int vl_fail(vl_err *err, int code, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
+/* Copies in to out (cap bytes with the NUL) with control bytes, DEL and bytes that are not
+ * valid UTF-8 written as \xNN, cut with "..." when it does not fit. Returns the length. */
+size_t vl_escape(const char *in, char *out, size_t cap);
 
 /* Every file the program reads goes through these (io/open.c): the file is opened
  * non-blocking and checked with fstat before anything is read, so a FIFO, a device or a
