@@ -11,13 +11,15 @@ static void vl_info_usage(FILE *f)
 {
     fprintf(f,
             "usage: voxlum info FILE [--dims X,Y,Z --type T --endian little|big --skip N "
-            "--spacing A,B,C]\n"
+            "--spacing A,B,C] [--data-files beside|anywhere]\n"
             "\n"
             "Prints dims, sample type, value range, spacing and box size of a volume file.\n"
             "NRRD files (.nrrd, .nhdr) describe themselves; a headerless raw file needs\n"
             "--dims and --type (uint8 int8 uint16 int16 uint32 int32 float32 float64, or\n"
             "the NRRD spellings), optionally --endian (default little), --skip (bytes\n"
-            "before the data, default 0) and --spacing (default 1,1,1).\n");
+            "before the data, default 0) and --spacing (default 1,1,1).\n"
+            "A detached NRRD header's data files must lie in its folder or below it;\n"
+            "--data-files anywhere allows absolute paths and paths that leave it.\n");
 }
 
 /* "--key value" or "--key=value"; returns the value and advances *i, or NULL. */
@@ -97,6 +99,12 @@ static int vl_info_parse_opt(int argc, char **argv, int *i, vl_scene_volume *sv)
     }
     if ((v = vl_info_opt(argc, argv, i, "--skip")))
         return vl_info_skip(v, &sv->byte_skip) ? vl_info_bad("--skip", v) : 0;
+    if ((v = vl_info_opt(argc, argv, i, "--data-files"))) {
+        if (strcmp(v, "beside") && strcmp(v, "anywhere"))
+            return vl_info_bad("--data-files", v);
+        sv->data_anywhere = !strcmp(v, "anywhere");
+        return 0;
+    }
     if ((v = vl_info_opt(argc, argv, i, "--spacing"))) {
         sv->has_spacing = 1;
         return vl_info_spacing(v, sv->spacing) ? vl_info_bad("--spacing", v) : 0;

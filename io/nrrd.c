@@ -10,6 +10,7 @@
  * descriptive fields, comments and key:=value pairs are read and ignored. Unknown fields
  * and repeated fields are errors: they usually mean the file is not what it seems.
  */
+#define _XOPEN_SOURCE 700 /* realpath */
 #include <ctype.h>
 #include <errno.h>
 #include <limits.h>
@@ -39,6 +40,7 @@ typedef struct {
     vl_err *err;
     int line;                   /* header line being read, for messages */
     int allow_files;            /* 0 when reading from memory */
+    int data_anywhere;          /* 1: data files may be absolute or outside dir */
     char dir[VL_PATH_MAX];      /* where relative data file names start */
     unsigned seen;              /* one bit per field of nrrd_fields, to catch repeats */
     unsigned dim;               /* 0 until the dimension field */
@@ -941,6 +943,35 @@ static int nrrd_read_source(nrrd_header *h, const nrrd_source *src, size_t want,
     }
 }
 
+#define NRRD_ALLOW_HINT "(allow it with [volume] data_files = anywhere in the scene, " \
+                        "--set volume.data_files=anywhere, or voxlum info --data-files anywhere)"
+
+/* A header is often a file from elsewhere: `data file: /etc/shadow` or ../../ must not make
+ * us read (and show the size of) a file the user never named. Resolved with realpath, so a
+ * symbolic link out of the folder counts as leaving it. A file that does not exist is left
+ * to the open, which says so. */
+static int nrrd_check_data_place(nrrd_header *h, const char *as_written, const char *path)
+{
+    if (as_written[0] == '/')
+        return vl_fail(h->err, VL_ERR_ARG, "%s: data file %s is an absolute path; voxlum reads "
+                       "data files only in the header's folder or below it " NRRD_ALLOW_HINT,
+                       h->name, as_written);
+    char *dir = realpath(h->dir[0] ? h->dir : ".", NULL);
+    char *file = realpath(path, NULL);
+    int rc = VL_OK;
+    if (dir && file) {
+        size_t n = strlen(dir);
+        int inside = !strncmp(file, dir, n) && (file[n] == '/' || (n == 1 && dir[0] == '/'));
+        if (!inside)
+            rc = vl_fail(h->err, VL_ERR_ARG, "%s: data file %s leaves the header's folder; "
+                         "voxlum reads data files only there or below it " NRRD_ALLOW_HINT,
+                         h->name, as_written);
+    }
+    free(dir);
+    free(file);
+    return rc;
+}
+
 static int nrrd_data_path(nrrd_header *h, size_t index, char *out, size_t len)
 {
     char name[VL_PATH_MAX];
@@ -956,7 +987,7 @@ static int nrrd_data_path(nrrd_header *h, size_t index, char *out, size_t len)
                                          : snprintf(out, len, "%s/%s", h->dir, file);
     if (n < 0 || (size_t)n >= len)
         return vl_fail(h->err, VL_ERR_RANGE, "%s: data file path too long", h->name);
-    return VL_OK;
+    return h->data_anywhere ? VL_OK : nrrd_check_data_place(h, file, out);
 }
 
 static int nrrd_read_file(nrrd_header *h, const char *path, size_t want, nrrd_sink *s)
@@ -1060,10 +1091,11 @@ free_data:
 }
 
 static int nrrd_load_stream(const char *name, FILE *f, uint64_t size, int allow_files,
-                            vl_raw_volume *out, vl_err *err)
+                            int data_anywhere, vl_raw_volume *out, vl_err *err)
 {
     nrrd_header h;
     nrrd_header_init(&h, name, err, allow_files);
+    h.data_anywhere = data_anywhere;
     int rc = nrrd_read_stream(&h, f, size, out);
     nrrd_header_free(&h);
     if (rc < 0)
@@ -1073,13 +1105,18 @@ static int nrrd_load_stream(const char *name, FILE *f, uint64_t size, int allow_
 
 int vl_nrrd_load(const char *path, vl_raw_volume *out, vl_err *err)
 {
+    return vl_nrrd_load_from(path, 0, out, err);
+}
+
+int vl_nrrd_load_from(const char *path, int data_anywhere, vl_raw_volume *out, vl_err *err)
+{
     FILE *f;
     uint64_t size;
     memset(out, 0, sizeof *out);
     int rc = vl_io_open_regular(path, "NRRD file", &f, &size, err);
     if (rc < 0)
         return rc;
-    rc = nrrd_load_stream(path, f, size, 1, out, err);
+    rc = nrrd_load_stream(path, f, size, 1, data_anywhere, out, err);
     fclose(f);
     return rc;
 }
@@ -1094,7 +1131,7 @@ int vl_nrrd_parse_buffer(const void *buf, size_t len, const char *name, vl_raw_v
     FILE *f = fmemopen((void *)(uintptr_t)buf, len, "r");
     if (!f)
         return vl_fail(err, VL_ERR_NOMEM, "%s: cannot open a memory stream", name);
-    int rc = nrrd_load_stream(name, f, len, 0, out, err);
+    int rc = nrrd_load_stream(name, f, len, 0, 0, out, err);
     fclose(f);
     return rc;
 }

@@ -640,6 +640,15 @@ static int set_volume_intercept(vl_scene *s, char *value, const struct where *w)
     return get_one_double(w, value, &R_DATA, &s->volume.intercept);
 }
 
+static int set_volume_data_files(vl_scene *s, char *value, const struct where *w)
+{
+    static const char *const names[] = {"beside", "anywhere"};
+    int i = 0, rc = get_enum(w, value, names, 2, &i);
+    if (rc == 0)
+        s->volume.data_anywhere = i;
+    return rc;
+}
+
 static int set_render_background(vl_scene *s, char *value, const struct where *w)
 {
     return get_triple(w, value, &R_UNIT, s->render.background);
@@ -665,6 +674,7 @@ static const struct key_def {
     {SEC_VOLUME, "byte_skip", set_volume_byte_skip, 0},
     {SEC_VOLUME, "slope", set_volume_slope, 0},
     {SEC_VOLUME, "intercept", set_volume_intercept, 0},
+    {SEC_VOLUME, "data_files", set_volume_data_files, 0},
     {SEC_TRANSFER, "unit", set_transfer_unit, 0},
     {SEC_TRANSFER, "point", set_transfer_point, KEY_REPEATABLE},
     {SEC_TRANSFER, "points", set_transfer_points, KEY_OVERRIDE_ONLY | KEY_EMPTY_OK},
@@ -983,6 +993,8 @@ static void format_volume(struct writer *o, const vl_scene_volume *v)
         put(o, "spacing = %.17g %.17g %.17g\n", v->spacing[0], v->spacing[1], v->spacing[2]);
     put(o, "byte_skip = %" PRIu64 "\n", v->byte_skip);
     put(o, "slope = %.17g\nintercept = %.17g\n", v->slope, v->intercept);
+    if (v->data_anywhere)
+        put(o, "data_files = anywhere\n");
 }
 
 static void format_transfer(struct writer *o, const vl_scene_transfer *t)

@@ -52,6 +52,9 @@ typedef struct {
 
 /* NRRD: attached or detached header, raw or gzip, see io/nrrd.c for what is supported. */
 int vl_nrrd_load(const char *path, vl_raw_volume *out, vl_err *err);
+/* The same; detached data files must lie in the header's folder or below it (after
+ * symbolic links) unless data_anywhere is 1 (docs/scene-format.md, [volume] data_files). */
+int vl_nrrd_load_from(const char *path, int data_anywhere, vl_raw_volume *out, vl_err *err);
 /* How many integer conversions (%d or %i, with flags "-+ 0" and a width of at most 3
  * digits) a printf pattern for numbered file names holds, %% being a literal; -1 if it
  * holds any other conversion, which snprintf would read an argument that is not there for. */

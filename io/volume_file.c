@@ -182,7 +182,7 @@ static int vl_volume_raw_load(const vl_scene_volume *sv, const char *path, vl_ra
 static int vl_volume_nrrd_load(const vl_scene_volume *sv, const char *path, vl_raw_volume *out,
                                vl_err *err)
 {
-    int rc = vl_nrrd_load(path, out, err);
+    int rc = vl_nrrd_load_from(path, sv->data_anywhere, out, err);
     if (rc < 0 || !sv->has_dims)
         return rc;
     if (memcmp(sv->dims, out->dims, sizeof out->dims) != 0) {

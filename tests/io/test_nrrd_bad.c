@@ -3,6 +3,7 @@
 #include <math.h>
 #include <stdint.h>
 #include <sys/stat.h>
+#include <unistd.h>
 #include <zlib.h>
 #include "io_test.h"
 #include "vl_error.h"
@@ -209,6 +210,52 @@ static int file_case(const char *what, const char *name, const char *header, con
     return rc;
 }
 
+/* Data files live beside their header or below it, unless the caller allows anywhere. */
+static void test_data_place(const uint8_t slice[16])
+{
+    char path[1024], header[2048], target[1024];
+    snprintf(path, sizeof path, "%s/inner", work);
+    mkdir(path, 0755);
+    snprintf(path, sizeof path, "%s/inner/deeper", work);
+    mkdir(path, 0755);
+    snprintf(path, sizeof path, "%s/inner/deeper/below.raw", work);
+    io_write_file(path, slice, 16);
+    file_case("data below", "inner/below.nhdr", "NRRD0004\ntype: uchar\ndimension: 3\n"
+              "sizes: 4 4 1\nencoding: raw\ndata file: deeper/missing.raw\n", "missing.raw");
+    CHECK(file_case("dot-dot", "inner/up.nhdr", "NRRD0004\ntype: uchar\ndimension: 3\n"
+                    "sizes: 4 4 1\nencoding: raw\ndata file: ../part.1\n",
+                    "leaves the header's folder") == VL_ERR_ARG);
+    snprintf(target, sizeof target, "%s/part.1", work);
+    snprintf(header, sizeof header, "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 1\n"
+             "encoding: raw\ndata file: %s\n", target);
+    CHECK(file_case("absolute", "inner/abs.nhdr", header, "is an absolute path") == VL_ERR_ARG);
+    snprintf(path, sizeof path, "%s/inner/link.raw", work);
+    unlink(path);
+    CHECK(symlink(target, path) == 0);
+    CHECK(file_case("link out", "inner/link.nhdr", "NRRD0004\ntype: uchar\ndimension: 3\n"
+                    "sizes: 4 4 1\nencoding: raw\ndata file: link.raw\n",
+                    "leaves the header's folder") == VL_ERR_ARG);
+    /* allowed explicitly, the same absolute header reads */
+    vl_raw_volume v;
+    vl_err err = {{0}};
+    snprintf(path, sizeof path, "%s/inner/abs.nhdr", work);
+    CHECK(vl_nrrd_load_from(path, 1, &v, &err) == 0);
+    vl_raw_volume_free(&v);
+    /* a FIFO named as the data file is refused at once (the test would hang otherwise) */
+    snprintf(path, sizeof path, "%s/inner/deeper/fifo.raw", work);
+    unlink(path);
+    CHECK(mkfifo(path, 0600) == 0);
+    CHECK(file_case("fifo data", "inner/fifo.nhdr", "NRRD0004\ntype: uchar\ndimension: 3\n"
+                    "sizes: 4 4 1\nencoding: raw\ndata file: deeper/fifo.raw\n",
+                    "is a FIFO (named pipe)") == VL_ERR_IO);
+    const char *ok = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 1\nencoding: raw\n"
+                     "data file: deeper/../deeper/below.raw\n";
+    snprintf(path, sizeof path, "%s/inner/ok.nhdr", work);
+    io_write_file(path, ok, strlen(ok));
+    CHECK(vl_nrrd_load(path, &v, &err) == 0);
+    vl_raw_volume_free(&v);
+}
+
 static void test_files(void)
 {
     char path[1024];
@@ -234,6 +281,7 @@ static void test_files(void)
               "encoding: raw\ndata file: part.%s 1 3 1\n", "must hold one %d");
     file_case("pattern step", "step.nhdr", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 3\n"
               "encoding: raw\ndata file: part.%d 1 3 -1\n", "step -1");
+    test_data_place(slice);
     vl_raw_volume v;
     vl_err err = {{0}};
     snprintf(path, sizeof path, "%s/no-such-header.nhdr", work);
