@@ -7,6 +7,7 @@
 #include <string.h>
 #include "knob.h"
 #include "vl_error.h"
+#include "vl_limits.h"
 
 static const char *const param_names[VL_PARAM_COUNT] = {
     "opacity_scale", "window_centre", "window_width", "threshold", "preset",
@@ -67,6 +68,12 @@ static int fail(cfg_ctx *cx, const char *fmt, ...)
     }
     return VL_ERR_FORMAT;
 }
+
+/* Limits on the mapping's numbers, so that no turn, however large or fast, can take a
+ * parameter out of double range (src/vl_limits.h for the values a scene may hold). */
+#define KNOB_VALUE_MAX VL_DATA_ABS_MAX   /* min, max, initial, step */
+#define KNOB_ACCEL_MAX 100.0             /* a burst moves at most 101 times as far */
+#define KNOB_ACCEL_MS_MAX 10000.0
 
 static int parse_double(const char *s, double *out)
 {
@@ -198,7 +205,9 @@ static int set_limit(cfg_ctx *cx, vl_knob_limit *l, const char *field, const cha
         return VL_OK;
     }
     if (parse_double(val, &v))
-        return fail(cx, "%s: expected a number, got '%s'", field, val);
+        return fail(cx, "%s: expected a number, got '%.64s'", field, val);
+    if (fabs(v) > KNOB_VALUE_MAX)
+        return fail(cx, "%s: %g is outside -%g..%g", field, v, KNOB_VALUE_MAX, KNOB_VALUE_MAX);
     if (!strcmp(field, "min")) { l->min = v; l->has_min = 1; }
     else if (!strcmp(field, "max")) { l->max = v; l->has_max = 1; }
     else if (!strcmp(field, "initial")) { l->initial = v; l->has_initial = 1; }
@@ -264,9 +273,19 @@ static int set_turn(cfg_ctx *cx, vl_knob_config *c, unsigned knob, const char *f
         b->invert = (uint8_t)l;
     } else if (parse_double(val, &v) || v < 0) {
         return fail(cx, "%s: expected a number >= 0", f);
-    } else if (!strcmp(f, "step")) b->step = v;
-    else if (!strcmp(f, "accel")) b->accel = v;
-    else if (!strcmp(f, "accel_ms")) b->accel_ms = v;
+    } else if (!strcmp(f, "step")) {
+        if (v > KNOB_VALUE_MAX)
+            return fail(cx, "step: %g is more than %g", v, KNOB_VALUE_MAX);
+        b->step = v;
+    } else if (!strcmp(f, "accel")) {
+        if (v > KNOB_ACCEL_MAX)
+            return fail(cx, "accel: %g is more than %g", v, KNOB_ACCEL_MAX);
+        b->accel = v;
+    } else if (!strcmp(f, "accel_ms")) {
+        if (v > KNOB_ACCEL_MS_MAX)
+            return fail(cx, "accel_ms: %g is more than %g", v, KNOB_ACCEL_MS_MAX);
+        b->accel_ms = v;
+    }
     else return fail(cx, "unknown knob key '%s' (step, accel, accel_ms, invert)", f);
     return VL_OK;
 }
@@ -494,6 +513,8 @@ static void set_default(vl_knob_limit *l, double min, double max, double initial
 
 static double clamp_or_wrap(const vl_knob_limit *l, double v)
 {
+    if (!isfinite(v))
+        v = v > 0 ? l->max : l->min; /* NaN: the minimum, never NaN onwards */
     if (l->wrap) {
         double r = l->max - l->min;
         double x = fmod(v - l->min, r);
@@ -566,8 +587,16 @@ void vl_knob_map_init(vl_knob_map *m, const vl_knob_config *cfg, const vl_scene 
         else if (i == VL_PARAM_THRESHOLD && c->has_min) l[i].initial = c->min;
         if (c->wrap || c->has_min || c->has_max)
             l[i].wrap = c->wrap;
-        if (l[i].max <= l[i].min)
-            l[i].max = l[i].min + 1;
+        double cap = i >= VL_PARAM_AZIMUTH_DEG ? VL_ANGLE_MAX_DEG : 2 * VL_DATA_ABS_MAX;
+        l[i].min = fmin(fmax(l[i].min, -cap), cap); /* angles stay where a scene may hold them */
+        l[i].max = fmin(fmax(l[i].max, -cap), cap);
+        if (!(l[i].max > l[i].min)) {
+            double gap = fmax(1, fabs(l[i].min) * 1e-9);
+            if (l[i].min + gap <= cap)
+                l[i].max = l[i].min + gap;
+            else
+                l[i].min = l[i].max - gap;
+        }
         param_set(&m->initial, i, clamp_or_wrap(&l[i], l[i].initial));
     }
     if (cfg->limits[VL_PARAM_PRESET].has_initial)
@@ -592,7 +621,9 @@ static unsigned feed_turn(vl_knob_map *m, int idx, const vl_knob_event *e)
     double delta = b->invert ? -(double)e->delta : (double)e->delta;
     if (b->param == VL_PARAM_PRESET) {
         int n = m->cfg.n_presets;
-        int p = (int)(((m->p.preset + (long)delta) % n + n) % n);
+        /* delta reduced first: preset + INT32_MAX would overflow a 32-bit long */
+    long step = (long)fmod(delta, (double)n);
+    int p = (int)(((long)m->p.preset + step) % n + n) % n;
         if (p == m->p.preset)
             return 0;
         m->p.preset = p;
@@ -607,7 +638,14 @@ static unsigned feed_turn(vl_knob_map *m, int idx, const vl_knob_event *e)
         gain = 1 + b->accel * (1 - dt_ms / b->accel_ms);
     m->last_turn_us[idx] = e->time_us;
     double step = b->step > 0 ? b->step : m->lim[b->param].step;
-    return set_param(m, b->param, param_get(&m->p, b->param) + delta * step * gain);
+    const vl_knob_limit *l = &m->lim[b->param];
+    /* A move longer than the range lands at an end (or, wrapping, anywhere in it): cut it
+     * there, so that 2^31 detents of a 1e38 step stay finite and wrap without losing all
+     * precision to fmod of an enormous number. */
+    double range = l->max - l->min, move = delta * step * gain;
+    if (!(fabs(move) <= range))
+        move = l->wrap ? fmod(move, range) : (move > 0 ? range : -range);
+    return set_param(m, b->param, param_get(&m->p, b->param) + move);
 }
 
 static unsigned feed_action(vl_knob_map *m, int action)
@@ -669,6 +707,12 @@ static void lerp_point(const vl_tf_point *a, const vl_tf_point *b, double v, vl_
     out->opacity = a->opacity + (b->opacity - a->opacity) * t;
 }
 
+static double clamp_data(double v)
+{
+    return v > VL_DATA_ABS_MAX ? VL_DATA_ABS_MAX : v < -VL_DATA_ABS_MAX ? -VL_DATA_ABS_MAX
+         : v == v ? v : 0;
+}
+
 static void push_point(vl_scene_transfer *out, const vl_tf_point *p)
 {
     if (out->n_points < VL_TF_MAX_POINTS)
@@ -683,9 +727,13 @@ void vl_knob_apply_transfer(const vl_scene_transfer *base, double opacity_scale,
     double lo, hi;
     span(base, &lo, &hi);
     double bc = (lo + hi) / 2, k = hi > lo ? window_width / (hi - lo) : 1;
+    if (!(k >= 0)) /* a negative width would put the points out of order */
+        k = 0;
+    threshold = clamp_data(threshold);
     for (int i = 0; i < tmp.n_points; i++) {
         vl_tf_point *p = &tmp.points[i];
-        p->value = window_centre + (p->value - bc) * k;
+        /* clamped (an order-keeping map) to the values a scene may hold */
+        p->value = clamp_data(window_centre + (p->value - bc) * k);
         p->opacity *= opacity_scale;
         if (p->opacity > 1)
             p->opacity = 1;
