@@ -296,7 +296,9 @@ static int f_space_directions(nrrd_header *h, char *value)
 {
     if (!h->space_dim)
         return nrrd_fail(h, VL_ERR_FORMAT,
-                         "space directions: must come after space or space dimension");
+                         "space directions needs a space or space dimension line before it "
+                         "(add 'space dimension: %u' above this line, as Teem requires)",
+                         h->dim ? h->dim : 3);
     if (h->seen & (1u << 2))
         return nrrd_fail(h, VL_ERR_FORMAT, "space directions: cannot be combined with spacings");
     char *p = value;

@@ -14,3 +14,16 @@ if(NOT VL_CORE_ONLY)
   add_test(NAME hostile.messages COMMAND test_hostile_messages)
   set_tests_properties(hostile.messages PROPERTIES LABELS hostile)
 endif()
+if(TARGET voxlum)
+  # Under ASan the address space cannot be limited (its shadow memory is reserved up
+  # front), so the memory limit applies to the unsanitized build only.
+  if(VL_SANITIZE)
+    set(VL_HOSTILE_MEM_KB 0)
+  else()
+    set(VL_HOSTILE_MEM_KB 4000000)
+  endif()
+  add_test(NAME hostile.cli
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/hostile/run_hostile.sh $<TARGET_FILE:voxlum>
+                   ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/hostile ${VL_HOSTILE_MEM_KB})
+  set_tests_properties(hostile.cli PROPERTIES LABELS hostile)
+endif()

@@ -180,7 +180,7 @@ static void test_directions(void)
     snprintf(buf, sizeof buf, "%sspacings: 1 1 1\nspace directions: (1,0,0) (0,1,0) (0,0,1)\n\n", head);
     header_case("both", buf, "cannot be combined");
     header_case("directions first", "NRRD0004\ndimension: 3\nspace directions: (1,0,0) (0,1,0) "
-                "(0,0,1)\n\n", "must come after space or space dimension");
+                "(0,0,1)\n\n", "needs a space or space dimension line before it");
     header_case("unknown space", "NRRD0004\nspace: sideways\n\n", "unknown space 'sideways'");
     /* Rounding noise from a conversion is not a tilt. */
     static const uint8_t data[64];
