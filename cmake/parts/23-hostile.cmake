@@ -27,3 +27,8 @@ if(TARGET voxlum)
                    ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/hostile ${VL_HOSTILE_MEM_KB})
   set_tests_properties(hostile.cli PROPERTIES LABELS hostile)
 endif()
+# Each core allocation failed in turn through a volume, a renderer and a frame.
+add_executable(test_alloc_faults ${CMAKE_SOURCE_DIR}/tests/hostile/test_alloc_faults.c)
+target_link_libraries(test_alloc_faults PRIVATE voxlum_core)
+add_test(NAME hostile.alloc_faults COMMAND test_alloc_faults)
+set_tests_properties(hostile.alloc_faults PROPERTIES LABELS hostile)
