@@ -11,7 +11,7 @@ static void vl_info_usage(FILE *f)
 {
     fprintf(f,
             "usage: voxlum info FILE [--dims X,Y,Z --type T --endian little|big --skip N "
-            "--spacing A,B,C]\n"
+            "--spacing A,B,C] [--data-files beside|anywhere]\n"
             "\n"
             "Prints dims, sample type, value range, spacing and box size of a volume file.\n"
             "NRRD (.nrrd, .nhdr), NIfTI (.nii, .nii.gz, .hdr/.img), MetaImage (.mha, .mhd)\n"
@@ -19,7 +19,9 @@ static void vl_info_usage(FILE *f)
             "their orientation; a headerless raw file needs\n"
             "--dims and --type (uint8 int8 uint16 int16 uint32 int32 float32 float64, or\n"
             "the NRRD spellings), optionally --endian (default little), --skip (bytes\n"
-            "before the data, default 0) and --spacing (default 1,1,1).\n");
+            "before the data, default 0) and --spacing (default 1,1,1).\n"
+            "A detached NRRD header's data files must lie in its folder or below it;\n"
+            "--data-files anywhere allows absolute paths and paths that leave it.\n");
 }
 
 /* "--key value" or "--key=value"; returns the value and advances *i, or NULL. */
@@ -99,6 +101,12 @@ int vl_cli_volume_opt(const char *cmd, int argc, char **argv, int *i, vl_scene_v
     }
     if ((v = vl_info_opt(argc, argv, i, "--skip")))
         return vl_info_skip(v, &sv->byte_skip) ? vl_info_bad(cmd, "--skip", v) : 0;
+    if ((v = vl_info_opt(argc, argv, i, "--data-files"))) {
+        if (strcmp(v, "beside") && strcmp(v, "anywhere"))
+            return vl_info_bad(cmd, "--data-files", v);
+        sv->data_anywhere = !strcmp(v, "anywhere");
+        return 0;
+    }
     if ((v = vl_info_opt(argc, argv, i, "--spacing"))) {
         sv->has_spacing = 1;
         return vl_info_spacing(v, sv->spacing) ? vl_info_bad(cmd, "--spacing", v) : 0;

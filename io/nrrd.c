@@ -12,6 +12,7 @@
  * descriptive fields, comments and key:=value pairs are read and ignored. Unknown fields
  * and repeated fields are errors: they usually mean the file is not what it seems.
  */
+#define _XOPEN_SOURCE 700 /* realpath */
 #include <ctype.h>
 #include <errno.h>
 #include <limits.h>
@@ -41,6 +42,7 @@ typedef struct {
     vl_err *err;
     int line;                   /* header line being read, for messages */
     int allow_files;            /* 0 when reading from memory */
+    int data_anywhere;          /* 1: data files may be absolute or outside dir */
     char dir[VL_PATH_MAX];      /* where relative data file names start */
     unsigned seen;              /* one bit per field of nrrd_fields, to catch repeats */
     unsigned dim;               /* 0 until the dimension field */
@@ -141,11 +143,11 @@ static int nrrd_parse_size(nrrd_header *h, const char *tok, uint32_t *out)
     if (*p == '-' || *p == '+')
         p++;
     if (!*p)
-        return nrrd_fail(h, VL_ERR_FORMAT, "sizes: '%s' is not a number", tok);
+        return nrrd_fail(h, VL_ERR_FORMAT, "sizes: '%.64s' is not a number", tok);
     uint64_t v = 0;
     for (; *p; p++) {
         if (!isdigit((unsigned char)*p))
-            return nrrd_fail(h, VL_ERR_FORMAT, "sizes: '%s' is not a number", tok);
+            return nrrd_fail(h, VL_ERR_FORMAT, "sizes: '%.64s' is not a number", tok);
         v = v * 10 + (uint64_t)(*p - '0');
         if (v > VL_MAX_DIM)
             v = (uint64_t)VL_MAX_DIM + 1;
@@ -181,18 +183,18 @@ static int f_type(nrrd_header *h, char *value)
     }
     for (size_t i = 0; i < sizeof wide / sizeof wide[0]; i++)
         if (!strcmp(value, wide[i]))
-            return nrrd_fail(h, VL_ERR_UNSUPPORTED, "type: 64-bit integer type '%s' is not "
+            return nrrd_fail(h, VL_ERR_UNSUPPORTED, "type: 64-bit integer type '%.64s' is not "
                              "supported", value);
     if (!strcmp(value, "block"))
         return nrrd_fail(h, VL_ERR_UNSUPPORTED, "type: 'block' is not supported");
-    return nrrd_fail(h, VL_ERR_FORMAT, "type: unknown type '%s'", value);
+    return nrrd_fail(h, VL_ERR_FORMAT, "type: unknown type '%.64s'", value);
 }
 
 static int f_dimension(nrrd_header *h, char *value)
 {
     long long d;
     if (nrrd_parse_ll(value, &d) != 0 || d < 1)
-        return nrrd_fail(h, VL_ERR_FORMAT, "dimension: '%s' is not a positive integer", value);
+        return nrrd_fail(h, VL_ERR_FORMAT, "dimension: '%.64s' is not a positive integer", value);
     if (d != 2 && d != 3)
         return nrrd_fail(h, VL_ERR_UNSUPPORTED,
                          "dimension: %lld is not supported (voxlum reads 3D volumes and 2D slices)",
@@ -231,7 +233,7 @@ static int f_spacings(nrrd_header *h, char *value)
         char *tok = nrrd_token(&value), *end;
         double s = strtod(tok, &end);
         if (end == tok || *end)
-            return nrrd_fail(h, VL_ERR_FORMAT, "spacings: '%s' is not a number", tok);
+            return nrrd_fail(h, VL_ERR_FORMAT, "spacings: '%.64s' is not a number", tok);
         if (!isfinite(s) || s == 0)
             return nrrd_fail(h, VL_ERR_FORMAT,
                              "spacings: %s on axis %u is not a usable spacing (voxlum needs a "
@@ -299,7 +301,9 @@ static int f_space_directions(nrrd_header *h, char *value)
 {
     if (!h->space_dim)
         return nrrd_fail(h, VL_ERR_FORMAT,
-                         "space directions: must come after space or space dimension");
+                         "space directions needs a space or space dimension line before it "
+                         "(add 'space dimension: %u' above this line, as Teem requires)",
+                         h->dim ? h->dim : 3);
     if (h->seen & (1u << 2))
         return nrrd_fail(h, VL_ERR_FORMAT, "space directions: cannot be combined with spacings");
     char *p = value;
@@ -342,7 +346,7 @@ static int f_space(nrrd_header *h, char *value)
             }
             return VL_OK;
         }
-    return nrrd_fail(h, VL_ERR_FORMAT, "space: unknown space '%s'", value);
+    return nrrd_fail(h, VL_ERR_FORMAT, "space: unknown space '%.64s'", value);
 }
 
 static int f_space_origin(nrrd_header *h, char *value)
@@ -361,7 +365,7 @@ static int f_space_dimension(nrrd_header *h, char *value)
     if (h->space_dim)
         return nrrd_fail(h, VL_ERR_FORMAT, "space dimension: cannot be combined with space");
     if (nrrd_parse_ll(value, &d) != 0 || d < 1 || d > 8)
-        return nrrd_fail(h, VL_ERR_FORMAT, "space dimension: '%s' is not in 1..8", value);
+        return nrrd_fail(h, VL_ERR_FORMAT, "space dimension: '%.64s' is not in 1..8", value);
     h->space_dim = (unsigned)d;
     return VL_OK;
 }
@@ -374,7 +378,7 @@ static int f_endian(nrrd_header *h, char *value)
     else if (!strcmp(value, "big"))
         h->endian = VL_ENDIAN_BIG;
     else
-        return nrrd_fail(h, VL_ERR_FORMAT, "endian: '%s' is neither little nor big", value);
+        return nrrd_fail(h, VL_ERR_FORMAT, "endian: '%.64s' is neither little nor big", value);
     h->have_endian = 1;
     return VL_OK;
 }
@@ -392,10 +396,10 @@ static int f_encoding(nrrd_header *h, char *value)
     } else {
         for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
             if (!strcmp(value, known[i]))
-                return nrrd_fail(h, VL_ERR_UNSUPPORTED, "encoding: unsupported encoding '%s' "
+                return nrrd_fail(h, VL_ERR_UNSUPPORTED, "encoding: unsupported encoding '%.64s' "
                                  "(voxlum reads raw, gzip and ascii; convert with unu save -e raw)",
                                  value);
-        return nrrd_fail(h, VL_ERR_FORMAT, "encoding: unknown encoding '%s'", value);
+        return nrrd_fail(h, VL_ERR_FORMAT, "encoding: unknown encoding '%.64s'", value);
     }
     h->have_encoding = 1;
     return VL_OK;
@@ -404,14 +408,14 @@ static int f_encoding(nrrd_header *h, char *value)
 static int f_byte_skip(nrrd_header *h, char *value)
 {
     if (nrrd_parse_ll(value, &h->byte_skip) != 0 || h->byte_skip < -1)
-        return nrrd_fail(h, VL_ERR_FORMAT, "byte skip: '%s' is not -1 or a byte count", value);
+        return nrrd_fail(h, VL_ERR_FORMAT, "byte skip: '%.64s' is not -1 or a byte count", value);
     return VL_OK;
 }
 
 static int f_line_skip(nrrd_header *h, char *value)
 {
     if (nrrd_parse_ll(value, &h->line_skip) != 0 || h->line_skip < 0)
-        return nrrd_fail(h, VL_ERR_FORMAT, "line skip: '%s' is not a line count", value);
+        return nrrd_fail(h, VL_ERR_FORMAT, "line skip: '%.64s' is not a line count", value);
     return VL_OK;
 }
 
@@ -423,7 +427,7 @@ static int nrrd_parse_subdim(nrrd_header *h, const char *tok)
         return VL_OK;
     }
     if (nrrd_parse_ll(tok, &d) != 0 || d < 1 || d > (long long)h->dim)
-        return nrrd_fail(h, VL_ERR_FORMAT, "data file: subdimension '%s' is not in 1..%u", tok,
+        return nrrd_fail(h, VL_ERR_FORMAT, "data file: subdimension '%.64s' is not in 1..%u", tok,
                          h->dim);
     h->subdim = (unsigned)d;
     return VL_OK;
@@ -437,7 +441,7 @@ static int nrrd_parse_pattern(nrrd_header *h, char *value)
         if (nrrd_parse_ll(nrrd_token(&value), &v[i]) != 0 || v[i] < INT_MIN || v[i] > INT_MAX)
             return nrrd_fail(h, VL_ERR_FORMAT, "data file: expected 'format min max step'");
     if (vl_int_pattern_count(fmt) != 1) /* it goes to snprintf */
-        return nrrd_fail(h, VL_ERR_FORMAT, "data file: format '%s' must hold one %%d", fmt);
+        return nrrd_fail(h, VL_ERR_FORMAT, "data file: format '%.64s' must hold one %%d", fmt);
     if (v[2] == 0 || (v[1] - v[0]) / v[2] < 0)
         return nrrd_fail(h, VL_ERR_FORMAT, "data file: step %lld does not lead from %lld to %lld",
                          v[2], v[0], v[1]);
@@ -552,7 +556,7 @@ static int nrrd_field(nrrd_header *h, char *field, char *value)
         h->seen |= 1u << i;
         return rc;
     }
-    return nrrd_fail(h, VL_ERR_FORMAT, "unknown field '%s'", field);
+    return nrrd_fail(h, VL_ERR_FORMAT, "unknown field '%.64s'", field);
 }
 
 /* ---- header lines ----------------------------------------------------------------- */
@@ -620,7 +624,8 @@ static int nrrd_header_line(nrrd_header *h, char *line)
     if (!field_end) {
         size_t n = strlen(line);
         if (n > 0 && line[n - 1] == ':')
-            return nrrd_fail(h, VL_ERR_FORMAT, "%.*s: no value", (int)(n - 1), line);
+            return nrrd_fail(h, VL_ERR_FORMAT, "%.*s: no value", n - 1 < 64 ? (int)(n - 1) : 64,
+                             line);
         return nrrd_fail(h, VL_ERR_FORMAT, "expected 'field: value', found '%.40s'", line);
     }
     *field_end = '\0';
@@ -965,6 +970,35 @@ static int nrrd_read_source(nrrd_header *h, const nrrd_source *src, size_t want,
     }
 }
 
+#define NRRD_ALLOW_HINT "(allow it with [volume] data_files = anywhere in the scene, " \
+                        "--set volume.data_files=anywhere, or voxlum info --data-files anywhere)"
+
+/* A header is often a file from elsewhere: `data file: /etc/shadow` or ../../ must not make
+ * us read (and show the size of) a file the user never named. Resolved with realpath, so a
+ * symbolic link out of the folder counts as leaving it. A file that does not exist is left
+ * to the open, which says so. */
+static int nrrd_check_data_place(nrrd_header *h, const char *as_written, const char *path)
+{
+    if (as_written[0] == '/')
+        return vl_fail(h->err, VL_ERR_ARG, "%s: data file %s is an absolute path; voxlum reads "
+                       "data files only in the header's folder or below it " NRRD_ALLOW_HINT,
+                       h->name, as_written);
+    char *dir = realpath(h->dir[0] ? h->dir : ".", NULL);
+    char *file = realpath(path, NULL);
+    int rc = VL_OK;
+    if (dir && file) {
+        size_t n = strlen(dir);
+        int inside = !strncmp(file, dir, n) && (file[n] == '/' || (n == 1 && dir[0] == '/'));
+        if (!inside)
+            rc = vl_fail(h->err, VL_ERR_ARG, "%s: data file %s leaves the header's folder; "
+                         "voxlum reads data files only there or below it " NRRD_ALLOW_HINT,
+                         h->name, as_written);
+    }
+    free(dir);
+    free(file);
+    return rc;
+}
+
 static int nrrd_data_path(nrrd_header *h, size_t index, char *out, size_t len)
 {
     char name[VL_PATH_MAX];
@@ -980,7 +1014,7 @@ static int nrrd_data_path(nrrd_header *h, size_t index, char *out, size_t len)
                                          : snprintf(out, len, "%s/%s", h->dir, file);
     if (n < 0 || (size_t)n >= len)
         return vl_fail(h->err, VL_ERR_RANGE, "%s: data file path too long", h->name);
-    return VL_OK;
+    return h->data_anywhere ? VL_OK : nrrd_check_data_place(h, file, out);
 }
 
 static int nrrd_read_file(nrrd_header *h, const char *path, size_t want, nrrd_sink *s)
@@ -1094,10 +1128,11 @@ free_data:
 }
 
 static int nrrd_load_stream(const char *name, FILE *f, uint64_t size, int allow_files,
-                            vl_raw_volume *out, vl_err *err)
+                            int data_anywhere, vl_raw_volume *out, vl_err *err)
 {
     nrrd_header h;
     nrrd_header_init(&h, name, err, allow_files);
+    h.data_anywhere = data_anywhere;
     int rc = nrrd_read_stream(&h, f, size, out);
     nrrd_header_free(&h);
     if (rc < 0)
@@ -1107,13 +1142,18 @@ static int nrrd_load_stream(const char *name, FILE *f, uint64_t size, int allow_
 
 int vl_nrrd_load(const char *path, vl_raw_volume *out, vl_err *err)
 {
+    return vl_nrrd_load_from(path, 0, out, err);
+}
+
+int vl_nrrd_load_from(const char *path, int data_anywhere, vl_raw_volume *out, vl_err *err)
+{
     FILE *f;
     uint64_t size;
     memset(out, 0, sizeof *out);
     int rc = vl_io_open_regular(path, "NRRD file", &f, &size, err);
     if (rc < 0)
         return rc;
-    rc = nrrd_load_stream(path, f, size, 1, out, err);
+    rc = nrrd_load_stream(path, f, size, 1, data_anywhere, out, err);
     fclose(f);
     return rc;
 }
@@ -1128,7 +1168,7 @@ int vl_nrrd_parse_buffer(const void *buf, size_t len, const char *name, vl_raw_v
     FILE *f = fmemopen((void *)(uintptr_t)buf, len, "r");
     if (!f)
         return vl_fail(err, VL_ERR_NOMEM, "%s: cannot open a memory stream", name);
-    int rc = nrrd_load_stream(name, f, len, 0, out, err);
+    int rc = nrrd_load_stream(name, f, len, 0, 0, out, err);
     fclose(f);
     return rc;
 }

@@ -17,6 +17,9 @@ typedef struct {
 /* Fills err->msg (printf-style) and returns code, so callers can `return vl_fail(...)`. */
 int vl_fail(vl_err *err, int code, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
+/* Copies in to out (cap bytes with the NUL) with control bytes, DEL and bytes that are not
+ * valid UTF-8 written as \xNN, cut with "..." when it does not fit. Returns the length. */
+size_t vl_escape(const char *in, char *out, size_t cap);
 
 /* Every file the program reads goes through these (io/open.c): the file is opened
  * non-blocking and checked with fstat before anything is read, so a FIFO, a device or a
@@ -60,6 +63,9 @@ typedef struct {
 
 /* NRRD: attached or detached header, raw or gzip, see io/nrrd.c for what is supported. */
 int vl_nrrd_load(const char *path, vl_raw_volume *out, vl_err *err);
+/* The same; detached data files must lie in the header's folder or below it (after
+ * symbolic links) unless data_anywhere is 1 (docs/scene-format.md, [volume] data_files). */
+int vl_nrrd_load_from(const char *path, int data_anywhere, vl_raw_volume *out, vl_err *err);
 /* How many integer conversions (%d or %i, with flags "-+ 0" and a width of at most 3
  * digits) a printf pattern for numbered file names holds, %% being a literal; -1 if it
  * holds any other conversion, which snprintf would read an argument that is not there for. */
@@ -80,6 +86,9 @@ void vl_raw_volume_free(vl_raw_volume *v);
  * limit and what to change; `name` (the scene's path) prefixes it. */
 int vl_scene_check_volume(const vl_scene *s, const vl_raw_volume *raw, const char *name,
                           vl_err *err);
+/* The scene's own numbers against the parser's ranges (part of vl_scene_check_volume),
+ * for scenes filled in code. */
+int vl_scene_check_values(const vl_scene *s, const char *name, vl_err *err);
 /* Sample i as a double, in data units. */
 double vl_raw_volume_value(const vl_raw_volume *v, size_t i);
 

@@ -187,7 +187,7 @@ static int vl_volume_described_load(const vl_scene_volume *sv, const char *path,
     int rc = format == VL_FILE_NIFTI       ? vl_nifti_load(path, out, err)
              : format == VL_FILE_METAIMAGE ? vl_metaimage_load(path, out, err)
              : format == VL_FILE_DICOM     ? vl_dicom_load(path, out, err)
-                                           : vl_nrrd_load(path, out, err);
+                                           : vl_nrrd_load_from(path, sv->data_anywhere, out, err);
     if (rc < 0 || !sv->has_dims)
         return rc;
     if (memcmp(sv->dims, out->dims, sizeof out->dims) != 0) {
