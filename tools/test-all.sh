@@ -30,9 +30,16 @@ for board in rpi-zero2w beaglebone-black; do
     cmake -S "$here" -B "$out/$board" -DCMAKE_BUILD_TYPE=Release \
         -DCMAKE_TOOLCHAIN_FILE="$here/boards/$board/toolchain.cmake" >/dev/null
     cmake --build "$out/$board" -j"$jobs"
-    (cd "$out/$board" && ctest --output-on-failure -j"$jobs" -LE devices) || status=1
+    (cd "$out/$board" && ctest --output-on-failure -j"$jobs" -LE 'devices|emulation-slow') || status=1
     echo "voxlum: $board took $((SECONDS - started)) s"
 done
+
+step "Debian packages: amd64, arm64, armhf; the arm64 one run in a clean root under qemu"
+started=$SECONDS
+sh "$here/tests/boards/check_deb.sh" "$out/release" amd64 || status=1
+sh "$here/tests/boards/check_deb.sh" "$out/rpi-zero2w" arm64 --root "$out/root-arm64" || status=1
+sh "$here/tests/boards/check_deb.sh" "$out/beaglebone-black" armhf || status=1
+echo "voxlum: packages took $((SECONDS - started)) s"
 
 step "fuzzers, ${fuzz_seconds}s each"
 CC=clang cmake -S "$here" -B "$out/fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVL_FUZZ=ON >/dev/null

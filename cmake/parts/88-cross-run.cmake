@@ -32,3 +32,13 @@ function(vl_cross_wrap_programs)
 endfunction()
 # At the end of the top directory, so that programs defined in later fragments count too.
 cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL vl_cross_wrap_programs)
+
+# What instruction emulation makes too slow for CI: the double-precision reference's
+# brute-force integrator (reference.brute: 32 s on x86-64, not done after 25 min under
+# qemu-aarch64). Labelled emulation-slow; tools/test-all.sh and the test presets leave it
+# out on ARM, the desktop suite runs it.
+foreach(_t reference.brute)
+  if(TEST ${_t})
+    set_property(TEST ${_t} APPEND PROPERTY LABELS emulation-slow)
+  endif()
+endforeach()

@@ -157,7 +157,7 @@ set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 set(CPACK_PACKAGE_CONTACT "voxlum maintainers <voxlum@localhost>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "fixed-point volume renderer for kiosk displays")
 set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
-    "fixed-point volume renderer for kiosk displays\n voxlum renders voxel volumes from files or from a V4L2 capture device, steered\n by USB dials and GPIO rotary encoders, the same bits on x86-64, armhf and arm64.\n The package holds the voxlum tool, the kiosk's systemd unit, udev rules and\n system user, and the board files.")
+    "voxlum renders voxel volumes from files or from a V4L2 capture device, steered\nby USB dials and GPIO rotary encoders, the same bits on x86-64, armhf and arm64.\nThe package holds the voxlum tool, the kiosk's systemd unit, udev rules and\nsystem user, and the board files.")
 set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
 set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE ${VL_DEB_ARCH})
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
