@@ -9,6 +9,18 @@ if(TARGET voxlum AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
              COMMAND voxlum knobs --list --config ${CMAKE_SOURCE_DIR}/boards/${board}/board.conf)
     set_tests_properties(boards.${board}.conf PROPERTIES LABELS boards
       PASS_REGULAR_EXPRESSION "encoder 0: chip gpiochip[0-9] lines A=[0-9]+ B=[0-9]+ button=[0-9]+ full-step knob=1\nencoder 1: chip gpiochip[0-9] lines A=[0-9]+ B=[0-9]+ button=[0-9]+ full-step knob=2")
+    # Under emulation the knob runs take minutes: there, only the boards of this ABI.
+    if(CMAKE_CROSSCOMPILING)
+      set(_abi x86_64)
+      if(board MATCHES "^rpi")
+        set(_abi aarch64)
+      elseif(board STREQUAL "beaglebone-black")
+        set(_abi arm)
+      endif()
+      if(NOT CMAKE_SYSTEM_PROCESSOR MATCHES "^${_abi}")
+        continue()
+      endif()
+    endif()
     add_test(NAME boards.${board}.knobs
              COMMAND sh ${CMAKE_SOURCE_DIR}/tests/boards/board_knobs.sh $<TARGET_FILE:voxlum>
                      ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/boards-tmp/${board} ${board})
