@@ -177,27 +177,17 @@ ALWAYS_INLINE void sample_chunk(const vl_voxels *v, const int64_t p[3], const in
 
 _Static_assert(VL_CHUNK % 8 == 0, "a chunk is whole eights of samples");
 
-static void sample_chunk_q15(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                             const vl_chunk_steps *steps, uint32_t out[VL_CHUNK],
-                             uint32_t top[VL_CHUNK / 8])
+void vl_neon_sample_chunk_q15(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                              const vl_chunk_steps *steps, uint32_t out[VL_CHUNK],
+                              uint32_t top[VL_CHUNK / 8])
 {
     sample_chunk(v, p, d, steps, 0, out, top);
 }
 
-static void sample_chunk_q8(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                            const vl_chunk_steps *steps, uint32_t out[VL_CHUNK],
-                            uint32_t top[VL_CHUNK / 8])
+void vl_neon_sample_chunk_q8(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                             const vl_chunk_steps *steps, uint32_t out[VL_CHUNK],
+                             uint32_t top[VL_CHUNK / 8])
 {
     sample_chunk(v, p, d, steps, 1, out, top);
-}
-
-void vl_neon_sample_chunk(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                          const vl_chunk_steps *steps, int q8, uint32_t out[VL_CHUNK],
-                          uint32_t top[VL_CHUNK / 8])
-{
-    if (q8)
-        sample_chunk_q8(v, p, d, steps, out, top);
-    else
-        sample_chunk_q15(v, p, d, steps, out, top);
 }
 #endif

@@ -692,7 +692,8 @@ ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const
     }
 #elif VL_HAVE_NEON
     if (simd && sm != VL_SAMPLE_NEAREST) {
-        vl_neon_sample_chunk(&ctx->vox, p, d, &ctx->steps, sm == VL_SAMPLE_TRILINEAR_Q8, out, top);
+        (sm == VL_SAMPLE_TRILINEAR ? vl_neon_sample_chunk_q15 : vl_neon_sample_chunk_q8)(
+            &ctx->vox, p, d, &ctx->steps, out, top);
         return 1;
     }
 #else

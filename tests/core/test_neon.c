@@ -85,7 +85,7 @@ static int compare_chunk(const vl_voxels *v, const int64_t p[3], const int64_t d
     for (int shared = 0; shared < 2; shared++) {
         uint32_t got[VL_CHUNK], top[VL_CHUNK / 8];
         steps.valid = shared;
-        vl_neon_sample_chunk(v, p, d, &steps, q8, got, top);
+        (q8 ? vl_neon_sample_chunk_q8 : vl_neon_sample_chunk_q15)(v, p, d, &steps, got, top);
         for (int j = 0; j < inside; j++)
             if (got[j] != want[j]) {
                 fprintf(stderr, "sample %d (%s, %s offsets) is %u, scalar %u\n", j,
