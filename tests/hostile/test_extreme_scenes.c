@@ -246,7 +246,7 @@ static void run_scene(const vl_scene *sp, const vl_raw_volume *rawp, int trial, 
 static void edge_cases(int *accepted, int *refused)
 {
     static uint16_t ramp[12 * 12 * 12];
-    vl_raw_volume raw = {{12, 12, 12}, {1, 1, 1}, VL_U16, ramp, 0, 0};
+    vl_raw_volume raw = {.dims = {12, 12, 12}, .spacing = {1, 1, 1}, .type = VL_U16, .data = ramp};
     for (uint32_t i = 0; i < 12 * 12 * 12; i++)
         ramp[i] = (uint16_t)(1000 * (i % 12) + 700 * (i / 12 % 12) + 300 * (i / 144));
     raw.data_max = 1000 * 11 + 700 * 11 + 300 * 11;
