@@ -402,7 +402,7 @@ int load(const std::string &path, vl_raw_volume *out, vl_err *err)
         slices.push_back(std::move(s));
     }
     if (slices.empty())
-        return fail(err, VL_ERR_FORMAT, path, "no DICOM image files in " + dir);
+        return fail(err, VL_ERR_FORMAT, path, "the directory " + dir + " holds no DICOM image files");
     if (series.size() > 1)
         return fail(err, VL_ERR_FORMAT, path, "mixed series: " + std::to_string(series.size()) +
                     " series in " + dir + " (Series Instance UID " + series[0] + " and " +

@@ -16,7 +16,7 @@ run() {
     name=$1
     shift
     printf '%s\n' "$@" >"$work/$name.events"
-    "$voxlum" kiosk "$scene" --knobs "$conf" --display "file:$work/$name.png" \
+    "$voxlum" kiosk "$scene" --overlay off --knobs "$conf" --display "file:$work/$name.png" \
         --events "$work/$name.events" --frames 12 --threads 1 \
         >"$work/$name.out" 2>"$work/$name.err" || fail "$name: kiosk failed: $(cat "$work/$name.err")"
     grep -q '^kiosk params ' "$work/$name.out" || fail "$name: no params line"
