@@ -80,7 +80,8 @@ typedef uint32_t (*vl_ray_loop)(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl
 typedef uint64_t (*vl_shell_loop)(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
                                   vl_shell_pixel *st, vl_accum *acc);
 
-typedef enum { VL_SAMPLE_TRILINEAR, VL_SAMPLE_TRILINEAR_Q8, VL_SAMPLE_NEAREST } vl_sampler;
+typedef enum { VL_SAMPLE_TRILINEAR, VL_SAMPLE_TRILINEAR_Q8, VL_SAMPLE_NEAREST,
+               VL_SAMPLER_COUNT } vl_sampler;
 typedef enum { VL_COMPOSITE_Q30, VL_COMPOSITE_Q15, VL_COMPOSITE_Q15_FAST,
                VL_COMPOSITE_PREINT } vl_compositor;
 

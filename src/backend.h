@@ -1,0 +1,70 @@
+/* Internal: one backend per instruction set, the operations of the hot path that a CPU's
+ * vector unit can do faster. The renderer picks one in vl_renderer_prepare; the loops
+ * and the set-up call through its table and never test the CPU themselves. */
+#ifndef VL_BACKEND_H
+#define VL_BACKEND_H
+
+#include <stdint.h>
+#include "cover.h"
+#include "raycast.h"
+#include "setup.h"
+
+/*
+ * Every operation gives the same bits as the plain C code (the tests compare them). A
+ * backend leaves NULL what it has no faster way for; the scalar backend fills what must
+ * always exist. Adding an instruction set: one file src/backend_<isa>.c that defines a
+ * const vl_backend, and one entry in vl_backends[] (src/backend.c). See
+ * docs/architecture.md.
+ */
+
+/* VL_CHUNK interior samples at p + j d, j = 0 .. VL_CHUNK - 1, into out, and the largest
+ * of each eight into top. steps holds the offsets j d of an orthographic view's shared
+ * direction (use them when steps->valid and steps->d is d, else compute them). Samples
+ * past the end of the ray are taken too (never composited): they must still read inside
+ * the volume, which clamping the voxel index to v->last_corner ensures. */
+typedef void vl_sample_chunk_fn(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                                const vl_chunk_steps *steps, uint32_t out[VL_CHUNK],
+                                uint32_t top[VL_CHUNK / 8]);
+
+/* The rays of pixels px .. px + lanes - 1 of row py, as vl_setup_ray_plain makes them (cut
+ * to the cover), for a frame with lanes_ok set; a bit per pixel whose ray hits the box
+ * (its ray written; the others' left alone). */
+typedef unsigned vl_setup_lanes_fn(const vl_setup_frame *f, uint32_t px, uint32_t py,
+                                   vl_ray_fx *const ray[]);
+
+/* One pixel's ray, cut to the cover: vl_setup_ray_plain(f, px, py, ray, 1). */
+typedef int vl_setup_ray_fn(const vl_setup_frame *f, uint32_t px, uint32_t py, vl_ray_fx *ray);
+
+/* The blocks b->i0 .. b->i1, b->j0 .. b->j1 of cover (stride blocks a row, whole groups of
+ * four) take in brick b's depths where their rays can meet it. */
+typedef void vl_cover_brick_fn(vl_cover_block *cover, uint32_t stride, const vl_cover_brick *b);
+
+/* Many-at-once set-up: a width and its function. */
+typedef struct {
+    unsigned lanes;             /* 0: none */
+    vl_setup_lanes_fn *fn;
+} vl_setup_lanes;
+
+typedef struct {
+    const char *name;
+    /* Whether this CPU can run the backend (checked once per frame). */
+    int (*available)(void);
+    /* The widest vector it uses, in bits (render.simd = VL_SIMD_AVX2 takes 256 at most). */
+    unsigned vector_bits;
+    /* Chunk samplers per sampler kind (vl_sampler) and voxel layout: [0] the 16-bit
+     * rows, [1] an 8-bit volume's z-pairs (vl_voxels.zpair). Both or neither: where
+     * NULL, the loops sample one at a time in C, compositing as they go. */
+    vl_sample_chunk_fn *chunk[VL_SAMPLER_COUNT][2];
+    vl_setup_ray_fn *setup_ray;             /* never NULL */
+    vl_setup_lanes setup_lanes[2];          /* widest first; the row's tail takes the next */
+    vl_cover_brick_fn *cover_brick;         /* never NULL */
+} vl_backend;
+
+/* The scalar backend: plain C, every CPU. */
+extern const vl_backend vl_backend_scalar;
+
+/* The backend for render.simd (0: scalar; 1: the best this CPU has; VL_SIMD_AVX2: the
+ * best with 8 lanes at most): never NULL. */
+const vl_backend *vl_backend_choose(int simd);
+
+#endif
