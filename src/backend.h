@@ -17,14 +17,7 @@
  * docs/architecture.md.
  */
 
-/* VL_CHUNK interior samples at p + j d, j = 0 .. VL_CHUNK - 1, into out, and the largest
- * of each eight into top. steps holds the offsets j d of an orthographic view's shared
- * direction (use them when steps->valid and steps->d is d, else compute them). Samples
- * past the end of the ray are taken too (never composited): they must still read inside
- * the volume, which clamping the voxel index to v->last_corner ensures. */
-typedef void vl_sample_chunk_fn(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                                const vl_chunk_steps *steps, uint32_t out[VL_CHUNK],
-                                uint32_t top[VL_CHUNK / 8]);
+/* vl_sample_chunk_fn: see raycast.h. */
 
 /* The rays of pixels px .. px + lanes - 1 of row py, as vl_setup_ray_plain makes them (cut
  * to the cover), for a frame with lanes_ok set; a bit per pixel whose ray hits the box
@@ -39,7 +32,10 @@ typedef int vl_setup_ray_fn(const vl_setup_frame *f, uint32_t px, uint32_t py, v
  * four) take in brick b's depths where their rays can meet it. */
 typedef void vl_cover_brick_fn(vl_cover_block *cover, uint32_t stride, const vl_cover_brick *b);
 
-/* Many-at-once set-up: a width and its function. */
+/* The most pixels a many-at-once set-up takes. */
+#define VL_SETUP_LANES_MAX 8
+
+/* Many-at-once set-up: a width (at most VL_SETUP_LANES_MAX) and its function. */
 typedef struct {
     unsigned lanes;             /* 0: none */
     vl_setup_lanes_fn *fn;

@@ -2,7 +2,9 @@
 #ifndef VL_RAYCAST_H
 #define VL_RAYCAST_H
 
+#include <stdbool.h>
 #include <stdint.h>
+#include "scene.h"
 #include "tf.h"
 #include "volume.h"
 
@@ -49,6 +51,16 @@ typedef struct {
 void vl_chunk_steps_set(vl_chunk_steps *c, const int64_t d[3], size_t stride_y,
                         size_t stride_z);
 
+/* VL_CHUNK interior samples at p + j d, j = 0 .. VL_CHUNK - 1, into out, and the largest
+ * of each eight into top. steps holds the offsets j d of an orthographic view's shared
+ * direction (use them when steps->valid and steps->d is d, else compute them). Samples
+ * past the end of the ray are taken too (never composited): they must still read inside
+ * the volume, which clamping the voxel index to v->last_corner ensures. A backend's
+ * operation (backend.h). */
+typedef void vl_sample_chunk_fn(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                                const vl_chunk_steps *steps, uint32_t out[VL_CHUNK],
+                                uint32_t top[VL_CHUNK / 8]);
+
 typedef struct {
     vl_voxels vox;
     vl_chunk_steps steps;           /* an orthographic view's direction (else not valid) */
@@ -60,7 +72,7 @@ typedef struct {
     uint32_t t_stop_q30;        /* front-to-back stops once transmittance is at or below this */
     uint32_t invisible_below_q16;   /* values below this are invisible (0 when not skipping) */
     uint32_t background_q30[3];
-    int wide;                       /* the z-pairs sampled 16 at once (AVX-512) */
+    vl_sample_chunk_fn *chunk[2];   /* the backend's chunk sampler: [0] rows, [1] z-pairs */
 } vl_loop_ctx;
 
 /* Where the shells compositor keeps a pixel between shells. */
@@ -85,28 +97,31 @@ typedef enum { VL_SAMPLE_TRILINEAR, VL_SAMPLE_TRILINEAR_Q8, VL_SAMPLE_NEAREST,
 typedef enum { VL_COMPOSITE_Q30, VL_COMPOSITE_Q15, VL_COMPOSITE_Q15_FAST,
                VL_COMPOSITE_PREINT } vl_compositor;
 
+/* A kind of sample loop: one entry of the list in loop_kinds.h. */
 typedef struct {
-    int back_to_front;
     vl_sampler sampler;
     vl_compositor compositor;
-    int simd;                   /* use a SIMD path where the CPU has one (same bits) */
-    int grey;                   /* the table's three colour channels are equal everywhere */
+    vl_order order;
+    bool chunked;               /* the backend samples a chunk at a time (vl_loop_ctx.chunk) */
+    bool grey;                  /* the table's three colour channels are equal everywhere */
 } vl_loop_kind;
 
-/* Whether this CPU has the SIMD sample path (x86-64 with AVX2). */
-int vl_simd_available(void);
-/* Whether it also has the 16-lane one for the z-pairs (AVX-512 F, DQ and BW). */
-int vl_simd_wide_available(void);
-
-/* The specialised loops; NULL for a combination that does not exist (shells are
- * front to back only). */
-vl_ray_loop vl_raycast_loop(vl_loop_kind kind);
 /* Composites VL_GROUP rays at once, each as the ray loop would (the same bits), ray *rays[k]
- * into *acc[k]. NULL where the kind has none (back to front, pre-integrated). */
+ * into *acc[k]. */
 #define VL_GROUP 4
 typedef uint32_t (*vl_ray_group_loop)(const vl_loop_ctx *ctx, const vl_ray_fx *const *rays,
                                       vl_accum *const *acc);
-vl_ray_group_loop vl_raycast_group_loop(vl_loop_kind kind);
-vl_shell_loop vl_shells_loop(vl_loop_kind kind);
+
+/* A kind's loops: the ray loop always; the group and shells loops where it has them
+ * (else NULL). */
+typedef struct {
+    vl_loop_kind kind;
+    vl_ray_loop ray;
+    vl_ray_group_loop group;
+    vl_shell_loop shells;
+} vl_loops;
+
+/* The loops of kind k; NULL for a kind the list does not have. */
+const vl_loops *vl_loops_find(vl_loop_kind k);
 
 #endif

@@ -3,6 +3,7 @@
  * so the per-sample path has no branch on a scene option. */
 #include <string.h>
 #include "raycast.h"
+#include "loop_kinds.h"
 #include "precision.h"
 #include "vl_fixed.h"
 
@@ -140,341 +141,6 @@ ALWAYS_INLINE void jump(int64_t p[3], const int64_t d[3], uint32_t k)
     p[2] += (int64_t)k * d[2];
 }
 
-/*
- * Consecutive samples of one ray eight at once, for x86-64 CPUs with AVX2 (chosen at run
- * time). Positions p + j d stay 64-bit (four lanes); the voxels come 32 bits at a time,
- * each bringing an x-neighbour pair: from the 16-bit rows one load each (gathers
- * measured slower there), or from an 8-bit volume's z-pairs by two gathers per eight
- * samples (a pair at z and z + 1 in each lane). The weights come from the positions'
- * low 32 bits, and the seven lerps run on eight 32-bit lanes. It is the scalar sample()'s
- * integer arithmetic lane by lane, so the values are the same bits.
- */
-#if defined(__x86_64__) && !defined(VL_NO_AVX2)
-#define VL_HAVE_AVX2 1
-#include <immintrin.h>
-
-#define AVX2 __attribute__((target("avx2"), always_inline)) static inline
-
-/* The low 32 bits of the eight 64-bit lanes of a and b, in order. */
-AVX2 __m256i low_dwords(__m256i a, __m256i b)
-{
-    const __m256i even = _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6);
-    return _mm256_blend_epi32(_mm256_permutevar8x32_epi32(a, even),
-                              _mm256_permutevar8x32_epi32(b, even), 0xf0);
-}
-
-/* The padded voxel indices of the eight samples at pos, modulo 2^32, clamped to
- * last_corner: a chunk may run past the end of its ray (those samples are never
- * composited) and must still read inside the volume (the padded volume has fewer than
- * 2^31 voxels). */
-AVX2 __m256i voxel_index(const vl_voxels *v, const __m256i pos[2][3])
-{
-    __m256i at[2];
-    for (int h = 0; h < 2; h++)
-        at[h] = _mm256_add_epi64(
-            _mm256_srli_epi64(pos[h][0], 32),
-            _mm256_add_epi64(_mm256_mul_epu32(_mm256_srli_epi64(pos[h][1], 32),
-                                              _mm256_set1_epi64x((long long)v->stride_y)),
-                             _mm256_mul_epu32(_mm256_srli_epi64(pos[h][2], 32),
-                                              _mm256_set1_epi64x((long long)v->stride_z))));
-    return _mm256_min_epu32(low_dwords(at[0], at[1]), _mm256_set1_epi32((int)v->last_corner));
-}
-
-/*
- * The same for the samples p + j d, j = base .. base + 7, with the offsets j d from the
- * table c, without 64-bit lanes: the high words of p + j d are p's plus j d's plus the
- * carry out of the low words, so the index is p's (one scalar sum), the table's jd_at[j]
- * and a stride per axis whose low words carried (f[a] holds the low words' sums).
- */
-AVX2 __m256i voxel_index_shared(const vl_voxels *v, const int64_t p[3], const vl_chunk_steps *c,
-                                int base, const __m256i f[3])
-{
-    const uint32_t stride[3] = {1, (uint32_t)v->stride_y, (uint32_t)v->stride_z};
-    const __m256i sign = _mm256_set1_epi32((int)0x80000000u);
-    uint32_t p_at = 0;
-    for (int a = 0; a < 3; a++)
-        p_at += (uint32_t)((uint64_t)p[a] >> 32) * stride[a];
-    __m256i at = _mm256_add_epi32(_mm256_set1_epi32((int)p_at),
-                                  _mm256_loadu_si256((const __m256i *)(const void *)(c->jd_at + base)));
-    for (int a = 0; a < 3; a++) {
-        /* carried where the sum is below p's low word, unsigned */
-        __m256i lo = _mm256_set1_epi32((int)(uint32_t)p[a]);
-        __m256i carry = _mm256_cmpgt_epi32(_mm256_xor_si256(lo, sign), _mm256_xor_si256(f[a], sign));
-        at = _mm256_add_epi32(at, _mm256_and_si256(carry, _mm256_set1_epi32((int)stride[a])));
-    }
-    return _mm256_min_epu32(at, _mm256_set1_epi32((int)v->last_corner));
-}
-
-/* The four rows a trilinear sample reads, for the eight samples at the voxel indices
- * index: 32 bits at each (the voxel and its x-neighbour). */
-AVX2 void gather_rows(const vl_voxels *v, __m256i index, __m256i rows[4])
-{
-    const uint16_t *q = v->q16;
-    size_t sy = v->stride_y, sz = v->stride_z, off[4] = {0, sy, sz, sy + sz};
-    uint32_t at[8];
-    _mm256_storeu_si256((__m256i *)(void *)at, index);
-    for (int r = 0; r < 4; r++) {
-        uint32_t g[8];
-        for (int l = 0; l < 8; l++)
-            memcpy(&g[l], q + at[l] + off[r], 4);
-        rows[r] = _mm256_setr_epi32((int)g[0], (int)g[1], (int)g[2], (int)g[3], (int)g[4],
-                                    (int)g[5], (int)g[6], (int)g[7]);
-    }
-}
-
-/*
- * The same from the z-pairs (vl_voxels.zpair) for eight samples: bytes 0 1 2 3 of the
- * 32 bits at a row are voxels (x, z), (x, z + 1), (x + 1, z), (x + 1, z + 1), so two
- * gathers bring all eight voxels of eight samples (here gathers measured faster than
- * loads one by one; on the 16-bit rows, slower). pairs[r] gets row r as gather_rows has
- * it: the voxel's q16 in the low half, its x-neighbour's in the high half.
- */
-AVX2 void zpair_rows(const vl_voxels *v, __m256i at, __m256i pairs[4])
-{
-    const int *base = (const int *)(const void *)v->zpair;
-    const __m256i low = _mm256_set1_epi32(0x00ff00ff), high = _mm256_set1_epi32((int)0xff00ff00u);
-    for (int y = 0; y < 2; y++) {
-        __m256i row = _mm256_i32gather_epi32(base, at, 2);
-        at = _mm256_add_epi32(at, _mm256_set1_epi32((int)v->stride_y));
-        pairs[y] = _mm256_slli_epi32(_mm256_and_si256(row, low), 8); /* at z */
-        pairs[2 + y] = _mm256_and_si256(row, high);                 /* at z + 1 */
-    }
-}
-
-AVX2 __m256i lerp8(__m256i a, __m256i b, __m256i w, int q8)
-{
-    __m256i round = _mm256_set1_epi32(q8 ? 128 : VL_ROUND_NEAREST_Q15);
-    __m256i t = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_sub_epi32(b, a), w), round);
-    return _mm256_add_epi32(a, q8 ? _mm256_srai_epi32(t, 8) : _mm256_srai_epi32(t, 15));
-}
-
-/* zpair_rows and the four lerps along x for Q15, from the bytes: with a = 256 A and
- * b = 256 B, ((b - a) w + 2^14) >> 15 = ((B - A) w + 64) >> 7 exactly, and (B - A) w is
- * one multiply-add of the 16-bit pairs (A, B) and (-w, w), half the latency of a 32-bit
- * multiply on the chain that waits for the gathers. The same bits as lerp8. */
-AVX2 void zpair_lerp_x_q15(const vl_voxels *v, __m256i at, __m256i wx, __m256i lx[4])
-{
-    const int *base = (const int *)(const void *)v->zpair;
-    const __m256i low = _mm256_set1_epi32(0x00ff00ff), r64 = _mm256_set1_epi32(64);
-    const __m256i wpair = _mm256_or_si256(
-        _mm256_slli_epi32(wx, 16),
-        _mm256_and_si256(_mm256_sub_epi32(_mm256_setzero_si256(), wx), _mm256_set1_epi32(0xffff)));
-    for (int y = 0; y < 2; y++) {
-        __m256i row = _mm256_i32gather_epi32(base, at, 2);
-        at = _mm256_add_epi32(at, _mm256_set1_epi32((int)v->stride_y));
-        __m256i pz0 = _mm256_and_si256(row, low);                       /* at z */
-        __m256i pz1 = _mm256_and_si256(_mm256_srli_epi32(row, 8), low); /* at z + 1 */
-        lx[y] = _mm256_add_epi32(
-            _mm256_slli_epi32(_mm256_and_si256(row, _mm256_set1_epi32(0xff)), 8),
-            _mm256_srai_epi32(_mm256_add_epi32(_mm256_madd_epi16(pz0, wpair), r64), 7));
-        lx[2 + y] = _mm256_add_epi32(
-            _mm256_and_si256(row, _mm256_set1_epi32(0xff00)),
-            _mm256_srai_epi32(_mm256_add_epi32(_mm256_madd_epi16(pz1, wpair), r64), 7));
-    }
-}
-
-/* The samples at p + j d, j = base .. base + 7, into out[0..7]; the offsets j d from the
- * table c when given (the shared direction of an orthographic view), else computed. */
-AVX2 __m256i sample8_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                          const vl_chunk_steps *c, int base, int q8, int zpair, uint32_t *out)
-{
-    __m256i w[3], f[3], at;
-    if (c) {
-        for (int a = 0; a < 3; a++)
-            f[a] = _mm256_add_epi32(
-                _mm256_set1_epi32((int)(uint32_t)p[a]),
-                _mm256_loadu_si256((const __m256i *)(const void *)(c->jd_lo[a] + base)));
-        at = voxel_index_shared(v, p, c, base, f);
-    } else {
-        __m256i pos[2][3];
-        for (int a = 0; a < 3; a++) {
-            uint64_t u = (uint64_t)d[a], b0 = (uint64_t)base * u;
-            pos[0][a] = _mm256_add_epi64(_mm256_set1_epi64x(p[a]),
-                                         _mm256_setr_epi64x((long long)b0, (long long)(b0 + u),
-                                                            (long long)(b0 + 2 * u),
-                                                            (long long)(b0 + 3 * u)));
-            pos[1][a] = _mm256_add_epi64(pos[0][a], _mm256_set1_epi64x((long long)(4 * u)));
-            f[a] = low_dwords(pos[0][a], pos[1][a]);
-        }
-        at = voxel_index(v, pos);
-    }
-    for (int a = 0; a < 3; a++)
-        w[a] = q8 ? _mm256_srli_epi32(f[a], 24) : _mm256_srli_epi32(f[a], VL_WEIGHT_SHIFT);
-    __m256i lx[4];
-    if (zpair && !q8) {
-        zpair_lerp_x_q15(v, at, w[0], lx);
-    } else {
-        __m256i lo16 = _mm256_set1_epi32(0xffff), g[4];
-        if (zpair)
-            zpair_rows(v, at, g);
-        else
-            gather_rows(v, at, g);
-        for (int r = 0; r < 4; r++)
-            lx[r] = lerp8(_mm256_and_si256(g[r], lo16), _mm256_srli_epi32(g[r], 16), w[0], q8);
-    }
-    __m256i val = lerp8(lerp8(lx[0], lx[1], w[1], q8), lerp8(lx[2], lx[3], w[1], q8), w[2], q8);
-    _mm256_storeu_si256((__m256i *)(void *)out, val);
-    return val;
-}
-
-/* The largest of eight lanes. */
-AVX2 uint32_t max8(__m256i v)
-{
-    __m128i m = _mm_max_epu32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
-    m = _mm_max_epu32(m, _mm_shuffle_epi32(m, 0x4e));
-    m = _mm_max_epu32(m, _mm_shuffle_epi32(m, 0xb1));
-    return (uint32_t)_mm_cvtsi128_si32(m);
-}
-
-/* VL_CHUNK samples from p on, eight at a time, and the largest value of each eight. */
-AVX2 void sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                            const vl_chunk_steps *steps, int q8, int zpair,
-                            uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])
-{
-    /* two loops, so that each is compiled for its own kind of offsets */
-    if (steps->valid && steps->d[0] == d[0] && steps->d[1] == d[1] && steps->d[2] == d[2]) {
-        for (int base = 0; base < VL_CHUNK; base += 8)
-            top[base / 8] = max8(sample8_avx2(v, p, d, steps, base, q8, zpair, out + base));
-    } else {
-        for (int base = 0; base < VL_CHUNK; base += 8)
-            top[base / 8] = max8(sample8_avx2(v, p, d, NULL, base, q8, zpair, out + base));
-    }
-}
-
-/*
- * A chunk in one call on CPUs with AVX-512 (F, DQ, BW): sample8_avx2's values on sixteen
- * lanes (the same bits: its arithmetic, except the Q15 lerps along x, done by an exact
- * equivalent), for the z-pairs only, which are what dense 8-bit data reads. Nearly
- * half the instructions of two 8-lane calls, yet only 2-4 % faster: the loop around the
- * sampler and the loads take as long.
- */
-#define AVX512 __attribute__((target("avx512f,avx512dq,avx512bw"), always_inline)) static inline
-_Static_assert(VL_CHUNK == 16, "the 16-lane sampler takes a chunk at once");
-
-AVX512 __m512i lerp16(__m512i a, __m512i b, __m512i w, int q8)
-{
-    __m512i round = _mm512_set1_epi32(q8 ? 128 : VL_ROUND_NEAREST_Q15);
-    __m512i t = _mm512_add_epi32(_mm512_mullo_epi32(_mm512_sub_epi32(b, a), w), round);
-    return _mm512_add_epi32(a, q8 ? _mm512_srai_epi32(t, 8) : _mm512_srai_epi32(t, 15));
-}
-
-/* The chunk's samples from p on, from the z-pairs, with the offsets from the table c
- * (an orthographic view's) or computed; the largest of each eight into top. */
-AVX512 void chunk16_avx512(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                           const vl_chunk_steps *c, int q8, uint32_t out[VL_CHUNK],
-                           uint32_t top[VL_CHUNK / 8])
-{
-    __m512i w[3], at;
-    const long long stride[3] = {1, (long long)v->stride_y, (long long)v->stride_z};
-    if (c) {
-        /*
-         * The voxel offset of p + j d modulo 2^32 (all the index needs: see voxel_index)
-         * without 64-bit lanes: the high words of p + j d are p's plus j d's plus the carry
-         * out of the low words, so the offset is p's (one scalar sum), the table's jd_at[j]
-         * and a stride per axis whose low words carried. Fewer steps from p to the gathers.
-         */
-        uint32_t base = 0;
-        for (int a = 0; a < 3; a++)
-            base += (uint32_t)((uint64_t)p[a] >> 32) * (uint32_t)stride[a];
-        at = _mm512_add_epi32(_mm512_set1_epi32((int)base),
-                              _mm512_loadu_si512((const void *)c->jd_at));
-        for (int a = 0; a < 3; a++) {
-            __m512i lo = _mm512_set1_epi32((int)(uint32_t)p[a]);
-            __m512i f = _mm512_add_epi32(lo, _mm512_loadu_si512((const void *)c->jd_lo[a]));
-            __mmask16 carry = _mm512_cmplt_epu32_mask(f, lo);
-            at = _mm512_mask_add_epi32(at, carry, at, _mm512_set1_epi32((int)stride[a]));
-            w[a] = q8 ? _mm512_srli_epi32(f, 24) : _mm512_srli_epi32(f, VL_WEIGHT_SHIFT);
-        }
-    } else {
-        /* positions in 64-bit lanes, two vectors per axis; indices and weights in 32-bit
-         * ones */
-        __m512i at64[2] = {_mm512_setzero_si512(), _mm512_setzero_si512()};
-        for (int a = 0; a < 3; a++) {
-            long long u = d[a];
-            __m512i pos[2], pa = _mm512_set1_epi64(p[a]);
-            pos[0] = _mm512_add_epi64(pa, _mm512_mullo_epi64(_mm512_set1_epi64(u),
-                                      _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7)));
-            pos[1] = _mm512_add_epi64(pos[0], _mm512_set1_epi64(8 * u));
-            __m512i f = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvtepi64_epi32(pos[0])),
-                                           _mm512_cvtepi64_epi32(pos[1]), 1);
-            w[a] = q8 ? _mm512_srli_epi32(f, 24) : _mm512_srli_epi32(f, VL_WEIGHT_SHIFT);
-            for (int h = 0; h < 2; h++) {
-                __m512i i = _mm512_srli_epi64(pos[h], 32);
-                at64[h] = _mm512_add_epi64(
-                    at64[h], a ? _mm512_mul_epu32(i, _mm512_set1_epi64(stride[a])) : i);
-            }
-        }
-        at = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvtepi64_epi32(at64[0])),
-                                _mm512_cvtepi64_epi32(at64[1]), 1);
-    }
-    at = _mm512_min_epu32(at, _mm512_set1_epi32((int)v->last_corner));
-    const __m512i low = _mm512_set1_epi32(0x00ff00ff), high = _mm512_set1_epi32((int)0xff00ff00u);
-    const __m512i lo16 = _mm512_set1_epi32(0xffff);
-    __m512i x0[4], x1[4], lx[4];
-    /* Q15's lerps along x by one multiply-add from the bytes, as zpair_lerp_x_q15 */
-    const __m512i wpair = _mm512_or_si512(_mm512_slli_epi32(w[0], 16),
-                                          _mm512_and_si512(_mm512_sub_epi32(_mm512_setzero_si512(),
-                                                                            w[0]),
-                                                           lo16));
-    for (int y = 0; y < 2; y++) {
-        __m512i row = _mm512_i32gather_epi32(at, (const void *)v->zpair, 2);
-        at = _mm512_add_epi32(at, _mm512_set1_epi32((int)v->stride_y));
-        if (!q8) {
-            __m512i pz0 = _mm512_and_si512(row, low);                        /* at z */
-            __m512i pz1 = _mm512_and_si512(_mm512_srli_epi32(row, 8), low);  /* at z + 1 */
-            const __m512i r64 = _mm512_set1_epi32(64);
-            lx[y] = _mm512_add_epi32(
-                _mm512_slli_epi32(_mm512_and_si512(row, _mm512_set1_epi32(0xff)), 8),
-                _mm512_srai_epi32(_mm512_add_epi32(_mm512_madd_epi16(pz0, wpair), r64), 7));
-            lx[2 + y] = _mm512_add_epi32(
-                _mm512_and_si512(row, _mm512_set1_epi32(0xff00)),
-                _mm512_srai_epi32(_mm512_add_epi32(_mm512_madd_epi16(pz1, wpair), r64), 7));
-            continue;
-        }
-        __m512i zlo = _mm512_slli_epi32(_mm512_and_si512(row, low), 8); /* at z */
-        __m512i zhi = _mm512_and_si512(row, high);                      /* at z + 1 */
-        x0[y] = _mm512_and_si512(zlo, lo16);
-        x1[y] = _mm512_srli_epi32(zlo, 16);
-        x0[2 + y] = _mm512_and_si512(zhi, lo16);
-        x1[2 + y] = _mm512_srli_epi32(zhi, 16);
-    }
-    if (q8)
-        for (int k = 0; k < 4; k++)
-            lx[k] = lerp16(x0[k], x1[k], w[0], q8);
-    __m512i val = lerp16(lerp16(lx[0], lx[1], w[1], q8), lerp16(lx[2], lx[3], w[1], q8), w[2], q8);
-    _mm512_storeu_si512((void *)out, val);
-    top[0] = _mm512_mask_reduce_max_epu32(0x00ff, val);
-    top[1] = _mm512_mask_reduce_max_epu32(0xff00, val);
-}
-
-#define SAMPLE_CHUNK16(NAME, Q8)                                                          \
-    __attribute__((target("avx512f,avx512dq,avx512bw"), noinline)) static void NAME(     \
-        const vl_voxels *v, const int64_t p[3], const int64_t d[3],                      \
-        const vl_chunk_steps *steps, uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8]) \
-    {                                                                                    \
-        int shared = steps->valid && steps->d[0] == d[0] && steps->d[1] == d[1] &&      \
-                     steps->d[2] == d[2];                                                \
-        if (shared) /* two calls, so that each is compiled for its own kind of offsets */ \
-            chunk16_avx512(v, p, d, steps, Q8, out, top);                                \
-        else                                                                             \
-            chunk16_avx512(v, p, d, NULL, Q8, out, top);                                 \
-    }
-SAMPLE_CHUNK16(sample16_q15_zpair, 0)
-SAMPLE_CHUNK16(sample16_q8_zpair, 1)
-
-/* Out of line, so that the loops calling them need no AVX2 themselves. */
-#define SAMPLE_CHUNK(NAME, Q8, ZPAIR)                                                      \
-    __attribute__((target("avx2"), noinline)) static void NAME(                           \
-        const vl_voxels *v, const int64_t p[3], const int64_t d[3],                       \
-        const vl_chunk_steps *steps, uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])  \
-    {                                                                                     \
-        sample_chunk_avx2(v, p, d, steps, Q8, ZPAIR, out, top);                            \
-    }
-SAMPLE_CHUNK(sample_chunk_q15, 0, 0)
-SAMPLE_CHUNK(sample_chunk_q8, 1, 0)
-SAMPLE_CHUNK(sample_chunk_q15_zpair, 0, 1)
-SAMPLE_CHUNK(sample_chunk_q8_zpair, 1, 1)
-#endif
 
 /* ---- compositing, in the preset's format ---------------------------------------------- */
 
@@ -667,31 +333,17 @@ ALWAYS_INLINE void ray_back(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state 
 
 /* ---- one ray at a time -------------------------------------------------------------- */
 
-/* VL_CHUNK samples from p on, by AVX2 (when simd is set and the sampler has such a path:
- * then 1) or not at all (0). */
+/* VL_CHUNK samples from p on, by the frame's backend (when the loop is chunked: then 1),
+ * or not at all (0). The backend's sampler for the layout the ray reads: the z-pairs
+ * where there are any and the direction suits them, else the 16-bit rows. */
 ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const int64_t d[3],
-                               vl_sampler sm, int simd, uint32_t out[VL_CHUNK],
-                               uint32_t top[VL_CHUNK / 8])
+                               int chunked, uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])
 {
-#if VL_HAVE_AVX2
+    if (!chunked)
+        return 0;
     int zpair = ctx->vox.zpair && zpairs_suit(d);
-    if (simd && zpair && ctx->wide && sm != VL_SAMPLE_NEAREST) {
-        (sm == VL_SAMPLE_TRILINEAR ? sample16_q15_zpair : sample16_q8_zpair)(&ctx->vox, p, d,
-                                                                             &ctx->steps, out, top);
-        return 1;
-    }
-    if (simd && sm == VL_SAMPLE_TRILINEAR) {
-        (zpair ? sample_chunk_q15_zpair : sample_chunk_q15)(&ctx->vox, p, d, &ctx->steps, out, top);
-        return 1;
-    }
-    if (simd && sm == VL_SAMPLE_TRILINEAR_Q8) {
-        (zpair ? sample_chunk_q8_zpair : sample_chunk_q8)(&ctx->vox, p, d, &ctx->steps, out, top);
-        return 1;
-    }
-#else
-    (void)ctx, (void)p, (void)d, (void)sm, (void)simd, (void)out, (void)top;
-#endif
-    return 0;
+    ctx->chunk[zpair](&ctx->vox, p, d, &ctx->steps, out, top);
+    return 1;
 }
 
 /*
@@ -707,7 +359,7 @@ ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const
 ALWAYS_INLINE uint32_t step_begin(const vl_loop_ctx *ctx, state *s, int64_t p[3],
                                   const int64_t d[3], const run_axes *ra, uint32_t left,
                                   uint32_t stop, uint64_t *taken, vl_sampler sm,
-                                  vl_compositor m, int simd, int g, uint32_t q[VL_CHUNK],
+                                  vl_compositor m, int chunked, int g, uint32_t q[VL_CHUNK],
                                   uint32_t top[VL_CHUNK / 8], int *sampled)
 {
     *sampled = 0;
@@ -717,7 +369,7 @@ ALWAYS_INLINE uint32_t step_begin(const vl_loop_ctx *ctx, state *s, int64_t p[3]
         jump(p, d, k);
         return k;
     }
-    if (chunk_values(ctx, p, d, sm, simd, q, top)) {
+    if (chunk_values(ctx, p, d, chunked, q, top)) {
         *sampled = 1;
         return 0;
     }
@@ -761,16 +413,16 @@ ALWAYS_INLINE uint32_t step_end(const vl_loop_ctx *ctx, state *s, int64_t p[3],
 ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3],
                                 const int64_t d[3], const run_axes *ra,
                                 uint32_t left, uint32_t stop, uint64_t *taken, vl_sampler sm,
-                                vl_compositor m, int simd, int g)
+                                vl_compositor m, int chunked, int g)
 {
     uint32_t q[VL_CHUNK], top[VL_CHUNK / 8];
     int sampled;
-    uint32_t k = step_begin(ctx, s, p, d, ra, left, stop, taken, sm, m, simd, g, q, top, &sampled);
+    uint32_t k = step_begin(ctx, s, p, d, ra, left, stop, taken, sm, m, chunked, g, q, top, &sampled);
     return sampled ? step_end(ctx, s, p, d, left, stop, taken, m, g, q, top) : k;
 }
 
 ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_accum *acc,
-                               vl_sampler sm, vl_compositor m, int simd, int g)
+                               vl_sampler sm, vl_compositor m, int chunked, int g)
 {
     state s;
     uint64_t taken = 0;
@@ -792,7 +444,7 @@ ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
         const int64_t *d = ray->step_q32;
         run_axes ra = run_setup(ray, d);
         for (uint32_t i = 0; i < ray->n && s.t > stop;)
-            i += ray_step(ctx, &s, p, d, &ra, ray->n - i, stop, &taken, sm, m, simd, g);
+            i += ray_step(ctx, &s, p, d, &ra, ray->n - i, stop, &taken, sm, m, chunked, g);
     }
     ray_back(ctx, ray, &s, acc, &taken, sm, m, g);
     return (uint32_t)taken;
@@ -813,7 +465,7 @@ typedef struct {
 } ray_walk;
 
 ALWAYS_INLINE uint32_t group_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *const *rays,
-                                 vl_accum *const *acc, vl_sampler sm, vl_compositor m, int simd,
+                                 vl_accum *const *acc, vl_sampler sm, vl_compositor m, int chunked,
                                  int g)
 {
     uint64_t taken = 0;
@@ -835,7 +487,7 @@ ALWAYS_INLINE uint32_t group_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *const 
             sampled[k] = 0;
             if (w[k].i < rays[k]->n && w[k].s.t > stop) {
                 w[k].i += step_begin(ctx, &w[k].s, w[k].p, rays[k]->step_q32, &w[k].ra,
-                                     rays[k]->n - w[k].i, stop, &taken, sm, m, simd, g, q[k],
+                                     rays[k]->n - w[k].i, stop, &taken, sm, m, chunked, g, q[k],
                                      top[k], &sampled[k]);
                 busy = 1;
             }
@@ -976,7 +628,7 @@ ALWAYS_INLINE void shells_finish(const vl_loop_ctx *ctx, const vl_ray_fx *rays, 
  */
 ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
                                   vl_shell_pixel *st, vl_accum *acc, vl_sampler sm,
-                                  vl_compositor m, int simd, int g)
+                                  vl_compositor m, int chunked, int g)
 {
     uint64_t taken = 0;
     uint32_t stop = t_stop(ctx, m);
@@ -1019,7 +671,7 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
                 } else {
                     run_axes ra = run_setup(&rays[i], d);
                     uint32_t passed = ray_step(ctx, &s, px->p_q32, d, &ra, px->left, stop,
-                                               &taken, sm, m, simd, g);
+                                               &taken, sm, m, chunked, g);
                     px->k += passed;
                     px->left -= passed;
                     done = px->left == 0 || s.t <= stop;
@@ -1058,52 +710,52 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
     return taken;
 }
 
-/* ---- the specialisations ------------------------------------------------------------ */
+/* ---- the specialisations: one per kind of the list (loop_kinds.h) -------------------- */
 
-/* Front-to-back loops come in four kinds: scalar or SIMD sampling (8), colour or grey
- * (g) compositing. */
-#define FTB_LOOPS(SM, SMNAME, M, MNAME, PFX, SIMD, G)                                         \
-    static uint32_t ftb##PFX##_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,   \
-                                                  vl_accum *a)                                \
+#define FTB_GREY(G) ((G) ? GREY : 0)
+
+#define RAY_FTB(V, SMN, MN, SM, M, CH, G)                                                    \
+    static uint32_t ftb##V##_##SMN##_##MN(const vl_loop_ctx *c, const vl_ray_fx *r, vl_accum *a) \
     {                                                                                         \
-        return ray_ftb(c, r, a, SM, M, SIMD, G);                                              \
-    }                                                                                         \
-    static uint64_t shells##PFX##_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r, \
-                                                     uint32_t n, vl_shell_pixel *st,          \
-                                                     vl_accum *a)                             \
+        return ray_ftb(c, r, a, SM, M, CH, FTB_GREY(G));                                      \
+    }
+#define SHELLS_FTB(V, SMN, MN, SM, M, CH, G)                                                 \
+    static uint64_t shells##V##_##SMN##_##MN(const vl_loop_ctx *c, const vl_ray_fx *r,       \
+                                             uint32_t n, vl_shell_pixel *st, vl_accum *a)     \
     {                                                                                         \
-        return shells_ftb(c, r, n, st, a, SM, M, SIMD, G);                                    \
-    }                                                                                         \
-    static uint32_t group##PFX##_##SMNAME##_##MNAME(const vl_loop_ctx *c,                     \
-                                                    const vl_ray_fx *const *r,                \
-                                                    vl_accum *const *a)                       \
+        return shells_ftb(c, r, n, st, a, SM, M, CH, FTB_GREY(G));                            \
+    }
+#define GROUP_FTB(V, SMN, MN, SM, M, CH, G)                                                  \
+    static uint32_t group##V##_##SMN##_##MN(const vl_loop_ctx *c, const vl_ray_fx *const *r,  \
+                                            vl_accum *const *a)                               \
     {                                                                                         \
-        return group_ftb(c, r, a, SM, M, SIMD, G);                                            \
+        return group_ftb(c, r, a, SM, M, CH, FTB_GREY(G));                                    \
     }
 
-#define RAY_LOOPS(SM, SMNAME, M, MNAME)                                                      \
-    FTB_LOOPS(SM, SMNAME, M, MNAME, , 0, 0)                                                   \
-    FTB_LOOPS(SM, SMNAME, M, MNAME, 8, 1, 0)                                                  \
-    FTB_LOOPS(SM, SMNAME, M, MNAME, g, 0, GREY)                                               \
-    FTB_LOOPS(SM, SMNAME, M, MNAME, 8g, 1, GREY)                                              \
-    static uint32_t btf_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,         \
-                                           vl_accum *a)                                       \
+/* The functions a kind has, by its LOOPS (loop_kinds.h), and its entry in the table. */
+#define DEFINE_FTB_RGS(V, SMN, MN, SM, M, CH, G) \
+    RAY_FTB(V, SMN, MN, SM, M, CH, G) GROUP_FTB(V, SMN, MN, SM, M, CH, G) SHELLS_FTB(V, SMN, MN, SM, M, CH, G)
+#define DEFINE_FTB_RS(V, SMN, MN, SM, M, CH, G) \
+    RAY_FTB(V, SMN, MN, SM, M, CH, G) SHELLS_FTB(V, SMN, MN, SM, M, CH, G)
+#define DEFINE_BTF_R(V, SMN, MN, SM, M, CH, G)                                               \
+    static uint32_t btf##V##_##SMN##_##MN(const vl_loop_ctx *c, const vl_ray_fx *r, vl_accum *a) \
     {                                                                                         \
         return ray_btf(c, r, a, SM, M);                                                       \
     }
+#define ENTRY_FTB_RGS(V, SMN, MN) ftb##V##_##SMN##_##MN, group##V##_##SMN##_##MN, shells##V##_##SMN##_##MN
+#define ENTRY_FTB_RS(V, SMN, MN) ftb##V##_##SMN##_##MN, NULL, shells##V##_##SMN##_##MN
+#define ENTRY_BTF_R(V, SMN, MN) btf##V##_##SMN##_##MN, NULL, NULL
 
-#define FOR_COMPOSITORS(SM, SMNAME)                      \
-    RAY_LOOPS(SM, SMNAME, VL_COMPOSITE_Q30, q30)         \
-    RAY_LOOPS(SM, SMNAME, VL_COMPOSITE_Q15, q15)         \
-    RAY_LOOPS(SM, SMNAME, VL_COMPOSITE_Q15_FAST, q15fast) \
-    RAY_LOOPS(SM, SMNAME, VL_COMPOSITE_PREINT, preint)
+#define ORDER_FTB VL_FRONT_TO_BACK
+#define ORDER_BTF VL_BACK_TO_FRONT
 
-FOR_COMPOSITORS(VL_SAMPLE_TRILINEAR, tri)
-FOR_COMPOSITORS(VL_SAMPLE_TRILINEAR_Q8, tri8)
-FOR_COMPOSITORS(VL_SAMPLE_NEAREST, near)
+#define DEFINE_KIND(V, SMN, MN, SM, M, ORDER, CH, G, LOOPS) \
+    DEFINE_##ORDER##_##LOOPS(V, SMN, MN, SM, M, CH, G)
+VL_LOOP_KINDS(DEFINE_KIND)
 
-#define ROW(DIR, SMNAME) {DIR##_##SMNAME##_q30, DIR##_##SMNAME##_q15, DIR##_##SMNAME##_q15fast, DIR##_##SMNAME##_preint}
-#define TABLE(DIR) {ROW(DIR, tri), ROW(DIR, tri8), ROW(DIR, near)}
+#define TABLE_ENTRY(V, SMN, MN, SM, M, ORDER, CH, G, LOOPS) \
+    {{SM, M, ORDER_##ORDER, CH, G}, ENTRY_##ORDER##_##LOOPS(V, SMN, MN)},
+static const vl_loops loop_table[] = {VL_LOOP_KINDS(TABLE_ENTRY)};
 
 void vl_chunk_steps_set(vl_chunk_steps *c, const int64_t d[3], size_t stride_y, size_t stride_z)
 {
@@ -1121,63 +773,13 @@ void vl_chunk_steps_set(vl_chunk_steps *c, const int64_t d[3], size_t stride_y, 
     c->valid = 1;
 }
 
-int vl_simd_wide_available(void)
+const vl_loops *vl_loops_find(vl_loop_kind k)
 {
-#if VL_HAVE_AVX2
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-           __builtin_cpu_supports("avx512bw");
-#else
-    return 0;
-#endif
+    for (size_t i = 0; i < sizeof loop_table / sizeof loop_table[0]; i++) {
+        const vl_loop_kind *e = &loop_table[i].kind;
+        if (e->sampler == k.sampler && e->compositor == k.compositor && e->order == k.order &&
+            e->chunked == k.chunked && e->grey == k.grey)
+            return &loop_table[i];
+    }
+    return NULL;
 }
-
-int vl_simd_available(void)
-{
-#if VL_HAVE_AVX2
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx2") != 0;
-#else
-    return 0;
-#endif
-}
-
-/* Which of the four front-to-back kinds: bit 0 SIMD, bit 1 grey. Pre-integrated tables
- * are never taken as grey, nor SIMD (their segments need two samples each). */
-static int ftb_variant(vl_loop_kind k)
-{
-    int plain = k.compositor == VL_COMPOSITE_PREINT;
-    int simd = !plain && k.simd && k.sampler != VL_SAMPLE_NEAREST && vl_simd_available();
-    return simd | (!plain && k.grey) << 1;
-}
-
-vl_ray_loop vl_raycast_loop(vl_loop_kind k)
-{
-    static const vl_ray_loop ftb[4][3][4] = {TABLE(ftb), TABLE(ftb8), TABLE(ftbg), TABLE(ftb8g)};
-    static const vl_ray_loop btf[3][4] = TABLE(btf);
-    if ((unsigned)k.sampler > 2 || (unsigned)k.compositor > 3)
-        return NULL;
-    if (k.back_to_front)
-        return btf[k.sampler][k.compositor];
-    return ftb[ftb_variant(k)][k.sampler][k.compositor];
-}
-
-vl_ray_group_loop vl_raycast_group_loop(vl_loop_kind k)
-{
-    static const vl_ray_group_loop rays[4][3][4] = {TABLE(group), TABLE(group8), TABLE(groupg),
-                                                    TABLE(group8g)};
-    if (k.back_to_front || k.compositor == VL_COMPOSITE_PREINT || (unsigned)k.sampler > 2 ||
-        (unsigned)k.compositor > 3)
-        return NULL;
-    return rays[ftb_variant(k)][k.sampler][k.compositor];
-}
-
-vl_shell_loop vl_shells_loop(vl_loop_kind k)
-{
-    static const vl_shell_loop shells[4][3][4] = {TABLE(shells), TABLE(shells8), TABLE(shellsg),
-                                                  TABLE(shells8g)};
-    if (k.back_to_front || (unsigned)k.sampler > 2 || (unsigned)k.compositor > 3)
-        return NULL;
-    return shells[ftb_variant(k)][k.sampler][k.compositor];
-}
-

@@ -3,21 +3,19 @@
 #include <stdatomic.h>
 #include <string.h>
 #include "render.h"
+#include "backend.h"
 #include "camera.h"
+#include "cover.h"
 #include "raycast.h"
 #include "render_internal.h"
+#include "setup.h"
 #include "tf.h"
 #include "vl_alloc.h"
 #include "vl_error.h"
 #include "vl_fixed.h"
+#include "vl_math.h"
 
-#if defined(__x86_64__) && !defined(VL_NO_AVX2)
-#include <immintrin.h>
-#define VL_SETUP_AVX2 1
-#define SETUP_AVX2 __attribute__((target("avx2"), always_inline)) static inline
-#endif
-
-#define COVER 4
+#define COVER VL_COVER_BLOCK
 
 /* Blocks per row of the cover for an image width: whole groups of four, which the AVX2
  * cover reads and writes at once. */
@@ -25,10 +23,6 @@ static uint32_t cover_stride(uint32_t width)
 {
     return ((width + COVER - 1) / COVER + 3) & ~3u;
 }
-
-typedef struct {
-    float t0, t1;
-} vl_cover_block;
 
 struct vl_renderer {
     const vl_volume *vol;
@@ -73,24 +67,13 @@ struct vl_renderer {
     vl_ray_fx *rays;            /* shells: every pixel's ray, laid out like accum */
     vl_shell_pixel *shell_state;
 
-    vl_camera cam;
     vl_scene_render rs;
     uint32_t tile, tiles_x, tiles_y;
-    double step_phys;
-    /* per-frame constants of the ray setup: reciprocals, and an orthographic camera's
-     * direction, whose step and clipping terms every ray shares */
-    double inv_spacing[3], inv_step, inv_vox_len;
-    double inv_dir[3];
-    int64_t dir_step_q32[3];
-    uint32_t dir_run_r[3];
+    vl_setup_frame setup;       /* the camera and what every ray's set-up shares */
+    const vl_backend *backend;  /* chosen per frame from render.simd and the CPU */
     vl_loop_ctx ctx;
     vl_ray_loop loop;
     vl_ray_group_loop group_loop; /* front to back: VL_GROUP rays at a time */
-    int setup_avx2;             /* rays set up with AVX2 (the same bits) */
-    int setup4;                 /* and four at once (orthographic, no zero direction component) */
-    int setup8;                 /* and eight at once (the same, on CPUs with AVX-512) */
-    double index_hi[4], index_inv[4]; /* per axis (a fourth lane idle): the padded box's
-                                       * upper index dims + 0.5, and 1 / spacing */
     vl_shell_loop shells;       /* non-NULL when the scene asks for shells */
 };
 
@@ -164,35 +147,6 @@ void vl_renderer_destroy(vl_renderer *r)
     vl_free(r->accum);
     vl_free(r);
 }
-
-/* floor() and ceil() without a library call (exact: below 2^52 the conversion is exact,
- * and beyond it every double is an integer already). */
-static double floor_fast(double x)
-{
-    if (!(x > -4503599627370496.0 && x < 4503599627370496.0))
-        return x;
-    double t = (double)(int64_t)x;
-    return t > x ? t - 1 : t;
-}
-
-/* The larger and smaller of two numbers, neither NaN (one instruction each). */
-static inline double fmax_fast(double a, double b)
-{
-    return a > b ? a : b;
-}
-
-static inline double fmin_fast(double a, double b)
-{
-    return a < b ? a : b;
-}
-
-static double ceil_fast(double x)
-{
-    return -floor_fast(-x);
-}
-
-static void direction_terms(const vl_renderer *r, const double d[3], int64_t step_q32[3],
-                            uint32_t run_r[3], double inv_d[3]);
 
 static int same_transfer(const vl_scene_transfer *a, const vl_scene_transfer *b)
 {
@@ -310,106 +264,18 @@ static void mark_empty_bricks(vl_renderer *r, vl_compositor m, int enabled)
     r->brick_skip_valid = 1;
 }
 
-/* What the blocks of the cover need of one brick: g_a (see compute_cover) at block (i0,
- * j0) and its change from block to block along a row (di) and a column (dj), the half
- * depths h_a (with the spread), the brick's reach and depth, and the blocks i0 .. i1,
- * j0 .. j1 its footprint touches. */
-typedef struct {
-    double g00[3];
-    const double *di, *dj, *h_f;
-    double reach, depth, slack;
-    uint32_t i0, i1, j0, j1;
-} cover_brick;
-
-/* Those blocks take in the brick's depths where their rays can meet it. */
-static void cover_brick_plain(vl_cover_block *cover, uint32_t stride, const cover_brick *b)
-{
-    for (uint32_t j = b->j0; j <= b->j1; j++) {
-        vl_cover_block *c = cover + (size_t)j * stride;
-        double kj = (double)(j - b->j0), g0[3];
-        for (int a = 0; a < 3; a++)
-            g0[a] = b->g00[a] + kj * b->dj[a];
-        for (uint32_t i = b->i0; i <= b->i1; i++) {
-            double ki = (double)(i - b->i0), lo = -b->reach, hi = b->reach;
-            for (int a = 0; a < 3; a++) {
-                double g = g0[a] + ki * b->di[a];
-                lo = fmax_fast(lo, g - b->h_f[a]);
-                hi = fmin_fast(hi, g + b->h_f[a]);
-            }
-            /* none where no ray of the block meets the brick; float rounding is far
-             * inside the voxel of slack */
-            int meets = lo <= hi;
-            float t0 = meets ? (float)(b->depth + lo - b->slack) : HUGE_VALF;
-            float t1 = meets ? (float)(b->depth + hi + b->slack) : -HUGE_VALF;
-            c[i].t0 = t0 < c[i].t0 ? t0 : c[i].t0;
-            c[i].t1 = t1 > c[i].t1 ? t1 : c[i].t1;
-        }
-    }
-}
-
-#if VL_SETUP_AVX2
-/* The same four blocks at a time, the same operations lane by lane (so the same cover),
- * on aligned groups of four (lanes outside i0 .. i1 change nothing). A sparse view's
- * cover takes in some 170 K brick-block pairs a frame. */
-__attribute__((target("avx2"))) static void cover_brick_avx2(vl_cover_block *cover,
-                                                           uint32_t stride, const cover_brick *b)
-{
-    const __m256d reach = _mm256_set1_pd(b->reach), depth = _mm256_set1_pd(b->depth);
-    const __m256d slack = _mm256_set1_pd(b->slack), inf = _mm256_set1_pd(HUGE_VAL);
-    const __m256d lane = _mm256_setr_pd(0, 1, 2, 3), last = _mm256_set1_pd((double)(b->i1 - b->i0));
-    __m256d di[3], h[3];
-    for (int a = 0; a < 3; a++) {
-        di[a] = _mm256_set1_pd(b->di[a]);
-        h[a] = _mm256_set1_pd(b->h_f[a]);
-    }
-    for (uint32_t j = b->j0; j <= b->j1; j++) {
-        vl_cover_block *c = cover + (size_t)j * stride;
-        double kj = (double)(j - b->j0);
-        __m256d g0[3];
-        for (int a = 0; a < 3; a++)
-            g0[a] = _mm256_set1_pd(b->g00[a] + kj * b->dj[a]);
-        for (uint32_t i = b->i0 & ~3u; i <= b->i1; i += 4) {
-            __m256d ki = _mm256_add_pd(_mm256_set1_pd((double)i - (double)b->i0), lane);
-            __m256d lo = _mm256_sub_pd(_mm256_setzero_pd(), reach), hi = reach;
-            for (int a = 0; a < 3; a++) {
-                __m256d g = _mm256_add_pd(g0[a], _mm256_mul_pd(ki, di[a]));
-                lo = _mm256_max_pd(lo, _mm256_sub_pd(g, h[a]));
-                hi = _mm256_min_pd(hi, _mm256_add_pd(g, h[a]));
-            }
-            __m256d in_row = _mm256_and_pd(_mm256_cmp_pd(ki, _mm256_setzero_pd(), _CMP_GE_OQ),
-                                           _mm256_cmp_pd(ki, last, _CMP_LE_OQ));
-            __m256d meets = _mm256_and_pd(in_row, _mm256_cmp_pd(lo, hi, _CMP_LE_OQ));
-            __m128 t0 = _mm256_cvtpd_ps(_mm256_blendv_pd(inf, _mm256_sub_pd(_mm256_add_pd(depth, lo), slack), meets));
-            __m128 t1 = _mm256_cvtpd_ps(_mm256_blendv_pd(_mm256_sub_pd(_mm256_setzero_pd(), inf),
-                                                         _mm256_add_pd(_mm256_add_pd(depth, hi), slack), meets));
-            /* blocks i .. i + 3 as t0 t1 pairs (rows have whole groups of four) */
-            __m256 v = _mm256_set_m128(_mm_unpackhi_ps(t0, t1), _mm_unpacklo_ps(t0, t1));
-            float *at = &c[i].t0;
-            __m256 old = _mm256_loadu_ps(at);
-            _mm256_storeu_ps(at, _mm256_blend_ps(_mm256_min_ps(v, old), _mm256_max_ps(v, old), 0xaa));
-        }
-    }
-}
-#endif
-
 /* Item it's brick taken in by the blocks i0 .. i1, j0 .. j1 (within its footprint). */
 static void cover_apply(vl_renderer *r, const struct cover_item_s *it, uint32_t i0, uint32_t i1,
                         uint32_t j0, uint32_t j1)
 {
     const struct cover_frame_s *f = &r->cover_frame;
     /* the screen offsets of block (i0, j0)'s centre from the brick's */
-    double du = ((i0 * COVER + 0.5 * (COVER - 1)) + 0.5 - 0.5 * r->rs.width) * r->cam.pixel - it->sx;
-    double dv = (0.5 * r->rs.height - (j0 * COVER + 0.5 * (COVER - 1)) - 0.5) * r->cam.pixel - it->sy;
-    cover_brick cb = {{0}, f->di, f->dj, f->h_f, f->reach, it->depth, f->slack, i0, i1, j0, j1};
+    double du = ((i0 * COVER + 0.5 * (COVER - 1)) + 0.5 - 0.5 * r->rs.width) * r->setup.cam.pixel - it->sx;
+    double dv = (0.5 * r->rs.height - (j0 * COVER + 0.5 * (COVER - 1)) - 0.5) * r->setup.cam.pixel - it->sy;
+    vl_cover_brick cb = {{0}, f->di, f->dj, f->h_f, f->reach, it->depth, f->slack, i0, i1, j0, j1};
     for (int a = 0; a < 3; a++)
         cb.g00[a] = -(du * f->k_r[a] + dv * f->k_u[a]);
-#if VL_SETUP_AVX2
-    if (r->setup_avx2) {
-        cover_brick_avx2(r->cover, r->cover_w, &cb);
-        return;
-    }
-#endif
-    cover_brick_plain(r->cover, r->cover_w, &cb);
+    r->backend->cover_brick(r->cover, r->cover_w, &cb);
 }
 
 /* Block rows j0 .. j1 emptied, then taking in the items list[0 .. n - 1] (all of them,
@@ -485,7 +351,7 @@ static void compute_cover(vl_renderer *r)
     r->cover_w = cover_stride(r->rs.width);
     r->cover_on = 0;
     r->cover_by_band = 0;
-    if (r->cam.projection != VL_ORTHOGRAPHIC)
+    if (r->setup.cam.projection != VL_ORTHOGRAPHIC)
         return;
     for (size_t i = 0; i < n; i++)
         visible += r->brick_skip[i] == 0;
@@ -496,24 +362,24 @@ static void compute_cover(vl_renderer *r)
     double half = 0.5 * (double)(1u << VL_BRICK_SHIFT), ex = 0, ey = 0;
     f->reach = 0;
     for (int a = 0; a < 3; a++) {
-        ex += half * sp[a] * fabs(r->cam.right[a]);
-        ey += half * sp[a] * fabs(r->cam.up[a]);
-        f->reach += half * sp[a] * fabs(r->cam.forward[a]);
+        ex += half * sp[a] * fabs(r->setup.cam.right[a]);
+        ey += half * sp[a] * fabs(r->setup.cam.up[a]);
+        f->reach += half * sp[a] * fabs(r->setup.cam.forward[a]);
     }
-    ex = ex / r->cam.pixel + 1.0;
-    ey = ey / r->cam.pixel + 1.0;
+    ex = ex / r->setup.cam.pixel + 1.0;
+    ey = ey / r->setup.cam.pixel + 1.0;
     /* g_a per unit of du and dv, and h_a / |f_a| with the spread over a block */
-    double span = 0.5 * (COVER - 1) * r->cam.pixel;
+    double span = 0.5 * (COVER - 1) * r->setup.cam.pixel;
     for (int a = 0; a < 3; a++) {
-        double fa = r->cam.forward[a];
+        double fa = r->setup.cam.forward[a];
         int across = fabs(fa) < 1e-6;
-        f->k_r[a] = across ? 0 : r->cam.right[a] / fa;
-        f->k_u[a] = across ? 0 : r->cam.up[a] / fa;
+        f->k_r[a] = across ? 0 : r->setup.cam.right[a] / fa;
+        f->k_u[a] = across ? 0 : r->setup.cam.up[a] / fa;
         f->h_f[a] = across ? HUGE_VAL
                            : half * sp[a] / fabs(fa) + (fabs(f->k_r[a]) + fabs(f->k_u[a])) * span;
     }
-    f->slack = r->cam.vox_len;
-    f->block = COVER * r->cam.pixel;
+    f->slack = r->setup.cam.vox_len;
+    f->block = COVER * r->setup.cam.pixel;
     for (int a = 0; a < 3; a++) {
         f->di[a] = -f->block * f->k_r[a];
         f->dj[a] = f->block * f->k_u[a]; /* rows run down, up runs up */
@@ -522,15 +388,15 @@ static void compute_cover(vl_renderer *r)
      * its place on the screen and in depth is brick 0's plus i times a step per axis. */
     double base[3] = {0, 0, 0}, step[3][3];
     for (int a = 0; a < 3; a++) {
-        double rel = (half - 0.5) * sp[a] - r->cam.eye[a], d = (double)(1u << VL_BRICK_SHIFT) * sp[a];
-        base[0] += rel * r->cam.right[a];
-        base[1] += rel * r->cam.up[a];
-        base[2] += rel * r->cam.forward[a];
-        step[a][0] = d * r->cam.right[a];
-        step[a][1] = d * r->cam.up[a];
-        step[a][2] = d * r->cam.forward[a];
+        double rel = (half - 0.5) * sp[a] - r->setup.cam.eye[a], d = (double)(1u << VL_BRICK_SHIFT) * sp[a];
+        base[0] += rel * r->setup.cam.right[a];
+        base[1] += rel * r->setup.cam.up[a];
+        base[2] += rel * r->setup.cam.forward[a];
+        step[a][0] = d * r->setup.cam.right[a];
+        step[a][1] = d * r->setup.cam.up[a];
+        step[a][2] = d * r->setup.cam.forward[a];
     }
-    double inv_pixel = 1.0 / r->cam.pixel;
+    double inv_pixel = 1.0 / r->setup.cam.pixel;
     size_t items = 0;
     for (uint32_t z = 0; z < b.n[2]; z++)
         for (uint32_t y = 0; y < b.n[1]; y++)
@@ -542,8 +408,8 @@ static void compute_cover(vl_renderer *r)
                 double depth = base[2] + x * step[0][2] + y * step[1][2] + z * step[2][2];
                 double px = sx * inv_pixel - 0.5 + 0.5 * r->rs.width;
                 double py = 0.5 * r->rs.height - 0.5 - sy * inv_pixel;
-                double x0 = floor_fast((px - ex) / COVER), x1 = floor_fast((px + ex) / COVER);
-                double y0 = floor_fast((py - ey) / COVER), y1 = floor_fast((py + ey) / COVER);
+                double x0 = vl_floor_fast((px - ex) / COVER), x1 = vl_floor_fast((px + ex) / COVER);
+                double y0 = vl_floor_fast((py - ey) / COVER), y1 = vl_floor_fast((py + ey) / COVER);
                 if (x1 < 0 || y1 < 0 || x0 >= cw || y0 >= ch)
                     continue;
                 struct cover_item_s *it = &r->cover_items[items++];
@@ -584,10 +450,27 @@ static void compute_cover(vl_renderer *r)
 /* Whether pixel (x, y)'s ray may see anything at all. */
 static int covered(const vl_renderer *r, uint32_t x, uint32_t y)
 {
-    if (!r->cover_on)
-        return 1;
-    const vl_cover_block *c = &r->cover[(size_t)(y / COVER) * r->cover_w + x / COVER];
-    return c->t0 <= c->t1;
+    return vl_cover_covers(&r->setup.cover, x, y);
+}
+
+/* The kind of loop for render settings rs: the sampler and compositor from the preset,
+ * chunks where the backend has a sampler for them and grey where the table is, except
+ * where the kind cannot use them (pre-integrated segments, back to front). */
+static vl_loop_kind loop_kind(const vl_scene_render *rs, const vl_backend *b, int grey_table)
+{
+    vl_loop_kind k;
+    k.order = rs->order;
+    k.sampler = rs->interpolation == VL_NEAREST ? VL_SAMPLE_NEAREST
+                : rs->precision == VL_PRECISION_FAST ? VL_SAMPLE_TRILINEAR_Q8
+                                                      : VL_SAMPLE_TRILINEAR;
+    k.compositor = rs->preintegrated ? VL_COMPOSITE_PREINT
+                   : rs->precision == VL_PRECISION_FAST ? VL_COMPOSITE_Q15_FAST
+                   : rs->precision == VL_PRECISION_BALANCED ? VL_COMPOSITE_Q15
+                                                            : VL_COMPOSITE_Q30;
+    int plain = k.compositor == VL_COMPOSITE_PREINT || k.order == VL_BACK_TO_FRONT;
+    k.chunked = !plain && b->chunk[k.sampler][0] != NULL;
+    k.grey = !plain && grey_table;
+    return k;
 }
 
 int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
@@ -599,26 +482,21 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
         !(rs->termination >= 0 && rs->termination < 1))
         return VL_ERR_ARG;
     const uint32_t *dims = vl_volume_dims(r->vol);
-    int rc = vl_camera_setup(&r->cam, &s->camera, dims, vl_volume_spacing(r->vol), rs->width,
-                             rs->height);
+    const double *sp = vl_volume_spacing(r->vol);
+    vl_camera cam;
+    int rc = vl_camera_setup(&cam, &s->camera, dims, sp, rs->width, rs->height);
     if (rc)
         return rc;
     r->rs = *rs;
     r->tile = rs->tile;
     r->tiles_x = (rs->width + rs->tile - 1) / rs->tile;
     r->tiles_y = (rs->height + rs->tile - 1) / rs->tile;
-    r->step_phys = rs->step_vox * r->cam.vox_len;
-    const double *sp = vl_volume_spacing(r->vol);
-    for (int a = 0; a < 3; a++)
-        r->inv_spacing[a] = 1.0 / sp[a];
-    r->inv_step = 1.0 / r->step_phys;
-    r->inv_vox_len = 1.0 / r->cam.vox_len;
+    r->ctx.vox = vl_volume_voxels(r->vol);
+    vl_setup_frame_init(&r->setup, &cam, r->ctx.vox.dims, sp, rs->step_vox, rs->jitter);
     r->ctx.steps.valid = 0;
-    if (r->cam.projection == VL_ORTHOGRAPHIC) {
-        direction_terms(r, r->cam.forward, r->dir_step_q32, r->dir_run_r, r->inv_dir);
-        vl_voxels vox = vl_volume_voxels(r->vol);
-        vl_chunk_steps_set(&r->ctx.steps, r->dir_step_q32, vox.stride_y, vox.stride_z);
-    }
+    if (cam.projection == VL_ORTHOGRAPHIC)
+        vl_chunk_steps_set(&r->ctx.steps, r->setup.dir_step_q32, r->ctx.vox.stride_y,
+                           r->ctx.vox.stride_z);
 
     /* the transfer function speaks data units: slope * stored + intercept */
     vl_value_map map = vl_volume_map(r->vol);
@@ -640,33 +518,16 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
         r->preint_valid = 1;
     }
 
-    vl_loop_kind kind;
-    kind.back_to_front = rs->order == VL_BACK_TO_FRONT;
-    kind.simd = rs->simd;
-    kind.grey = r->tf->grey;
-    kind.sampler = rs->interpolation == VL_NEAREST ? VL_SAMPLE_NEAREST
-                   : rs->precision == VL_PRECISION_FAST ? VL_SAMPLE_TRILINEAR_Q8
-                                                         : VL_SAMPLE_TRILINEAR;
-    kind.compositor = rs->preintegrated ? VL_COMPOSITE_PREINT
-                      : rs->precision == VL_PRECISION_FAST ? VL_COMPOSITE_Q15_FAST
-                      : rs->precision == VL_PRECISION_BALANCED ? VL_COMPOSITE_Q15
-                                                               : VL_COMPOSITE_Q30;
-    r->loop = vl_raycast_loop(kind);
-    r->group_loop = vl_raycast_group_loop(kind);
-    r->shells = rs->algorithm == VL_SHELLS ? vl_shells_loop(kind) : NULL;
-    if (!r->loop || (rs->algorithm == VL_SHELLS && !r->shells))
+    r->backend = vl_backend_choose(rs->simd);
+    vl_loop_kind kind = loop_kind(rs, r->backend, r->tf->grey);
+    const vl_loops *loops = vl_loops_find(kind);
+    if (!loops || (rs->algorithm == VL_SHELLS && !loops->shells))
         return VL_ERR_UNSUPPORTED; /* shells composite front to back only */
-
-    r->ctx.vox = vl_volume_voxels(r->vol);
-    r->ctx.wide = rs->simd == 1 && vl_simd_wide_available();
-    r->setup_avx2 = rs->simd && vl_simd_available();
-    r->setup4 = r->setup_avx2 && r->cam.projection == VL_ORTHOGRAPHIC && r->cam.forward[0] != 0 &&
-                r->cam.forward[1] != 0 && r->cam.forward[2] != 0;
-    r->setup8 = r->setup4 && rs->simd == 1 && vl_simd_wide_available();
-    for (int a = 0; a < 4; a++) {
-        r->index_hi[a] = a < 3 ? r->ctx.vox.dims[a] + 0.5 : 0.5;
-        r->index_inv[a] = a < 3 ? r->inv_spacing[a] : 0;
-    }
+    r->loop = loops->ray;
+    r->group_loop = loops->group;
+    r->shells = rs->algorithm == VL_SHELLS ? loops->shells : NULL;
+    r->ctx.chunk[0] = r->backend->chunk[kind.sampler][0];
+    r->ctx.chunk[1] = r->backend->chunk[kind.sampler][1];
     r->ctx.tf = r->tf;
     r->ctx.preint = r->preint;
     r->ctx.t_stop_q30 = (uint32_t)(rs->termination * VL_ONE_Q30);
@@ -674,6 +535,9 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
         r->ctx.background_q30[c] = unit_to_q30(rs->background[c]);
     mark_empty_bricks(r, kind.compositor, rs->skip_empty);
     compute_cover(r);
+    r->setup.cover.blocks = r->cover;
+    r->setup.cover.stride = r->cover_w;
+    r->setup.cover.on = r->cover_on;
     return VL_OK;
 }
 
@@ -698,465 +562,6 @@ static vl_accum *tile_accum(const vl_renderer *r, const vl_area *a)
     return r->accum + (size_t)a->y * r->rs.width + (size_t)a->x * a->height;
 }
 
-static int64_t to_q32(double x)
-{
-    return (int64_t)floor_fast(x * 4294967296.0 + 0.5);
-}
-
-/* Padded voxel-index coordinate of a physical point: voxel i's centre is at i + 1. (Inlined:
- * three per ray, a fifth of a sparse view's time went into ray setup.) */
-static inline __attribute__((always_inline)) void
-to_index_q32(const vl_renderer *r, const double o[3], const double d[3], double t, int64_t out[3])
-{
-    const uint32_t *dims = r->ctx.vox.dims;
-    for (int a = 0; a < 3; a++) {
-        double u = (o[a] + t * d[a]) * r->inv_spacing[a] + 0.5;
-        /* the box spans [0.5, dims + 0.5]: rounding must not leave the padding */
-        double hi = dims[a] + 0.5;
-        u = u < 0.5 ? 0.5 : u > hi ? hi : u;
-        out[a] = to_q32(u);
-    }
-}
-
-#if VL_SETUP_AVX2
-/* to_index_q32 on the three axes at once (a fourth lane idle): the same IEEE operations
- * lane by lane, a product and sums, the clamp and the floor, so the same bits. After
- * the clamp, u 2^32 + 0.5 lies in [2^31, 2^47), where adding 2^52 to its floor leaves
- * the integer in the double's low bits. */
-SETUP_AVX2 void to_index_q32_avx2(const vl_renderer *r, const double op[3], const double dp[3],
-                                  double t, int64_t out[3])
-{
-    __m256d o = _mm256_setr_pd(op[0], op[1], op[2], 0), d = _mm256_setr_pd(dp[0], dp[1], dp[2], 0);
-    const __m256d half = _mm256_set1_pd(0.5), magic = _mm256_set1_pd(4503599627370496.0);
-    __m256d at = _mm256_add_pd(o, _mm256_mul_pd(_mm256_set1_pd(t), d));
-    __m256d u = _mm256_add_pd(_mm256_mul_pd(at, _mm256_loadu_pd(r->index_inv)), half);
-    u = _mm256_min_pd(_mm256_max_pd(u, half), _mm256_loadu_pd(r->index_hi));
-    __m256d f = _mm256_floor_pd(_mm256_add_pd(_mm256_mul_pd(u, _mm256_set1_pd(4294967296.0)), half));
-    __m256i q = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(f, magic)),
-                                 _mm256_castpd_si256(magic));
-    int64_t lanes[4];
-    _mm256_storeu_si256((__m256i *)(void *)lanes, q);
-    memcpy(out, lanes, 3 * sizeof *out);
-}
-#endif
-
-static uint32_t len_to_q16(double len_phys, double inv_vox_len)
-{
-    double q = len_phys * inv_vox_len * 65536.0 + 0.5;
-    return q < 1 ? 0 : q > 4294967295.0 ? 0xffffffffu : (uint32_t)q;
-}
-
-/* Interleaved sampling: a fixed 4x4 pattern of offsets (in steps) against wood grain. */
-static double jitter_offset(uint32_t px, uint32_t py)
-{
-    static const uint8_t order[4][4] = {{0, 8, 2, 10}, {12, 4, 14, 6}, {3, 11, 1, 9}, {15, 7, 13, 5}};
-    return (order[py & 3][px & 3] + 0.5) / 16.0;
-}
-
-/* What a ray needs of its direction: the step in Q32 with its run reciprocals (see
- * vl_ray_fx), and 1 / d for clipping. */
-static void direction_terms(const vl_renderer *r, const double d[3], int64_t step_q32[3],
-                            uint32_t run_r[3], double inv_d[3])
-{
-    for (int a = 0; a < 3; a++) {
-        step_q32[a] = to_q32(r->step_phys * d[a] * r->inv_spacing[a]);
-        /* rounded down, and one less for the division's own rounding */
-        double ad = fabs((double)step_q32[a]), q = ad ? 281474976710656.0 / ad : 0;
-        run_r[a] = !ad || q >= 4294967296.0 ? 0xffffffffu : (uint32_t)q - (q >= 1);
-        inv_d[a] = d[a] != 0 ? 1.0 / d[a] : 0;
-    }
-}
-
-/* A miss: no samples, no partial segments, so the pixel is the background. (What the
- * shells loop reads of a ray; the rest is never read when n is 0.) */
-static void no_ray(vl_ray_fx *ray)
-{
-    ray->n = 0;
-    ray->k0 = 0;
-    ray->end_len_q16[0] = ray->end_len_q16[1] = 0;
-    for (int a = 0; a < 3; a++) {
-        ray->pos_q32[a] = ray->step_q32[a] = 0;
-        ray->run_r[a] = 0;
-    }
-}
-
-typedef void index_fn(const vl_renderer *r, const double o[3], const double d[3], double t,
-                      int64_t out[3]);
-
-/* The range of shells [kf, kl] that pixel (px, py)'s cover block can see (with a cover):
- * sample k sits at depth (k + j) h, so kf is the first at or beyond the block's t0, kl
- * the last at or before its t1. */
-static inline __attribute__((always_inline)) void
-cover_shells(const vl_renderer *r, uint32_t px, uint32_t py, double j, double *kf, double *kl)
-{
-    const vl_cover_block *c = &r->cover[(size_t)(py / COVER) * r->cover_w + px / COVER];
-    *kf = ceil_fast((double)c->t0 * r->inv_step - j);
-    *kl = floor_fast((double)c->t1 * r->inv_step - j);
-}
-
-/*
- * A ray's interior samples ka .. kb (kb >= ka), the first at pos (on axis a, pos[a *
- * stride]), less those outside the cover's shells [kf, kl]: they lie in no visible
- * brick, so they are invisible and leaving them out gives the same bits. The samples
- * left are the same ones, from pos moved on in fixed point as the loops would move it.
- * (The partial segments stay: they are sampled only where visible anyway.)
- */
-static inline __attribute__((always_inline)) void
-set_interior(const vl_renderer *r, vl_ray_fx *ray, double ka, double kb, double kf, double kl,
-             const int64_t *pos, size_t stride)
-{
-    double lo = kf > ka ? kf : ka, hi = kl < kb ? kl : kb;
-    int64_t k = 0;
-    if (hi >= lo) {
-        ray->n = (uint32_t)(hi - lo + 1);
-        k = (int64_t)(lo - ka);
-    } else {
-        ray->n = 0;
-    }
-    ray->k0 = (int64_t)ka + k;
-    for (int a = 0; a < 3; a++) {
-        ray->pos_q32[a] = pos[a * stride] + k * r->dir_step_q32[a];
-        ray->step_q32[a] = r->dir_step_q32[a];
-        ray->run_r[a] = r->dir_run_r[a];
-    }
-}
-
-/* Splits pixel (px, py)'s ray into partial and interior segments. 0 if it misses. The
- * voxel indices come from to_index (either kind: the same bits). */
-static inline __attribute__((always_inline)) int
-setup_ray_with(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *ray, index_fn *to_index,
-               int cut)
-{
-    double o[3], d[3], t_in, t_out, inv_d[3];
-    int64_t step_q32[3];
-    uint32_t run_r[3];
-    vl_camera_ray(&r->cam, px, py, o, d);
-    if (r->cam.projection == VL_ORTHOGRAPHIC) {
-        memcpy(step_q32, r->dir_step_q32, sizeof step_q32);
-        memcpy(run_r, r->dir_run_r, sizeof run_r);
-        memcpy(inv_d, r->inv_dir, sizeof inv_d);
-    } else {
-        direction_terms(r, d, step_q32, run_r, inv_d);
-    }
-    if (!vl_box_clip_inv(r->cam.box, o, d, inv_d, r->cam.t_min, &t_in, &t_out))
-        return 0;
-    double h = r->step_phys, j = r->rs.jitter ? jitter_offset(px, py) : 0.0;
-    /* interior samples k sit at (k + j) h and own [(k + j - 1/2) h, (k + j + 1/2) h],
-     * entirely inside [t_in, t_out] */
-    double ka = ceil_fast(t_in * r->inv_step - j + 0.5);
-    double kb = floor_fast(t_out * r->inv_step - j - 0.5);
-    double front_end, back_start;
-    if (kb >= ka) {
-        front_end = (ka + j - 0.5) * h;
-        back_start = (kb + j + 0.5) * h;
-        int64_t pos[3];
-        to_index(r, o, d, (ka + j) * h, pos);
-        if (cut && r->cover_on) {
-            double kf, kl;
-            cover_shells(r, px, py, j, &kf, &kl);
-            set_interior(r, ray, ka, kb, kf, kl, pos, 1);
-        } else {
-            ray->n = (uint32_t)(kb - ka + 1);
-            ray->k0 = (int64_t)ka;
-            memcpy(ray->pos_q32, pos, sizeof pos);
-            memcpy(ray->step_q32, step_q32, sizeof step_q32);
-            memcpy(ray->run_r, run_r, sizeof run_r);
-        }
-    } else {
-        /* no interior sample: one cell boundary inside, or the whole ray within a cell */
-        front_end = back_start = kb == ka - 1 ? (ka + j - 0.5) * h : t_out;
-        no_ray(ray);
-    }
-    if (front_end > t_out)
-        front_end = t_out;
-    if (back_start < t_in)
-        back_start = t_in;
-    ray->end_len_q16[0] = len_to_q16(front_end - t_in, r->inv_vox_len);
-    ray->end_len_q16[1] = len_to_q16(t_out - back_start, r->inv_vox_len);
-    to_index(r, o, d, 0.5 * (t_in + front_end), ray->end_pos_q32[0]);
-    to_index(r, o, d, 0.5 * (back_start + t_out), ray->end_pos_q32[1]);
-    return 1;
-}
-
-#if VL_SETUP_AVX2
-__attribute__((target("avx2"))) static int setup_ray_avx2(const vl_renderer *r, uint32_t px,
-                                                        uint32_t py, vl_ray_fx *ray)
-{
-    return setup_ray_with(r, px, py, ray, to_index_q32_avx2, 1);
-}
-
-/* floor_fast and ceil_fast lane by lane: IEEE floor, except that floor_fast gives +0 for
- * -0 (its conversion through an integer does), which adding +0 makes so here too. */
-SETUP_AVX2 __m256d floor_fast4(__m256d x)
-{
-    return _mm256_add_pd(_mm256_round_pd(x, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC),
-                         _mm256_setzero_pd());
-}
-
-SETUP_AVX2 __m256d ceil_fast4(__m256d x)
-{
-    const __m256d sign = _mm256_set1_pd(-0.0);
-    return _mm256_xor_pd(floor_fast4(_mm256_xor_pd(x, sign)), sign);
-}
-
-/* c ? b : a, lane by lane */
-SETUP_AVX2 __m256d pick(__m256d c, __m256d a, __m256d b)
-{
-    return _mm256_blendv_pd(a, b, c);
-}
-
-/* to_index_q32 for four rays (lanes), on the three axes, at o + t d; o per lane, d shared. */
-SETUP_AVX2 void to_index4(const vl_renderer *r, const __m256d o[3], const double d[3], __m256d t,
-                          int64_t out[3][4])
-{
-    const __m256d half = _mm256_set1_pd(0.5), magic = _mm256_set1_pd(4503599627370496.0);
-    for (int a = 0; a < 3; a++) {
-        __m256d at = _mm256_add_pd(o[a], _mm256_mul_pd(t, _mm256_set1_pd(d[a])));
-        __m256d u = _mm256_add_pd(_mm256_mul_pd(at, _mm256_set1_pd(r->inv_spacing[a])), half);
-        __m256d hi = _mm256_set1_pd(r->index_hi[a]);
-        u = pick(_mm256_cmp_pd(u, half, _CMP_LT_OQ), pick(_mm256_cmp_pd(u, hi, _CMP_GT_OQ), u, hi),
-                 half);
-        __m256d f = floor_fast4(_mm256_add_pd(_mm256_mul_pd(u, _mm256_set1_pd(4294967296.0)), half));
-        __m256i q = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(f, magic)),
-                                     _mm256_castpd_si256(magic));
-        _mm256_storeu_si256((__m256i *)(void *)out[a], q);
-    }
-}
-
-/* What the lanes of a many-at-once set-up leave for their rays: per lane (l), the
- * shells ka .. kb, the cover's kf .. kl, the partial segments' lengths, and on axis a
- * the positions at [a * lanes + l]. */
-typedef struct {
-    double ka[8], kb[8], kf[8], kl[8], lin[8], lout[8];
-    const int64_t *pos, *front, *back;
-} lane_terms;
-
-/* The cover blocks' depths t0, t1 for pixels px .. px + lanes - 1 of row py. */
-static inline void cover_lanes(const vl_renderer *r, uint32_t px, uint32_t py, int lanes, float *t0,
-                               float *t1)
-{
-    for (int l = 0; l < lanes; l++) {
-        const vl_cover_block *c = &r->cover[(size_t)(py / COVER) * r->cover_w + (px + (uint32_t)l) / COVER];
-        t0[l] = c->t0;
-        t1[l] = c->t1;
-    }
-}
-
-/* The rays of the lanes that hit, as setup_ray_with stores them. */
-static inline __attribute__((always_inline)) void
-store_lanes(const vl_renderer *r, vl_ray_fx *const *ray, unsigned hits, int lanes,
-            const lane_terms *lt)
-{
-    for (int l = 0; l < lanes; l++) {
-        if (!(hits >> l & 1))
-            continue;
-        vl_ray_fx *ray_l = ray[l];
-        if (lt->kb[l] >= lt->ka[l]) {
-            if (r->cover_on) {
-                set_interior(r, ray_l, lt->ka[l], lt->kb[l], lt->kf[l], lt->kl[l], lt->pos + l,
-                             (size_t)lanes);
-            } else {
-                ray_l->n = (uint32_t)(lt->kb[l] - lt->ka[l] + 1);
-                ray_l->k0 = (int64_t)lt->ka[l];
-                for (int a = 0; a < 3; a++) {
-                    ray_l->pos_q32[a] = lt->pos[a * lanes + l];
-                    ray_l->step_q32[a] = r->dir_step_q32[a];
-                    ray_l->run_r[a] = r->dir_run_r[a];
-                }
-            }
-        } else {
-            no_ray(ray_l);
-        }
-        ray_l->end_len_q16[0] = len_to_q16(lt->lin[l], r->inv_vox_len);
-        ray_l->end_len_q16[1] = len_to_q16(lt->lout[l], r->inv_vox_len);
-        for (int a = 0; a < 3; a++) {
-            ray_l->end_pos_q32[0][a] = lt->front[a * lanes + l];
-            ray_l->end_pos_q32[1][a] = lt->back[a * lanes + l];
-        }
-    }
-}
-
-/*
- * setup_ray_with for the four pixels px .. px + 3 of row py of an orthographic view whose
- * direction has no zero component (r->setup4): one pixel per lane, the same IEEE
- * operations in the same order, so the same bits (the compare-and-select steps are
- * the scalar code's conditionals, NaN included). Returns a bit per pixel whose ray hits.
- */
-__attribute__((target("avx2"))) static unsigned setup4_avx2(const vl_renderer *r, uint32_t px,
-                                                           uint32_t py, vl_ray_fx *const ray[4])
-{
-    const vl_camera *cam = &r->cam;
-    const double *d = cam->forward;
-    __m256d pxd = _mm256_add_pd(_mm256_set1_pd((double)px), _mm256_setr_pd(0, 1, 2, 3));
-    __m256d sx = _mm256_mul_pd(_mm256_sub_pd(_mm256_add_pd(pxd, _mm256_set1_pd(0.5)),
-                                             _mm256_set1_pd(0.5 * cam->width)),
-                               _mm256_set1_pd(cam->pixel));
-    double sy = (0.5 * cam->height - (double)py - 0.5) * cam->pixel;
-    __m256d o[3], lo = _mm256_set1_pd(cam->t_min), hi = _mm256_set1_pd(HUGE_VAL);
-    for (int i = 0; i < 3; i++) {
-        o[i] = _mm256_add_pd(_mm256_add_pd(_mm256_set1_pd(cam->eye[i]),
-                                           _mm256_mul_pd(sx, _mm256_set1_pd(cam->right[i]))),
-                             _mm256_set1_pd(sy * cam->up[i]));
-        __m256d inv = _mm256_set1_pd(r->inv_dir[i]);
-        __m256d a = _mm256_mul_pd(_mm256_sub_pd(_mm256_setzero_pd(), o[i]), inv);
-        __m256d b = _mm256_mul_pd(_mm256_sub_pd(_mm256_set1_pd(cam->box[i]), o[i]), inv);
-        __m256d swap = _mm256_cmp_pd(a, b, _CMP_GT_OQ), a2 = pick(swap, a, b), b2 = pick(swap, b, a);
-        lo = pick(_mm256_cmp_pd(a2, lo, _CMP_GT_OQ), lo, a2);
-        hi = pick(_mm256_cmp_pd(b2, hi, _CMP_LT_OQ), hi, b2);
-    }
-    unsigned hits = (unsigned)_mm256_movemask_pd(_mm256_cmp_pd(hi, lo, _CMP_GT_OQ));
-    if (!hits)
-        return 0;
-    __m256d t_in = lo, t_out = hi, h = _mm256_set1_pd(r->step_phys), j = _mm256_setzero_pd();
-    const __m256d half = _mm256_set1_pd(0.5), inv_step = _mm256_set1_pd(r->inv_step);
-    if (r->rs.jitter)
-        j = _mm256_setr_pd(jitter_offset(px, py), jitter_offset(px + 1, py),
-                           jitter_offset(px + 2, py), jitter_offset(px + 3, py));
-    __m256d ka = ceil_fast4(_mm256_add_pd(_mm256_sub_pd(_mm256_mul_pd(t_in, inv_step), j), half));
-    __m256d kb = floor_fast4(_mm256_sub_pd(_mm256_sub_pd(_mm256_mul_pd(t_out, inv_step), j), half));
-    __m256d inside = _mm256_cmp_pd(kb, ka, _CMP_GE_OQ);
-    __m256d ka_front = _mm256_mul_pd(_mm256_sub_pd(_mm256_add_pd(ka, j), half), h);
-    __m256d kb_back = _mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(kb, j), half), h);
-    __m256d one_cell = _mm256_cmp_pd(kb, _mm256_sub_pd(ka, _mm256_set1_pd(1.0)), _CMP_EQ_OQ);
-    __m256d none = pick(one_cell, t_out, ka_front);
-    __m256d front_end = pick(inside, none, ka_front), back_start = pick(inside, none, kb_back);
-    front_end = pick(_mm256_cmp_pd(front_end, t_out, _CMP_GT_OQ), front_end, t_out);
-    back_start = pick(_mm256_cmp_pd(back_start, t_in, _CMP_LT_OQ), back_start, t_in);
-    int64_t pos[3][4], front[3][4], back[3][4];
-    to_index4(r, o, d, _mm256_mul_pd(_mm256_add_pd(ka, j), h), pos);
-    to_index4(r, o, d, _mm256_mul_pd(half, _mm256_add_pd(t_in, front_end)), front);
-    to_index4(r, o, d, _mm256_mul_pd(half, _mm256_add_pd(back_start, t_out)), back);
-    lane_terms lt;
-    _mm256_storeu_pd(lt.lin, _mm256_sub_pd(front_end, t_in));
-    _mm256_storeu_pd(lt.lout, _mm256_sub_pd(t_out, back_start));
-    _mm256_storeu_pd(lt.ka, ka);
-    _mm256_storeu_pd(lt.kb, kb);
-    if (r->cover_on) {
-        /* cover_shells lane by lane */
-        float t0[4], t1[4];
-        cover_lanes(r, px, py, 4, t0, t1);
-        __m256d f0 = _mm256_sub_pd(_mm256_mul_pd(_mm256_cvtps_pd(_mm_loadu_ps(t0)), inv_step), j);
-        __m256d f1 = _mm256_sub_pd(_mm256_mul_pd(_mm256_cvtps_pd(_mm_loadu_ps(t1)), inv_step), j);
-        _mm256_storeu_pd(lt.kf, ceil_fast4(f0));
-        _mm256_storeu_pd(lt.kl, floor_fast4(f1));
-    }
-    lt.pos = pos[0], lt.front = front[0], lt.back = back[0];
-    store_lanes(r, ray, hits, 4, &lt);
-    return hits;
-}
-
-/* The same for eight pixels px .. px + 7 on CPUs with AVX-512 (r->setup8): the same
- * operations lane by lane (compare masks for the blends; the floor by roundscale, +0
- * added for floor_fast's -0), so the same bits. */
-#define SETUP_AVX512 __attribute__((target("avx512f,avx512dq"), always_inline)) static inline
-
-SETUP_AVX512 __m512d floor_fast8(__m512d x)
-{
-    return _mm512_add_pd(_mm512_roundscale_pd(x, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC),
-                         _mm512_setzero_pd());
-}
-
-SETUP_AVX512 __m512d ceil_fast8(__m512d x)
-{
-    const __m512d sign = _mm512_set1_pd(-0.0);
-    return _mm512_xor_pd(floor_fast8(_mm512_xor_pd(x, sign)), sign);
-}
-
-SETUP_AVX512 void to_index8(const vl_renderer *r, const __m512d o[3], const double d[3], __m512d t,
-                            int64_t out[3][8])
-{
-    const __m512d half = _mm512_set1_pd(0.5), magic = _mm512_set1_pd(4503599627370496.0);
-    for (int a = 0; a < 3; a++) {
-        __m512d at = _mm512_add_pd(o[a], _mm512_mul_pd(t, _mm512_set1_pd(d[a])));
-        __m512d u = _mm512_add_pd(_mm512_mul_pd(at, _mm512_set1_pd(r->inv_spacing[a])), half);
-        __m512d hi = _mm512_set1_pd(r->index_hi[a]);
-        __mmask8 below = _mm512_cmp_pd_mask(u, half, _CMP_LT_OQ), above = _mm512_cmp_pd_mask(u, hi, _CMP_GT_OQ);
-        u = _mm512_mask_blend_pd(below, _mm512_mask_blend_pd(above, u, hi), half);
-        __m512d f = floor_fast8(_mm512_add_pd(_mm512_mul_pd(u, _mm512_set1_pd(4294967296.0)), half));
-        __m512i q = _mm512_sub_epi64(_mm512_castpd_si512(_mm512_add_pd(f, magic)),
-                                     _mm512_castpd_si512(magic));
-        _mm512_storeu_si512((void *)out[a], q);
-    }
-}
-
-__attribute__((target("avx512f,avx512dq"))) static unsigned setup8_avx512(const vl_renderer *r,
-                                                                         uint32_t px, uint32_t py,
-                                                                         vl_ray_fx *const ray[8])
-{
-    const vl_camera *cam = &r->cam;
-    const double *d = cam->forward;
-    __m512d pxd = _mm512_add_pd(_mm512_set1_pd((double)px), _mm512_setr_pd(0, 1, 2, 3, 4, 5, 6, 7));
-    __m512d sx = _mm512_mul_pd(_mm512_sub_pd(_mm512_add_pd(pxd, _mm512_set1_pd(0.5)),
-                                             _mm512_set1_pd(0.5 * cam->width)),
-                               _mm512_set1_pd(cam->pixel));
-    double sy = (0.5 * cam->height - (double)py - 0.5) * cam->pixel;
-    __m512d o[3], lo = _mm512_set1_pd(cam->t_min), hi = _mm512_set1_pd(HUGE_VAL);
-    for (int i = 0; i < 3; i++) {
-        o[i] = _mm512_add_pd(_mm512_add_pd(_mm512_set1_pd(cam->eye[i]),
-                                           _mm512_mul_pd(sx, _mm512_set1_pd(cam->right[i]))),
-                             _mm512_set1_pd(sy * cam->up[i]));
-        __m512d inv = _mm512_set1_pd(r->inv_dir[i]);
-        __m512d a = _mm512_mul_pd(_mm512_sub_pd(_mm512_setzero_pd(), o[i]), inv);
-        __m512d b = _mm512_mul_pd(_mm512_sub_pd(_mm512_set1_pd(cam->box[i]), o[i]), inv);
-        __mmask8 swap = _mm512_cmp_pd_mask(a, b, _CMP_GT_OQ);
-        __m512d a2 = _mm512_mask_blend_pd(swap, a, b), b2 = _mm512_mask_blend_pd(swap, b, a);
-        lo = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(a2, lo, _CMP_GT_OQ), lo, a2);
-        hi = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(b2, hi, _CMP_LT_OQ), hi, b2);
-    }
-    unsigned hits = _mm512_cmp_pd_mask(hi, lo, _CMP_GT_OQ);
-    if (!hits)
-        return 0;
-    __m512d t_in = lo, t_out = hi, h = _mm512_set1_pd(r->step_phys), j = _mm512_setzero_pd();
-    const __m512d half = _mm512_set1_pd(0.5), inv_step = _mm512_set1_pd(r->inv_step);
-    if (r->rs.jitter) {
-        double jl[8];
-        for (int l = 0; l < 8; l++)
-            jl[l] = jitter_offset(px + (uint32_t)l, py);
-        j = _mm512_loadu_pd(jl);
-    }
-    __m512d ka = ceil_fast8(_mm512_add_pd(_mm512_sub_pd(_mm512_mul_pd(t_in, inv_step), j), half));
-    __m512d kb = floor_fast8(_mm512_sub_pd(_mm512_sub_pd(_mm512_mul_pd(t_out, inv_step), j), half));
-    __mmask8 inside = _mm512_cmp_pd_mask(kb, ka, _CMP_GE_OQ);
-    __m512d ka_front = _mm512_mul_pd(_mm512_sub_pd(_mm512_add_pd(ka, j), half), h);
-    __m512d kb_back = _mm512_mul_pd(_mm512_add_pd(_mm512_add_pd(kb, j), half), h);
-    __mmask8 one_cell = _mm512_cmp_pd_mask(kb, _mm512_sub_pd(ka, _mm512_set1_pd(1.0)), _CMP_EQ_OQ);
-    __m512d none = _mm512_mask_blend_pd(one_cell, t_out, ka_front);
-    __m512d front_end = _mm512_mask_blend_pd(inside, none, ka_front);
-    __m512d back_start = _mm512_mask_blend_pd(inside, none, kb_back);
-    front_end = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(front_end, t_out, _CMP_GT_OQ), front_end, t_out);
-    back_start = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(back_start, t_in, _CMP_LT_OQ), back_start, t_in);
-    int64_t pos[3][8], front[3][8], back[3][8];
-    to_index8(r, o, d, _mm512_mul_pd(_mm512_add_pd(ka, j), h), pos);
-    to_index8(r, o, d, _mm512_mul_pd(half, _mm512_add_pd(t_in, front_end)), front);
-    to_index8(r, o, d, _mm512_mul_pd(half, _mm512_add_pd(back_start, t_out)), back);
-    lane_terms lt;
-    _mm512_storeu_pd(lt.lin, _mm512_sub_pd(front_end, t_in));
-    _mm512_storeu_pd(lt.lout, _mm512_sub_pd(t_out, back_start));
-    _mm512_storeu_pd(lt.ka, ka);
-    _mm512_storeu_pd(lt.kb, kb);
-    if (r->cover_on) {
-        float t0[8], t1[8];
-        cover_lanes(r, px, py, 8, t0, t1);
-        __m512d f0 = _mm512_sub_pd(_mm512_mul_pd(_mm512_cvtps_pd(_mm256_loadu_ps(t0)), inv_step), j);
-        __m512d f1 = _mm512_sub_pd(_mm512_mul_pd(_mm512_cvtps_pd(_mm256_loadu_ps(t1)), inv_step), j);
-        _mm512_storeu_pd(lt.kf, ceil_fast8(f0));
-        _mm512_storeu_pd(lt.kl, floor_fast8(f1));
-    }
-    lt.pos = pos[0], lt.front = front[0], lt.back = back[0];
-    store_lanes(r, ray, hits, 8, &lt);
-    return hits;
-}
-#endif
-
-static int setup_ray(const vl_renderer *r, uint32_t px, uint32_t py, vl_ray_fx *ray)
-{
-#if VL_SETUP_AVX2
-    if (r->setup_avx2)
-        return setup_ray_avx2(r, px, py, ray);
-#endif
-    return setup_ray_with(r, px, py, ray, to_index_q32, 1);
-}
-
 static void background_pixel(const vl_renderer *r, vl_accum *acc)
 {
     for (int c = 0; c < 3; c++)
@@ -1164,20 +569,25 @@ static void background_pixel(const vl_renderer *r, vl_accum *acc)
     acc->t_q30 = VL_ONE_Q30;
 }
 
-/* Above every mask of eight lanes' hits (16 is one: lane 4 alone). */
-#define NO_LANES 0x100u
+/* Above every mask of VL_SETUP_LANES_MAX lanes' hits (16 is one: lane 4 alone). */
+#define NO_LANES (1u << VL_SETUP_LANES_MAX)
 
-/* Pixels x .. x + 7 (or x + 3) of row y in tile a set up at once where they can be (see
- * setup8_avx512, setup4_avx2): a bit per pixel that casts a ray (covered, and hitting
- * the box), *lanes of them; or NO_LANES where they are to be set up one by one. ray has
- * room for eight. */
+/* Pixels x .. x + lanes - 1 of row y in tile a set up at once where the backend can (the
+ * widest of its set-ups that fits in the row): a bit per pixel that casts a ray
+ * (covered, and hitting the box), *lanes of them; or NO_LANES where they are to be set
+ * up one by one. ray has room for VL_SETUP_LANES_MAX. */
 static unsigned lanes_setup(const vl_renderer *r, const vl_area *a, uint32_t x, uint32_t y,
-                            vl_ray_fx *const ray[8], unsigned *lanes)
+                            vl_ray_fx *const ray[VL_SETUP_LANES_MAX], unsigned *lanes)
 {
-#if VL_SETUP_AVX2
-    if (!r->setup4 || x + 4 > a->width)
+    if (!r->setup.lanes_ok)
         return NO_LANES;
-    *lanes = r->setup8 && x + 8 <= a->width ? 8 : 4;
+    const vl_setup_lanes *sl = r->backend->setup_lanes;
+    int w = 0;
+    while (w < 2 && sl[w].lanes && x + sl[w].lanes > a->width)
+        w++;
+    if (w == 2 || !sl[w].lanes)
+        return NO_LANES;
+    *lanes = sl[w].lanes;
     unsigned cover = 0;
     if ((a->x + x) % COVER == 0 && *lanes % COVER == 0) { /* a block at a time */
         for (unsigned l = 0; l < *lanes; l += COVER)
@@ -1188,12 +598,7 @@ static unsigned lanes_setup(const vl_renderer *r, const vl_area *a, uint32_t x, 
     }
     if (!cover)
         return 0;
-    return cover & (*lanes == 8 ? setup8_avx512(r, a->x + x, a->y + y, ray)
-                                : setup4_avx2(r, a->x + x, a->y + y, ray));
-#else
-    (void)r, (void)a, (void)x, (void)y, (void)ray, (void)lanes;
-    return NO_LANES;
-#endif
+    return cover & sl[w].fn(&r->setup, a->x + x, a->y + y, ray);
 }
 
 /* Every ray of a tile, laid out like its accumulators; a miss has no samples. */
@@ -1209,12 +614,12 @@ static vl_ray_fx *tile_rays(vl_renderer *r, const vl_area *a, const vl_accum *ac
             if (hits != NO_LANES) {
                 for (unsigned l = 0; l < lanes; l++)
                     if (!(hits >> l & 1))
-                        no_ray(&rays[i + l]);
+                        vl_ray_none(&rays[i + l]);
                 x += lanes, i += lanes;
                 continue;
             }
-            if (!covered(r, a->x + x, a->y + y) || !setup_ray(r, a->x + x, a->y + y, &rays[i]))
-                no_ray(&rays[i]);
+            if (!covered(r, a->x + x, a->y + y) || !r->backend->setup_ray(&r->setup, a->x + x, a->y + y, &rays[i]))
+                vl_ray_none(&rays[i]);
             x++, i++;
         }
     return rays;
@@ -1252,7 +657,7 @@ uint64_t vl_renderer_render_tile(vl_renderer *r, uint32_t tile)
             }
             unsigned lanes, hits = lanes_setup(r, &a, x, y, free_slot, &lanes);
             if (hits == NO_LANES) {
-                hits = covered(r, a.x + x, a.y + y) && setup_ray(r, a.x + x, a.y + y, free_slot[0]);
+                hits = covered(r, a.x + x, a.y + y) && r->backend->setup_ray(&r->setup, a.x + x, a.y + y, free_slot[0]);
                 lanes = 1;
             }
             for (unsigned l = 0; l < lanes; l++, x++, acc++) {
@@ -1277,12 +682,12 @@ uint64_t vl_renderer_render_tile(vl_renderer *r, uint32_t tile)
 
 int vl_renderer_setup_plain(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray_fx *ray)
 {
-    return setup_ray_with(r, x, y, ray, to_index_q32, 1);
+    return vl_setup_ray_plain(&r->setup, x, y, ray, 1);
 }
 
 int vl_renderer_setup_whole(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray_fx *ray)
 {
-    return setup_ray_with(r, x, y, ray, to_index_q32, 0);
+    return vl_setup_ray_plain(&r->setup, x, y, ray, 0);
 }
 
 int vl_renderer_covered(const vl_renderer *r, uint32_t x, uint32_t y)
@@ -1304,26 +709,24 @@ int vl_renderer_brick_visible(const vl_renderer *r, const int64_t p_q32[3])
     return r->ctx.brick_skip[b] == 0;
 }
 
+/* The backend's set-up of `lanes` pixels at once, where it has one and the frame allows. */
+static int setup_lanes_hook(const vl_renderer *r, unsigned lanes, uint32_t x, uint32_t y,
+                            vl_ray_fx *const ray[])
+{
+    for (int w = 0; w < 2 && r->setup.lanes_ok; w++)
+        if (r->backend->setup_lanes[w].lanes == lanes)
+            return (int)r->backend->setup_lanes[w].fn(&r->setup, x, y, ray);
+    return -1;
+}
+
 int vl_renderer_setup_quad(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray_fx *const ray[4])
 {
-#if VL_SETUP_AVX2
-    if (r->setup4)
-        return (int)setup4_avx2(r, x, y, ray);
-#else
-    (void)r, (void)x, (void)y, (void)ray;
-#endif
-    return -1;
+    return setup_lanes_hook(r, 4, x, y, ray);
 }
 
 int vl_renderer_setup_eight(const vl_renderer *r, uint32_t x, uint32_t y, vl_ray_fx *const ray[8])
 {
-#if VL_SETUP_AVX2
-    if (r->setup8)
-        return (int)setup8_avx512(r, x, y, ray);
-#else
-    (void)r, (void)x, (void)y, (void)ray;
-#endif
-    return -1;
+    return setup_lanes_hook(r, 8, x, y, ray);
 }
 
 uint64_t vl_renderer_nominal_samples(const vl_renderer *r)
@@ -1332,7 +735,7 @@ uint64_t vl_renderer_nominal_samples(const vl_renderer *r)
     vl_ray_fx ray;
     for (uint32_t y = 0; y < r->rs.height; y++)
         for (uint32_t x = 0; x < r->rs.width; x++)
-            if (setup_ray_with(r, x, y, &ray, to_index_q32, 0))
+            if (vl_setup_ray_plain(&r->setup, x, y, &ray, 0))
                 n += ray.n + (ray.end_len_q16[0] != 0) + (ray.end_len_q16[1] != 0);
     return n;
 }

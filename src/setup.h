@@ -38,7 +38,17 @@ void vl_setup_frame_init(vl_setup_frame *f, const vl_camera *cam, const uint32_t
 int vl_setup_ray_plain(const vl_setup_frame *f, uint32_t px, uint32_t py, vl_ray_fx *ray,
                        int cut);
 
-/* A miss: no samples, no partial segments, so the pixel is the background. */
-void vl_setup_no_ray(vl_ray_fx *ray);
+/* A miss: no samples, no partial segments, so the pixel is the background. (What the
+ * shells loop reads of a ray; the rest is never read when n is 0.) */
+static inline void vl_ray_none(vl_ray_fx *ray)
+{
+    ray->n = 0;
+    ray->k0 = 0;
+    ray->end_len_q16[0] = ray->end_len_q16[1] = 0;
+    for (int a = 0; a < 3; a++) {
+        ray->pos_q32[a] = ray->step_q32[a] = 0;
+        ray->run_r[a] = 0;
+    }
+}
 
 #endif

@@ -5,6 +5,7 @@
 #include "vl_error.h"
 #include "vl_alloc.h"
 #include "raycast.h"
+#include "cpu.h"
 
 #define VL_VOLUME_MAX_DIM 16384u
 #define VL_VOLUME_MAX_PADDED ((uint64_t)1 << 31)
@@ -99,7 +100,7 @@ int vl_volume_create(vl_volume **out, const uint32_t dims[3], const double spaci
         goto fail_volume;
     /* 8-bit values (every q16 a multiple of 256) for a CPU with the SIMD sampler; without
      * the memory for them the sampler reads the 16-bit voxels instead (the same bits) */
-    if (map.shift >= 8 && vl_simd_available())
+    if (map.shift >= 8 && vl_cpu_gathers())
         v->zpair = vl_calloc((size_t)padded, sizeof *v->zpair);
     v->slice_generation = vl_calloc(dims[2], sizeof *v->slice_generation);
     if (!v->slice_generation)

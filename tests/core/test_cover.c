@@ -7,6 +7,7 @@
  * empty-space skipping as without, in both algorithms and every SIMD setting. */
 #include <stdlib.h>
 #include <string.h>
+#include "cpu.h"
 #include "vl_test.h"
 #include "core_check.h"
 #include "render_internal.h"
@@ -231,7 +232,7 @@ int main(void)
     printf("cuts checked: %llu samples cut, %llu kept; %ld set-ups of four or eight pixels compared\n",
            (unsigned long long)cut, (unsigned long long)kept, quads);
     CHECK(cut > kept); /* the cover does cut, on most of the rays' length */
-    CHECK(quads > 0 || !vl_simd_available());
+    CHECK(quads > 0 || !vl_cpu_avx2());
 
     vl_renderer_destroy(r);
     vl_volume_destroy(v);

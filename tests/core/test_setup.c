@@ -3,6 +3,7 @@
  * box's faces or run nearly along an axis. */
 #include <stdlib.h>
 #include <string.h>
+#include "cpu.h"
 #include "vl_test.h"
 #include "core_check.h"
 #include "render_internal.h"
@@ -88,9 +89,9 @@ int main(void)
            "interior samples), %ld miss\n", quads, eights, hits, shallow, misses);
     /* where the CPU has the four-at-once set-up, it must have been compared, on all kinds
      * of rays (the orthographic views with an axis-aligned direction have none) */
-    if (vl_simd_available())
+    if (vl_cpu_avx2())
         CHECK(quads > 10000 && misses > 1000 && shallow > 10);
-    if (vl_simd_wide_available())
+    if (vl_cpu_avx512())
         CHECK(eights > 5000);
     TEST_DONE();
 }

@@ -3,6 +3,7 @@
  * the eye inside the volume included. */
 #include <stdlib.h>
 #include <string.h>
+#include "cpu.h"
 #include "vl_test.h"
 #include "core_check.h"
 #include "render.h"
@@ -112,8 +113,8 @@ int main(void)
                     lit += base[i] > 0.05f;
             }
     CHECK(compared == 3 * 3 * 4 * 11);
-    printf("SIMD sample path on this CPU: %s; 16 lanes: %s\n", vl_simd_available() ? "yes" : "no",
-           vl_simd_wide_available() ? "yes" : "no");
+    printf("SIMD sample path on this CPU: %s; 16 lanes: %s\n", vl_cpu_avx2() ? "yes" : "no",
+           vl_cpu_avx512() ? "yes" : "no");
     CHECK(lit > 36 * W * H / 10); /* the comparisons are of real pictures, not blanks */
 
     /* A grey table composites one channel and copies it: the red and green channels must
@@ -161,7 +162,7 @@ int main(void)
     CHECK(!memcmp(a.min_q16, b.min_q16, n * 2) && !memcmp(a.max_q16, b.max_q16, n * 2));
     /* so must the z-pairs the SIMD sampler reads (8-bit data, where it has them) */
     vl_voxels xa = vl_volume_voxels(v), xb = vl_volume_voxels(w);
-    CHECK((xa.zpair != NULL) == vl_simd_available());
+    CHECK((xa.zpair != NULL) == vl_cpu_avx2());
     if (xa.zpair && xb.zpair)
         CHECK(!memcmp(xa.zpair, xb.zpair, xa.stride_z * (dims[2] + 2) * sizeof *xa.zpair));
     /* and the renderer sees the new slice, skipping or not (in a view that shows it) */
@@ -190,7 +191,7 @@ int main(void)
     vl_volume *u = NULL;
     CHECK(vl_volume_create(&u, dims, spacing, vl_value_map_for_range(VL_U8, 0, 255)) == 0);
     vl_set_allocator(NULL);
-    CHECK(refused_seen == (vl_simd_available() ? 2 : 1));
+    CHECK(refused_seen == (vl_cpu_avx2() ? 2 : 1));
     vl_volume_put_all(u, data, VL_U8);
     CHECK(vl_volume_voxels(u).zpair == NULL);
     vl_renderer *ru = NULL;
