@@ -28,9 +28,9 @@ typedef unsigned vl_setup_lanes_fn(const vl_setup_frame *f, uint32_t px, uint32_
 /* One pixel's ray, cut to the cover: vl_setup_ray_plain(f, px, py, ray, 1). */
 typedef int vl_setup_ray_fn(const vl_setup_frame *f, uint32_t px, uint32_t py, vl_ray_fx *ray);
 
-/* The blocks b->i0 .. b->i1, b->j0 .. b->j1 of cover (stride blocks a row, whole groups of
- * four) take in brick b's depths where their rays can meet it. */
-typedef void vl_cover_brick_fn(vl_cover_block *cover, uint32_t stride, const vl_cover_brick *b);
+/* vl_cover_brick_fn (cover.h): the blocks b->i0 .. b->i1, b->j0 .. b->j1 of cover (stride
+ * blocks a row, whole groups of four) take in brick b's depths where their rays can meet
+ * it. */
 
 /* The most pixels a many-at-once set-up takes. */
 #define VL_SETUP_LANES_MAX 8

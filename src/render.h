@@ -17,6 +17,10 @@ typedef struct vl_renderer vl_renderer;
 int vl_renderer_create(vl_renderer **out, const vl_volume *vol, uint32_t max_width,
                        uint32_t max_height);
 void vl_renderer_destroy(vl_renderer *r);
+/* How many threads will render tiles at once (default 4; more than that wait for each
+ * other's working memory): sizes the per-thread working memory. Not during a frame.
+ * 0, VL_ERR_ARG (0 or over 1024 threads) or VL_ERR_NOMEM (the memory as it was). */
+int vl_renderer_set_workers(vl_renderer *r, uint32_t threads);
 
 /* Per frame: camera, tables (rebuilt only if the transfer function or step changed),
  * tile grid and the specialised sample loop. No allocation. */

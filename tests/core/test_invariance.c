@@ -7,6 +7,7 @@
 #include <string.h>
 #include "vl_test.h"
 #include "render.h"
+#include "vl_error.h"
 
 #define W 97
 #define H 61
@@ -119,6 +120,21 @@ int main(void)
                 CHECK(memcmp(base, img, (size_t)W * H * 3) == 0);
                 CHECK(memcmp(base_f, img_f, sizeof img_f) == 0);
             }
+
+    /* The shells loop gives the ray caster's bits with its per-thread working memory:
+     * fewer sets than threads (so threads wait for each other's), and a tile of 128 over
+     * the whole 97 x 61 image, more pixels than a set holds (4096), rendered in bands. */
+    s.render.algorithm = VL_SHELLS;
+    CHECK(vl_renderer_set_workers(r, 0) == VL_ERR_ARG);
+    CHECK(vl_renderer_set_workers(r, 2) == 0);
+    const uint32_t shell_tiles[] = {7, 32, 128};
+    for (size_t t = 0; t < 3; t++)
+        for (int threads = 1; threads <= 4; threads++) {
+            s.render.tile = shell_tiles[t];
+            render(r, &s, threads, 0, VL_RGB888, img, img_f);
+            CHECK(memcmp(base, img, (size_t)W * H * 3) == 0);
+            CHECK(memcmp(base_f, img_f, sizeof img_f) == 0);
+        }
 
     vl_renderer_destroy(r);
     vl_volume_destroy(v);
