@@ -187,9 +187,12 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
 {
     const vl_scene_render *rs = &s->render;
     if (rs->width > r->max_width || rs->height > r->max_height || !rs->tile ||
-        !(s->volume.slope > 0) || !isfinite(s->volume.intercept) ||
         !(rs->step_vox > 0) || !(s->transfer.unit_vox > 0) ||
         !(rs->termination >= 0 && rs->termination < 1))
+        return VL_ERR_ARG;
+    /* the transfer function speaks data units (the scene's rescale of the stored values) */
+    vl_value_map map;
+    if (vl_tf_data_map(&s->volume, vl_volume_map(r->vol), &map))
         return VL_ERR_ARG;
     const uint32_t *dims = vl_volume_dims(r->vol);
     const double *sp = vl_volume_spacing(r->vol);
@@ -208,10 +211,6 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
         vl_chunk_steps_set(&r->ctx.steps, r->setup.dir_step_q32, r->ctx.vox.stride_y,
                            r->ctx.vox.stride_z);
 
-    /* the transfer function speaks data units: slope * stored + intercept */
-    vl_value_map map = vl_volume_map(r->vol);
-    map.offset = s->volume.slope * map.offset + s->volume.intercept;
-    map.scale *= s->volume.slope;
     int tf_changed = !r->tf_valid || !same_transfer(&r->tf_source, &s->transfer) ||
                      map.offset != r->tf_map.offset || map.scale != r->tf_map.scale;
     if (tf_changed || r->tf->step_vox != rs->step_vox) {

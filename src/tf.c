@@ -1,6 +1,7 @@
 /* Transfer function evaluation and the per-frame opacity/colour tables (exact for any step). */
 #include <math.h>
 #include "tf.h"
+#include "vl_error.h"
 #include "vl_fixed.h"
 
 void vl_tf_eval(const vl_scene_transfer *tf, double value, double rgba[4])
@@ -164,4 +165,14 @@ void vl_tf_preint_build(vl_tf_step_entry *pre, vl_preint_scratch *scratch,
             for (int c = 0; c < 3; c++)
                 e->ca_q30[c] = to_q30(ca[c]);
         }
+}
+
+int vl_tf_data_map(const vl_scene_volume *sv, vl_value_map stored, vl_value_map *data)
+{
+    if (!(sv->slope > 0) || !isfinite(sv->intercept))
+        return VL_ERR_ARG;
+    *data = stored;
+    data->offset = sv->slope * stored.offset + sv->intercept;
+    data->scale *= sv->slope;
+    return VL_OK;
 }

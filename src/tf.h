@@ -70,4 +70,9 @@ void vl_tf_preint_build(vl_tf_step_entry *pre, vl_preint_scratch *scratch,
 void vl_tf_table_build(vl_tf_table *t, const vl_scene_transfer *tf, vl_value_map map,
                        double step_vox);
 
+/* The map from a volume's stored values to the data units the transfer function speaks:
+ * the volume's own map, then the scene's rescale (data = slope * value + intercept).
+ * VL_ERR_ARG where that is no rescale (slope not above 0, intercept not finite). */
+int vl_tf_data_map(const vl_scene_volume *sv, vl_value_map stored, vl_value_map *data);
+
 #endif
