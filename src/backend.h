@@ -37,7 +37,7 @@ typedef int vl_setup_ray_fn(const vl_setup_frame *f, uint32_t px, uint32_t py, v
 
 /* Many-at-once set-up: a width (at most VL_SETUP_LANES_MAX) and its function. */
 typedef struct {
-    unsigned lanes;             /* 0: none */
+    unsigned lanes; /* 0: none */
     vl_setup_lanes_fn *fn;
 } vl_setup_lanes;
 
@@ -51,9 +51,9 @@ typedef struct {
      * rows, [1] an 8-bit volume's z-pairs (vl_voxels.zpair). Both or neither: where
      * NULL, the loops sample one at a time in C, compositing as they go. */
     vl_sample_chunk_fn *chunk[VL_SAMPLER_COUNT][2];
-    vl_setup_ray_fn *setup_ray;             /* never NULL */
-    vl_setup_lanes setup_lanes[2];          /* widest first; the row's tail takes the next */
-    vl_cover_brick_fn *cover_brick;         /* never NULL */
+    vl_setup_ray_fn *setup_ray;     /* never NULL */
+    vl_setup_lanes setup_lanes[2];  /* widest first; the row's tail takes the next */
+    vl_cover_brick_fn *cover_brick; /* never NULL */
 } vl_backend;
 
 /* The scalar backend: plain C, every CPU. */

@@ -58,12 +58,14 @@ AVX2 __m256i voxel_index_shared(const vl_voxels *v, const int64_t p[3], const vl
     uint32_t p_at = 0;
     for (int a = 0; a < 3; a++)
         p_at += (uint32_t)((uint64_t)p[a] >> 32) * stride[a];
-    __m256i at = _mm256_add_epi32(_mm256_set1_epi32((int)p_at),
-                                  _mm256_loadu_si256((const __m256i *)(const void *)(c->jd_at + base)));
+    __m256i at = _mm256_add_epi32(
+        _mm256_set1_epi32((int)p_at),
+        _mm256_loadu_si256((const __m256i *)(const void *)(c->jd_at + base)));
     for (int a = 0; a < 3; a++) {
         /* carried where the sum is below p's low word, unsigned */
         __m256i lo = _mm256_set1_epi32((int)(uint32_t)p[a]);
-        __m256i carry = _mm256_cmpgt_epi32(_mm256_xor_si256(lo, sign), _mm256_xor_si256(f[a], sign));
+        __m256i carry = _mm256_cmpgt_epi32(_mm256_xor_si256(lo, sign),
+                                           _mm256_xor_si256(f[a], sign));
         at = _mm256_add_epi32(at, _mm256_and_si256(carry, _mm256_set1_epi32((int)stride[a])));
     }
     return _mm256_min_epu32(at, _mm256_set1_epi32((int)v->last_corner));
@@ -101,7 +103,7 @@ AVX2 void zpair_rows(const vl_voxels *v, __m256i at, __m256i pairs[4])
         __m256i row = _mm256_i32gather_epi32(base, at, 2);
         at = _mm256_add_epi32(at, _mm256_set1_epi32((int)v->stride_y));
         pairs[y] = _mm256_slli_epi32(_mm256_and_si256(row, low), 8); /* at z */
-        pairs[2 + y] = _mm256_and_si256(row, high);                 /* at z + 1 */
+        pairs[2 + y] = _mm256_and_si256(row, high);                  /* at z + 1 */
     }
 }
 
@@ -192,8 +194,8 @@ AVX2 uint32_t max8(__m256i v)
 
 /* VL_CHUNK samples from p on, eight at a time, and the largest value of each eight. */
 AVX2 void sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                            const vl_chunk_steps *steps, int q8, int zpair,
-                            uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])
+                            const vl_chunk_steps *steps, int q8, int zpair, uint32_t out[VL_CHUNK],
+                            uint32_t top[VL_CHUNK / 8])
 {
     /* two loops, so that each is compiled for its own kind of offsets */
     if (steps->valid && steps->d[0] == d[0] && steps->d[1] == d[1] && steps->d[2] == d[2]) {
@@ -206,12 +208,12 @@ AVX2 void sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_
 }
 
 /* Out of line, so that the loops calling them need no AVX2 themselves. */
-#define SAMPLE_CHUNK(NAME, Q8, ZPAIR)                                                      \
-    __attribute__((target("avx2"), noinline)) void NAME(                                  \
-        const vl_voxels *v, const int64_t p[3], const int64_t d[3],                       \
-        const vl_chunk_steps *steps, uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])  \
-    {                                                                                     \
-        sample_chunk_avx2(v, p, d, steps, Q8, ZPAIR, out, top);                            \
+#define SAMPLE_CHUNK(NAME, Q8, ZPAIR)                                                              \
+    __attribute__((target("avx2"), noinline)) void NAME(                                           \
+        const vl_voxels *v, const int64_t p[3], const int64_t d[3], const vl_chunk_steps *steps,   \
+        uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])                                        \
+    {                                                                                              \
+        sample_chunk_avx2(v, p, d, steps, Q8, ZPAIR, out, top);                                    \
     }
 SAMPLE_CHUNK(vl_avx2_chunk_q15, 0, 0)
 SAMPLE_CHUNK(vl_avx2_chunk_q8, 1, 0)
@@ -234,7 +236,8 @@ SETUP_AVX2 void to_index_q32_avx2(const vl_setup_frame *f, const double op[3], c
     __m256d at = _mm256_add_pd(o, _mm256_mul_pd(_mm256_set1_pd(t), d));
     __m256d u = _mm256_add_pd(_mm256_mul_pd(at, _mm256_loadu_pd(f->index_inv)), half);
     u = _mm256_min_pd(_mm256_max_pd(u, half), _mm256_loadu_pd(f->index_hi));
-    __m256d fl = _mm256_floor_pd(_mm256_add_pd(_mm256_mul_pd(u, _mm256_set1_pd(4294967296.0)), half));
+    __m256d fl = _mm256_floor_pd(
+        _mm256_add_pd(_mm256_mul_pd(u, _mm256_set1_pd(4294967296.0)), half));
     __m256i q = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(fl, magic)),
                                  _mm256_castpd_si256(magic));
     int64_t lanes[4];
@@ -242,8 +245,8 @@ SETUP_AVX2 void to_index_q32_avx2(const vl_setup_frame *f, const double op[3], c
     memcpy(out, lanes, 3 * sizeof *out);
 }
 
-__attribute__((target("avx2"))) int vl_avx2_setup_ray(const vl_setup_frame *f, uint32_t px, uint32_t py,
-                                                      vl_ray_fx *ray)
+__attribute__((target("avx2"))) int vl_avx2_setup_ray(const vl_setup_frame *f, uint32_t px,
+                                                      uint32_t py, vl_ray_fx *ray)
 {
     return setup_ray_with(f, px, py, ray, to_index_q32_avx2, 1);
 }
@@ -279,13 +282,13 @@ SETUP_AVX2 void to_index4(const vl_setup_frame *f, const __m256d o[3], const dou
         __m256d hi = _mm256_set1_pd(f->index_hi[a]);
         u = pick(_mm256_cmp_pd(u, half, _CMP_LT_OQ), pick(_mm256_cmp_pd(u, hi, _CMP_GT_OQ), u, hi),
                  half);
-        __m256d f = floor_fast4(_mm256_add_pd(_mm256_mul_pd(u, _mm256_set1_pd(4294967296.0)), half));
+        __m256d f = floor_fast4(
+            _mm256_add_pd(_mm256_mul_pd(u, _mm256_set1_pd(4294967296.0)), half));
         __m256i q = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(f, magic)),
                                      _mm256_castpd_si256(magic));
         _mm256_storeu_si256((__m256i *)(void *)out[a], q);
     }
 }
-
 
 /*
  * setup_ray_with for the four pixels px .. px + 3 of row py of an orthographic view whose
@@ -293,15 +296,15 @@ SETUP_AVX2 void to_index4(const vl_setup_frame *f, const __m256d o[3], const dou
  * operations in the same order, so the same bits (the compare-and-select steps are
  * the scalar code's conditionals, NaN included). Returns a bit per pixel whose ray hits.
  */
-__attribute__((target("avx2"))) unsigned vl_avx2_setup4(const vl_setup_frame *f, uint32_t px, uint32_t py,
-                                                        vl_ray_fx *const ray[])
+__attribute__((target("avx2"))) unsigned vl_avx2_setup4(const vl_setup_frame *f, uint32_t px,
+                                                        uint32_t py, vl_ray_fx *const ray[])
 {
     const vl_camera *cam = &f->cam;
     const double *d = cam->forward;
     __m256d pxd = _mm256_add_pd(_mm256_set1_pd((double)px), _mm256_setr_pd(0, 1, 2, 3));
-    __m256d sx = _mm256_mul_pd(_mm256_sub_pd(_mm256_add_pd(pxd, _mm256_set1_pd(0.5)),
-                                             _mm256_set1_pd(0.5 * cam->width)),
-                               _mm256_set1_pd(cam->pixel));
+    __m256d sx = _mm256_mul_pd(
+        _mm256_sub_pd(_mm256_add_pd(pxd, _mm256_set1_pd(0.5)), _mm256_set1_pd(0.5 * cam->width)),
+        _mm256_set1_pd(cam->pixel));
     double sy = (0.5 * cam->height - (double)py - 0.5) * cam->pixel;
     __m256d o[3], lo = _mm256_set1_pd(cam->t_min), hi = _mm256_set1_pd(HUGE_VAL);
     for (int i = 0; i < 3; i++) {
@@ -311,7 +314,8 @@ __attribute__((target("avx2"))) unsigned vl_avx2_setup4(const vl_setup_frame *f,
         __m256d inv = _mm256_set1_pd(f->inv_dir[i]);
         __m256d a = _mm256_mul_pd(_mm256_sub_pd(_mm256_setzero_pd(), o[i]), inv);
         __m256d b = _mm256_mul_pd(_mm256_sub_pd(_mm256_set1_pd(cam->box[i]), o[i]), inv);
-        __m256d swap = _mm256_cmp_pd(a, b, _CMP_GT_OQ), a2 = pick(swap, a, b), b2 = pick(swap, b, a);
+        __m256d swap = _mm256_cmp_pd(a, b, _CMP_GT_OQ), a2 = pick(swap, a, b),
+                b2 = pick(swap, b, a);
         lo = pick(_mm256_cmp_pd(a2, lo, _CMP_GT_OQ), lo, a2);
         hi = pick(_mm256_cmp_pd(b2, hi, _CMP_LT_OQ), hi, b2);
     }
@@ -362,7 +366,7 @@ __attribute__((target("avx2"))) unsigned vl_avx2_setup4(const vl_setup_frame *f,
  * on aligned groups of four (lanes outside i0 .. i1 change nothing). A sparse view's
  * cover takes in some 170 K brick-block pairs a frame. */
 __attribute__((target("avx2"))) void vl_avx2_cover_brick(vl_cover_block *cover, uint32_t stride,
-                                                          const vl_cover_brick *b)
+                                                         const vl_cover_brick *b)
 {
     const __m256d reach = _mm256_set1_pd(b->reach), depth = _mm256_set1_pd(b->depth);
     const __m256d slack = _mm256_set1_pd(b->slack), inf = _mm256_set1_pd(HUGE_VAL);
@@ -389,14 +393,17 @@ __attribute__((target("avx2"))) void vl_avx2_cover_brick(vl_cover_block *cover, 
             __m256d in_row = _mm256_and_pd(_mm256_cmp_pd(ki, _mm256_setzero_pd(), _CMP_GE_OQ),
                                            _mm256_cmp_pd(ki, last, _CMP_LE_OQ));
             __m256d meets = _mm256_and_pd(in_row, _mm256_cmp_pd(lo, hi, _CMP_LE_OQ));
-            __m128 t0 = _mm256_cvtpd_ps(_mm256_blendv_pd(inf, _mm256_sub_pd(_mm256_add_pd(depth, lo), slack), meets));
-            __m128 t1 = _mm256_cvtpd_ps(_mm256_blendv_pd(_mm256_sub_pd(_mm256_setzero_pd(), inf),
-                                                         _mm256_add_pd(_mm256_add_pd(depth, hi), slack), meets));
+            __m128 t0 = _mm256_cvtpd_ps(
+                _mm256_blendv_pd(inf, _mm256_sub_pd(_mm256_add_pd(depth, lo), slack), meets));
+            __m128 t1 = _mm256_cvtpd_ps(
+                _mm256_blendv_pd(_mm256_sub_pd(_mm256_setzero_pd(), inf),
+                                 _mm256_add_pd(_mm256_add_pd(depth, hi), slack), meets));
             /* blocks i .. i + 3 as t0 t1 pairs (rows have whole groups of four) */
             __m256 v = _mm256_set_m128(_mm_unpackhi_ps(t0, t1), _mm_unpacklo_ps(t0, t1));
             float *at = &c[i].t0;
             __m256 old = _mm256_loadu_ps(at);
-            _mm256_storeu_ps(at, _mm256_blend_ps(_mm256_min_ps(v, old), _mm256_max_ps(v, old), 0xaa));
+            _mm256_storeu_ps(at,
+                             _mm256_blend_ps(_mm256_min_ps(v, old), _mm256_max_ps(v, old), 0xaa));
         }
     }
 }

@@ -59,8 +59,9 @@ AVX512 void chunk16_avx512(const vl_voxels *v, const int64_t p[3], const int64_t
         for (int a = 0; a < 3; a++) {
             long long u = d[a];
             __m512i pos[2], pa = _mm512_set1_epi64(p[a]);
-            pos[0] = _mm512_add_epi64(pa, _mm512_mullo_epi64(_mm512_set1_epi64(u),
-                                      _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7)));
+            pos[0] = _mm512_add_epi64(
+                pa, _mm512_mullo_epi64(_mm512_set1_epi64(u),
+                                       _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7)));
             pos[1] = _mm512_add_epi64(pos[0], _mm512_set1_epi64(8 * u));
             __m512i f = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvtepi64_epi32(pos[0])),
                                            _mm512_cvtepi64_epi32(pos[1]), 1);
@@ -79,16 +80,15 @@ AVX512 void chunk16_avx512(const vl_voxels *v, const int64_t p[3], const int64_t
     const __m512i lo16 = _mm512_set1_epi32(0xffff);
     __m512i x0[4], x1[4], lx[4];
     /* Q15's lerps along x by one multiply-add from the bytes, as zpair_lerp_x_q15 */
-    const __m512i wpair = _mm512_or_si512(_mm512_slli_epi32(w[0], 16),
-                                          _mm512_and_si512(_mm512_sub_epi32(_mm512_setzero_si512(),
-                                                                            w[0]),
-                                                           lo16));
+    const __m512i wpair = _mm512_or_si512(
+        _mm512_slli_epi32(w[0], 16),
+        _mm512_and_si512(_mm512_sub_epi32(_mm512_setzero_si512(), w[0]), lo16));
     for (int y = 0; y < 2; y++) {
         __m512i row = _mm512_i32gather_epi32(at, (const void *)v->zpair, 2);
         at = _mm512_add_epi32(at, _mm512_set1_epi32((int)v->stride_y));
         if (!q8) {
-            __m512i pz0 = _mm512_and_si512(row, low);                        /* at z */
-            __m512i pz1 = _mm512_and_si512(_mm512_srli_epi32(row, 8), low);  /* at z + 1 */
+            __m512i pz0 = _mm512_and_si512(row, low);                       /* at z */
+            __m512i pz1 = _mm512_and_si512(_mm512_srli_epi32(row, 8), low); /* at z + 1 */
             const __m512i r64 = _mm512_set1_epi32(64);
             lx[y] = _mm512_add_epi32(
                 _mm512_slli_epi32(_mm512_and_si512(row, _mm512_set1_epi32(0xff)), 8),
@@ -114,23 +114,22 @@ AVX512 void chunk16_avx512(const vl_voxels *v, const int64_t p[3], const int64_t
     top[1] = _mm512_mask_reduce_max_epu32(0xff00, val);
 }
 
-#define SAMPLE_CHUNK16(NAME, Q8)                                                          \
-    __attribute__((target("avx512f,avx512dq,avx512bw"), noinline)) static void NAME(     \
-        const vl_voxels *v, const int64_t p[3], const int64_t d[3],                      \
-        const vl_chunk_steps *steps, uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8]) \
-    {                                                                                    \
-        int shared = steps->valid && steps->d[0] == d[0] && steps->d[1] == d[1] &&      \
-                     steps->d[2] == d[2];                                                \
-        if (shared) /* two calls, so that each is compiled for its own kind of offsets */ \
-            chunk16_avx512(v, p, d, steps, Q8, out, top);                                \
-        else                                                                             \
-            chunk16_avx512(v, p, d, NULL, Q8, out, top);                                 \
+#define SAMPLE_CHUNK16(NAME, Q8)                                                                   \
+    __attribute__((target("avx512f,avx512dq,avx512bw"), noinline)) static void NAME(               \
+        const vl_voxels *v, const int64_t p[3], const int64_t d[3], const vl_chunk_steps *steps,   \
+        uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])                                        \
+    {                                                                                              \
+        int shared = steps->valid && steps->d[0] == d[0] && steps->d[1] == d[1] &&                 \
+                     steps->d[2] == d[2];                                                          \
+        if (shared) /* two calls, so that each is compiled for its own kind of offsets */          \
+            chunk16_avx512(v, p, d, steps, Q8, out, top);                                          \
+        else                                                                                       \
+            chunk16_avx512(v, p, d, NULL, Q8, out, top);                                           \
     }
 SAMPLE_CHUNK16(sample16_q15_zpair, 0)
 SAMPLE_CHUNK16(sample16_q8_zpair, 1)
 
 /* ---- ray set-up ------------------------------------------------------------------------ */
-
 
 /* The same for eight pixels px .. px + 7 on CPUs with AVX-512: the same
  * operations lane by lane (compare masks for the blends; the floor by roundscale, +0
@@ -149,17 +148,19 @@ SETUP_AVX512 __m512d ceil_fast8(__m512d x)
     return _mm512_xor_pd(floor_fast8(_mm512_xor_pd(x, sign)), sign);
 }
 
-SETUP_AVX512 void to_index8(const vl_setup_frame *f, const __m512d o[3], const double d[3], __m512d t,
-                            int64_t out[3][8])
+SETUP_AVX512 void to_index8(const vl_setup_frame *f, const __m512d o[3], const double d[3],
+                            __m512d t, int64_t out[3][8])
 {
     const __m512d half = _mm512_set1_pd(0.5), magic = _mm512_set1_pd(4503599627370496.0);
     for (int a = 0; a < 3; a++) {
         __m512d at = _mm512_add_pd(o[a], _mm512_mul_pd(t, _mm512_set1_pd(d[a])));
         __m512d u = _mm512_add_pd(_mm512_mul_pd(at, _mm512_set1_pd(f->inv_spacing[a])), half);
         __m512d hi = _mm512_set1_pd(f->index_hi[a]);
-        __mmask8 below = _mm512_cmp_pd_mask(u, half, _CMP_LT_OQ), above = _mm512_cmp_pd_mask(u, hi, _CMP_GT_OQ);
+        __mmask8 below = _mm512_cmp_pd_mask(u, half, _CMP_LT_OQ),
+                 above = _mm512_cmp_pd_mask(u, hi, _CMP_GT_OQ);
         u = _mm512_mask_blend_pd(below, _mm512_mask_blend_pd(above, u, hi), half);
-        __m512d f = floor_fast8(_mm512_add_pd(_mm512_mul_pd(u, _mm512_set1_pd(4294967296.0)), half));
+        __m512d f = floor_fast8(
+            _mm512_add_pd(_mm512_mul_pd(u, _mm512_set1_pd(4294967296.0)), half));
         __m512i q = _mm512_sub_epi64(_mm512_castpd_si512(_mm512_add_pd(f, magic)),
                                      _mm512_castpd_si512(magic));
         _mm512_storeu_si512((void *)out[a], q);
@@ -167,15 +168,15 @@ SETUP_AVX512 void to_index8(const vl_setup_frame *f, const __m512d o[3], const d
 }
 
 __attribute__((target("avx512f,avx512dq"))) static unsigned setup8_avx512(const vl_setup_frame *f,
-                                                                         uint32_t px, uint32_t py,
-                                                                         vl_ray_fx *const ray[])
+                                                                          uint32_t px, uint32_t py,
+                                                                          vl_ray_fx *const ray[])
 {
     const vl_camera *cam = &f->cam;
     const double *d = cam->forward;
     __m512d pxd = _mm512_add_pd(_mm512_set1_pd((double)px), _mm512_setr_pd(0, 1, 2, 3, 4, 5, 6, 7));
-    __m512d sx = _mm512_mul_pd(_mm512_sub_pd(_mm512_add_pd(pxd, _mm512_set1_pd(0.5)),
-                                             _mm512_set1_pd(0.5 * cam->width)),
-                               _mm512_set1_pd(cam->pixel));
+    __m512d sx = _mm512_mul_pd(
+        _mm512_sub_pd(_mm512_add_pd(pxd, _mm512_set1_pd(0.5)), _mm512_set1_pd(0.5 * cam->width)),
+        _mm512_set1_pd(cam->pixel));
     double sy = (0.5 * cam->height - (double)py - 0.5) * cam->pixel;
     __m512d o[3], lo = _mm512_set1_pd(cam->t_min), hi = _mm512_set1_pd(HUGE_VAL);
     for (int i = 0; i < 3; i++) {
@@ -210,8 +211,10 @@ __attribute__((target("avx512f,avx512dq"))) static unsigned setup8_avx512(const 
     __m512d none = _mm512_mask_blend_pd(one_cell, t_out, ka_front);
     __m512d front_end = _mm512_mask_blend_pd(inside, none, ka_front);
     __m512d back_start = _mm512_mask_blend_pd(inside, none, kb_back);
-    front_end = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(front_end, t_out, _CMP_GT_OQ), front_end, t_out);
-    back_start = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(back_start, t_in, _CMP_LT_OQ), back_start, t_in);
+    front_end = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(front_end, t_out, _CMP_GT_OQ), front_end,
+                                     t_out);
+    back_start = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(back_start, t_in, _CMP_LT_OQ), back_start,
+                                      t_in);
     int64_t pos[3][8], front[3][8], back[3][8];
     to_index8(f, o, d, _mm512_mul_pd(_mm512_add_pd(ka, j), h), pos);
     to_index8(f, o, d, _mm512_mul_pd(half, _mm512_add_pd(t_in, front_end)), front);
@@ -224,8 +227,10 @@ __attribute__((target("avx512f,avx512dq"))) static unsigned setup8_avx512(const 
     if (f->cover.on) {
         float t0[8], t1[8];
         cover_lanes(f, px, py, 8, t0, t1);
-        __m512d f0 = _mm512_sub_pd(_mm512_mul_pd(_mm512_cvtps_pd(_mm256_loadu_ps(t0)), inv_step), j);
-        __m512d f1 = _mm512_sub_pd(_mm512_mul_pd(_mm512_cvtps_pd(_mm256_loadu_ps(t1)), inv_step), j);
+        __m512d f0 = _mm512_sub_pd(_mm512_mul_pd(_mm512_cvtps_pd(_mm256_loadu_ps(t0)), inv_step),
+                                   j);
+        __m512d f1 = _mm512_sub_pd(_mm512_mul_pd(_mm512_cvtps_pd(_mm256_loadu_ps(t1)), inv_step),
+                                   j);
         _mm512_storeu_pd(lt.kf, ceil_fast8(f0));
         _mm512_storeu_pd(lt.kl, floor_fast8(f1));
     }

@@ -46,10 +46,22 @@ static void sincos_deg(double deg, double *s, double *c)
         cx = sin_small((90.0 - x) * (VL_PI / 180.0));
     }
     switch (quadrant) {
-    case 0: *s = sx; *c = cx; break;
-    case 1: *s = cx; *c = -sx; break;
-    case 2: *s = -sx; *c = -cx; break;
-    default: *s = -cx; *c = sx; break;
+    case 0:
+        *s = sx;
+        *c = cx;
+        break;
+    case 1:
+        *s = cx;
+        *c = -sx;
+        break;
+    case 2:
+        *s = -sx;
+        *c = -cx;
+        break;
+    default:
+        *s = -cx;
+        *c = sx;
+        break;
     }
 }
 
@@ -127,7 +139,8 @@ int vl_camera_setup(vl_camera *cam, const vl_scene_camera *sc, const uint32_t di
 
     uint32_t shorter = width < height ? width : height;
     if (sc->projection == VL_ORTHOGRAPHIC) {
-        cam->pixel = sc->pixel_size_fit ? 2.0 * radius / shorter : sc->pixel_size_vox * cam->vox_len;
+        cam->pixel = sc->pixel_size_fit ? 2.0 * radius / shorter
+                                        : sc->pixel_size_vox * cam->vox_len;
         if (!(cam->pixel > 0))
             return VL_ERR_ARG;
         for (int i = 0; i < 3; i++)
@@ -161,4 +174,3 @@ int vl_box_clip(const double box[3], const double o[3], const double d[3], doubl
         inv_d[i] = d[i] != 0 ? 1.0 / d[i] : 0;
     return vl_box_clip_inv(box, o, d, inv_d, t_min, t_in, t_out);
 }
-

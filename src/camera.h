@@ -25,13 +25,13 @@
 typedef struct {
     vl_projection projection;
     uint32_t width, height;
-    double box[3];          /* physical size of the volume's box */
+    double box[3]; /* physical size of the volume's box */
     double centre[3];
-    double eye[3];          /* perspective: the eye; orthographic: the centre */
+    double eye[3]; /* perspective: the eye; orthographic: the centre */
     double right[3], up[3], forward[3];
-    double pixel;           /* orthographic: physical size of a pixel; perspective: tan per pixel */
-    double vox_len;         /* the "voxel" length unit: the smallest spacing */
-    double t_min;           /* lowest t a ray may have: -inf (ortho) or 0 (perspective) */
+    double pixel;   /* orthographic: physical size of a pixel; perspective: tan per pixel */
+    double vox_len; /* the "voxel" length unit: the smallest spacing */
+    double t_min;   /* lowest t a ray may have: -inf (ortho) or 0 (perspective) */
 } vl_camera;
 
 int vl_camera_setup(vl_camera *cam, const vl_scene_camera *sc, const uint32_t dims[3],
@@ -72,8 +72,7 @@ static inline void vl_camera_ray(const vl_camera *cam, double px, double py, dou
 
 /* The same clip with 1 / d given (0 where d is 0), for rays that share a direction. */
 static inline int vl_box_clip_inv(const double box[3], const double o[3], const double d[3],
-                                  const double inv_d[3], double t_min, double *t_in,
-                                  double *t_out)
+                                  const double inv_d[3], double t_min, double *t_in, double *t_out)
 {
     double lo = t_min, hi = HUGE_VAL;
     for (int i = 0; i < 3; i++) {

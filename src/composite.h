@@ -76,8 +76,7 @@ ALWAYS_INLINE void blend_q15(state *s, uint32_t alpha, const uint32_t c[3], int 
 }
 
 /* An interior sample of value q16: one table lookup. */
-ALWAYS_INLINE void interior(const vl_loop_ctx *ctx, state *s, uint32_t q16, int f,
-                            vl_compositor m)
+ALWAYS_INLINE void interior(const vl_loop_ctx *ctx, state *s, uint32_t q16, int f, vl_compositor m)
 {
     const vl_tf_table *tf = ctx->tf;
     if (!is_q15(m) && (f & GREY)) {
@@ -91,15 +90,15 @@ ALWAYS_INLINE void interior(const vl_loop_ctx *ctx, state *s, uint32_t q16, int 
         return;
     }
     const vl_tf_step16_entry *e =
-        m == VL_COMPOSITE_Q15 ? &tf->step16[(q16 + VL_TF_ROUND) >> VL_TF_SHIFT]
-                              : &tf->fast16[(q16 + (1u << (VL_FAST_TF_SHIFT - 1))) >> VL_FAST_TF_SHIFT];
+        m == VL_COMPOSITE_Q15
+            ? &tf->step16[(q16 + VL_TF_ROUND) >> VL_TF_SHIFT]
+            : &tf->fast16[(q16 + (1u << (VL_FAST_TF_SHIFT - 1))) >> VL_FAST_TF_SHIFT];
     uint32_t c[3] = {e->c_q15[0], e->c_q15[1], e->c_q15[2]};
     blend_q15(s, e->alpha_q15, c, f);
 }
 
 /* A pre-integrated segment from value front to value back. */
-ALWAYS_INLINE void segment(const vl_loop_ctx *ctx, state *s, uint32_t front, uint32_t back,
-                           int btf)
+ALWAYS_INLINE void segment(const vl_loop_ctx *ctx, state *s, uint32_t front, uint32_t back, int btf)
 {
     const vl_tf_step_entry *e =
         &ctx->preint[((front + VL_PREINT_ROUND) >> VL_PREINT_SHIFT) * VL_PREINT_SIZE +
@@ -108,8 +107,8 @@ ALWAYS_INLINE void segment(const vl_loop_ctx *ctx, state *s, uint32_t front, uin
 }
 
 /* A partial segment: opacity from the extinction and the true length. */
-ALWAYS_INLINE void partial(const vl_loop_ctx *ctx, state *s, uint32_t q16, uint32_t len_q16,
-                           int f, vl_compositor m)
+ALWAYS_INLINE void partial(const vl_loop_ctx *ctx, state *s, uint32_t q16, uint32_t len_q16, int f,
+                           vl_compositor m)
 {
     const vl_tf_rho_entry *e = &ctx->tf->rho[(q16 + VL_TF_ROUND) >> VL_TF_SHIFT];
     uint32_t alpha = vl_segment_alpha_q30(e->rho_q40, len_q16), col[3] = {0, 0, 0};

@@ -76,13 +76,12 @@ static void cover_rows(vl_cover *c, const uint32_t *list, size_t n, uint32_t j0,
 static int cover_claim(vl_cover *c, uint32_t ty)
 {
     int expected = 0;
-    if (!atomic_compare_exchange_strong_explicit(&c->band[ty], &expected, 1,
-                                                 memory_order_acquire, memory_order_relaxed))
+    if (!atomic_compare_exchange_strong_explicit(&c->band[ty], &expected, 1, memory_order_acquire,
+                                                 memory_order_relaxed))
         return 0;
     uint32_t per = c->tile / COVER, rows = (c->height + COVER - 1) / COVER;
     uint32_t j0 = ty * per, j1 = j0 + per - 1 < rows ? j0 + per - 1 : rows - 1;
-    cover_rows(c, c->pairs + c->first[ty], c->first[ty + 1] - c->first[ty],
-               j0, j1);
+    cover_rows(c, c->pairs + c->first[ty], c->first[ty + 1] - c->first[ty], j0, j1);
     atomic_store_explicit(&c->band[ty], 2, memory_order_release);
     return 1;
 }
@@ -96,8 +95,7 @@ static void cover_bands(vl_cover *c, uint32_t ty)
     if (atomic_load_explicit(&c->band[ty], memory_order_acquire) != 2 && !cover_claim(c, ty))
         while (atomic_load_explicit(&c->band[ty], memory_order_acquire) != 2)
             ; /* another thread is filling it: a sixteenth of a frame's cover, or so */
-    if (ty + 1 < c->tiles_y &&
-        atomic_load_explicit(&c->band[ty + 1], memory_order_relaxed) == 0)
+    if (ty + 1 < c->tiles_y && atomic_load_explicit(&c->band[ty + 1], memory_order_relaxed) == 0)
         cover_claim(c, ty + 1);
 }
 
@@ -145,7 +143,8 @@ static size_t cover_find_items(vl_cover *c, double ex, double ey, uint32_t cw, u
      * its place on the screen and in depth is brick 0's plus i times a step per axis. */
     double base[3] = {0, 0, 0}, step[3][3];
     for (int a = 0; a < 3; a++) {
-        double rel = (half - 0.5) * sp[a] - c->cam->eye[a], d = (double)(1u << VL_BRICK_SHIFT) * sp[a];
+        double rel = (half - 0.5) * sp[a] - c->cam->eye[a],
+               d = (double)(1u << VL_BRICK_SHIFT) * sp[a];
         base[0] += rel * c->cam->right[a];
         base[1] += rel * c->cam->up[a];
         base[2] += rel * c->cam->forward[a];
@@ -172,7 +171,8 @@ static size_t cover_find_items(vl_cover *c, double ex, double ey, uint32_t cw, u
                 struct vl_cover_item *it = &c->items[items++];
                 it->sx = sx, it->sy = sy, it->depth = depth;
                 it->i0 = x0 < 0 ? 0 : (uint32_t)x0, it->j0 = y0 < 0 ? 0 : (uint32_t)y0;
-                it->i1 = x1 >= cw ? cw - 1 : (uint32_t)x1, it->j1 = y1 >= ch ? ch - 1 : (uint32_t)y1;
+                it->i1 = x1 >= cw ? cw - 1 : (uint32_t)x1,
+                it->j1 = y1 >= ch ? ch - 1 : (uint32_t)y1;
             }
     return items;
 }

@@ -21,8 +21,8 @@ typedef struct {
 /* What a frame's set-up reads of the cover. */
 typedef struct {
     const vl_cover_block *blocks;
-    uint32_t stride;            /* blocks from one row to the next (a multiple of 4) */
-    int on;                     /* 0: no cover this frame, every ray is cast whole */
+    uint32_t stride; /* blocks from one row to the next (a multiple of 4) */
+    int on;          /* 0: no cover this frame, every ray is cast whole */
 } vl_cover_view;
 
 /* What the blocks of the cover need of one brick: g_a (see cover.c) at block (i0, j0) and
@@ -42,10 +42,10 @@ typedef void vl_cover_brick_fn(vl_cover_block *cover, uint32_t stride, const vl_
 /* What a frame's cover is built from. */
 typedef struct {
     const vl_camera *cam;
-    uint32_t width, height;     /* the image */
-    uint32_t tile, tiles_y;     /* tile side in pixels, rows of tiles */
+    uint32_t width, height; /* the image */
+    uint32_t tile, tiles_y; /* tile side in pixels, rows of tiles */
     vl_bricks bricks;
-    const uint8_t *brick_skip;  /* 0 where a brick is visible (skip.h) */
+    const uint8_t *brick_skip; /* 0 where a brick is visible (skip.h) */
     const double *spacing;
     vl_cover_brick_fn *brick_fn;
 } vl_cover_input;
@@ -53,7 +53,7 @@ typedef struct {
 /* The cover and its working memory (sized once, for the largest image). */
 typedef struct {
     vl_cover_block *blocks;
-    uint32_t stride;            /* blocks from one row to the next (a multiple of 4) */
+    uint32_t stride; /* blocks from one row to the next (a multiple of 4) */
     int on;
     /* The blocks are filled band by band (a band: a row of tiles) by the threads that
      * render the tiles: the visible bricks' footprints found by vl_cover_prepare, and per
@@ -61,12 +61,12 @@ typedef struct {
     int by_band;
     struct vl_cover_frame {
         double k_r[3], k_u[3], h_f[3], reach, slack, block;
-        double di[3], dj[3];     /* g_a's change from block to block along a row, a column */
+        double di[3], dj[3]; /* g_a's change from block to block along a row, a column */
     } frame;
     struct vl_cover_item {
         double sx, sy, depth;    /* the brick's centre on the screen and in depth */
         uint32_t i0, i1, j0, j1; /* the blocks its footprint touches */
-    } *items;                    /* one per brick at most */
+    } * items;                   /* one per brick at most */
     uint32_t *pairs;             /* the items band by band */
     uint32_t *first;             /* per band, its first pair; one more for the end */
     atomic_int *band;            /* per band: 0 to fill, 1 being filled, 2 filled */

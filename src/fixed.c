@@ -1,8 +1,8 @@
 /* Integer 1 - exp(-x): opacity of the partial segments at the ends of a ray. */
 #include "vl_fixed.h"
 
-#define LOG2E_Q28 387270501ull  /* log2(e) * 2^28: x (< 22 in Q30) times this fits 64 bits */
-#define LN2_Q30 744261118ll     /* ln(2) * 2^30 */
+#define LOG2E_Q28 387270501ull /* log2(e) * 2^28: x (< 22 in Q30) times this fits 64 bits */
+#define LN2_Q30 744261118ll    /* ln(2) * 2^30 */
 #define X_OPAQUE_Q30 ((uint64_t)22 << 30) /* exp(-22) < 2^-31: below one Q30 LSB */
 
 /* sum_{k>=0} (-z)^k / k! in Q30 for 0 <= z <= 0.7 (Q30). 14 terms leave < 1e-15. */

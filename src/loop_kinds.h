@@ -18,34 +18,34 @@
  * for trilinear sampling; grey tables and chunks are used front to back, and never by
  * pre-integrated segments (their own table).
  */
-#define VL_FTB_TRILINEAR(X, SMN, SM, MN, M)                  \
-    X(, SMN, MN, SM, M, FTB, 0, 0, RGS)                      \
-    X(g, SMN, MN, SM, M, FTB, 0, 1, RGS)                     \
-    X(c, SMN, MN, SM, M, FTB, 1, 0, RGS)                     \
+#define VL_FTB_TRILINEAR(X, SMN, SM, MN, M)                                                        \
+    X(, SMN, MN, SM, M, FTB, 0, 0, RGS)                                                            \
+    X(g, SMN, MN, SM, M, FTB, 0, 1, RGS)                                                           \
+    X(c, SMN, MN, SM, M, FTB, 1, 0, RGS)                                                           \
     X(cg, SMN, MN, SM, M, FTB, 1, 1, RGS)
-#define VL_FTB_NEAREST(X, MN, M)                             \
-    X(, near, MN, VL_SAMPLE_NEAREST, M, FTB, 0, 0, RGS)      \
+#define VL_FTB_NEAREST(X, MN, M)                                                                   \
+    X(, near, MN, VL_SAMPLE_NEAREST, M, FTB, 0, 0, RGS)                                            \
     X(g, near, MN, VL_SAMPLE_NEAREST, M, FTB, 0, 1, RGS)
 #define VL_BTF(X, SMN, SM, MN, M) X(, SMN, MN, SM, M, BTF, 0, 0, R)
 
-#define VL_LOOP_KINDS(X)                                                              \
-    VL_FTB_TRILINEAR(X, tri, VL_SAMPLE_TRILINEAR, q30, VL_COMPOSITE_Q30)                \
-    VL_FTB_TRILINEAR(X, tri, VL_SAMPLE_TRILINEAR, q15, VL_COMPOSITE_Q15)                \
-    VL_FTB_TRILINEAR(X, tri8, VL_SAMPLE_TRILINEAR_Q8, q15fast, VL_COMPOSITE_Q15_FAST)   \
-    VL_FTB_NEAREST(X, q30, VL_COMPOSITE_Q30)                                           \
-    VL_FTB_NEAREST(X, q15, VL_COMPOSITE_Q15)                                           \
-    VL_FTB_NEAREST(X, q15fast, VL_COMPOSITE_Q15_FAST)                                  \
-    X(, tri, preint, VL_SAMPLE_TRILINEAR, VL_COMPOSITE_PREINT, FTB, 0, 0, RS)           \
-    X(, tri8, preint, VL_SAMPLE_TRILINEAR_Q8, VL_COMPOSITE_PREINT, FTB, 0, 0, RS)       \
-    X(, near, preint, VL_SAMPLE_NEAREST, VL_COMPOSITE_PREINT, FTB, 0, 0, RS)            \
-    VL_BTF(X, tri, VL_SAMPLE_TRILINEAR, q30, VL_COMPOSITE_Q30)                          \
-    VL_BTF(X, tri, VL_SAMPLE_TRILINEAR, q15, VL_COMPOSITE_Q15)                          \
-    VL_BTF(X, tri8, VL_SAMPLE_TRILINEAR_Q8, q15fast, VL_COMPOSITE_Q15_FAST)             \
-    VL_BTF(X, tri, VL_SAMPLE_TRILINEAR, preint, VL_COMPOSITE_PREINT)                    \
-    VL_BTF(X, tri8, VL_SAMPLE_TRILINEAR_Q8, preint, VL_COMPOSITE_PREINT)                \
-    VL_BTF(X, near, VL_SAMPLE_NEAREST, q30, VL_COMPOSITE_Q30)                           \
-    VL_BTF(X, near, VL_SAMPLE_NEAREST, q15, VL_COMPOSITE_Q15)                           \
-    VL_BTF(X, near, VL_SAMPLE_NEAREST, q15fast, VL_COMPOSITE_Q15_FAST)                  \
+#define VL_LOOP_KINDS(X)                                                                           \
+    VL_FTB_TRILINEAR(X, tri, VL_SAMPLE_TRILINEAR, q30, VL_COMPOSITE_Q30)                           \
+    VL_FTB_TRILINEAR(X, tri, VL_SAMPLE_TRILINEAR, q15, VL_COMPOSITE_Q15)                           \
+    VL_FTB_TRILINEAR(X, tri8, VL_SAMPLE_TRILINEAR_Q8, q15fast, VL_COMPOSITE_Q15_FAST)              \
+    VL_FTB_NEAREST(X, q30, VL_COMPOSITE_Q30)                                                       \
+    VL_FTB_NEAREST(X, q15, VL_COMPOSITE_Q15)                                                       \
+    VL_FTB_NEAREST(X, q15fast, VL_COMPOSITE_Q15_FAST)                                              \
+    X(, tri, preint, VL_SAMPLE_TRILINEAR, VL_COMPOSITE_PREINT, FTB, 0, 0, RS)                      \
+    X(, tri8, preint, VL_SAMPLE_TRILINEAR_Q8, VL_COMPOSITE_PREINT, FTB, 0, 0, RS)                  \
+    X(, near, preint, VL_SAMPLE_NEAREST, VL_COMPOSITE_PREINT, FTB, 0, 0, RS)                       \
+    VL_BTF(X, tri, VL_SAMPLE_TRILINEAR, q30, VL_COMPOSITE_Q30)                                     \
+    VL_BTF(X, tri, VL_SAMPLE_TRILINEAR, q15, VL_COMPOSITE_Q15)                                     \
+    VL_BTF(X, tri8, VL_SAMPLE_TRILINEAR_Q8, q15fast, VL_COMPOSITE_Q15_FAST)                        \
+    VL_BTF(X, tri, VL_SAMPLE_TRILINEAR, preint, VL_COMPOSITE_PREINT)                               \
+    VL_BTF(X, tri8, VL_SAMPLE_TRILINEAR_Q8, preint, VL_COMPOSITE_PREINT)                           \
+    VL_BTF(X, near, VL_SAMPLE_NEAREST, q30, VL_COMPOSITE_Q30)                                      \
+    VL_BTF(X, near, VL_SAMPLE_NEAREST, q15, VL_COMPOSITE_Q15)                                      \
+    VL_BTF(X, near, VL_SAMPLE_NEAREST, q15fast, VL_COMPOSITE_Q15_FAST)                             \
     VL_BTF(X, near, VL_SAMPLE_NEAREST, preint, VL_COMPOSITE_PREINT)
 
 #endif

@@ -13,10 +13,14 @@ static const uint8_t bayer4[4][4] = {{0, 8, 2, 10}, {12, 4, 14, 6}, {3, 11, 1, 9
 size_t vl_format_bytes_per_pixel(vl_format f)
 {
     switch (f) {
-    case VL_GREY8: return 1;
-    case VL_RGB888: return 3;
-    case VL_RGB565: return 2;
-    case VL_XRGB8888: return 4;
+    case VL_GREY8:
+        return 1;
+    case VL_RGB888:
+        return 3;
+    case VL_RGB565:
+        return 2;
+    case VL_XRGB8888:
+        return 4;
     }
     return 0;
 }
@@ -39,7 +43,8 @@ static void put_pixel(const vl_accum *p, vl_format f, uint64_t th, uint8_t *out)
         uint32_t r = c[0] > VL_ONE_Q30 ? VL_ONE_Q30 : c[0];
         uint32_t g = c[1] > VL_ONE_Q30 ? VL_ONE_Q30 : c[1];
         uint32_t b = c[2] > VL_ONE_Q30 ? VL_ONE_Q30 : c[2];
-        uint32_t y = (uint32_t)(((uint64_t)r * 77 + (uint64_t)g * 150 + (uint64_t)b * 29 + 128) >> 8);
+        uint32_t y = (uint32_t)(((uint64_t)r * 77 + (uint64_t)g * 150 + (uint64_t)b * 29 + 128) >>
+                                8);
         out[0] = (uint8_t)quantise(y, 255, th);
         break;
     }
@@ -89,8 +94,8 @@ void vl_renderer_read_pixels(const vl_renderer *r, vl_format format, void *out, 
     size_t bpp = vl_format_bytes_per_pixel(format);
     for (uint32_t t = 0; t < n; t++) {
         vl_area a = vl_renderer_tile_area(r, t);
-        convert_area(r, a, format, vl_renderer_dither(r),
-                     (uint8_t *)out + a.y * stride + a.x * bpp, stride);
+        convert_area(r, a, format, vl_renderer_dither(r), (uint8_t *)out + a.y * stride + a.x * bpp,
+                     stride);
     }
 }
 
@@ -99,8 +104,12 @@ void vl_pixels_to_u8(const void *pixels, vl_format f, size_t n, uint8_t *out)
     const uint8_t *px = pixels;
     for (size_t i = 0; i < n; i++) {
         switch (f) {
-        case VL_GREY8: out[i] = px[i]; break;
-        case VL_RGB888: memcpy(out + 3 * i, px + 3 * i, 3); break;
+        case VL_GREY8:
+            out[i] = px[i];
+            break;
+        case VL_RGB888:
+            memcpy(out + 3 * i, px + 3 * i, 3);
+            break;
         case VL_RGB565: {
             /* each level to the nearest 8-bit value: 31 -> 255, 63 -> 255 */
             uint16_t v;

@@ -16,19 +16,19 @@
  * segments' ends instead (n + 1 samples, half a step before and after each centre).
  */
 typedef struct {
-    int64_t pos_q32[3];         /* front-most interior sample, padded voxel-index coordinates */
-    int64_t step_q32[3];        /* one step away from the eye */
-    uint32_t n;                 /* interior samples */
-    int64_t k0;                 /* shell index of the first interior sample */
-    int64_t end_pos_q32[2][3];  /* midpoints of the partial segments: [0] front, [1] back */
-    uint32_t end_len_q16[2];    /* their lengths in voxels; 0 = none */
-    uint32_t run_r[3];          /* at most 2^48 / |step_q32[a]| (2^32 - 1 at most): how many
+    int64_t pos_q32[3];        /* front-most interior sample, padded voxel-index coordinates */
+    int64_t step_q32[3];       /* one step away from the eye */
+    uint32_t n;                /* interior samples */
+    int64_t k0;                /* shell index of the first interior sample */
+    int64_t end_pos_q32[2][3]; /* midpoints of the partial segments: [0] front, [1] back */
+    uint32_t end_len_q16[2];   /* their lengths in voxels; 0 = none */
+    uint32_t run_r[3];         /* at most 2^48 / |step_q32[a]| (2^32 - 1 at most): how many
                                  * steps fit in a distance, found by a multiply */
 } vl_ray_fx;
 
 typedef struct {
-    uint32_t c_q30[3];          /* accumulated colour */
-    uint32_t t_q30;             /* transmittance left */
+    uint32_t c_q30[3]; /* accumulated colour */
+    uint32_t t_q30;    /* transmittance left */
 } vl_accum;
 
 /* Samples taken at a time in a visible brick (whether they stay in it or not: an
@@ -48,8 +48,7 @@ typedef struct {
 } vl_chunk_steps;
 
 /* The table for steps d in a volume whose voxels have strides 1, stride_y, stride_z. */
-void vl_chunk_steps_set(vl_chunk_steps *c, const int64_t d[3], size_t stride_y,
-                        size_t stride_z);
+void vl_chunk_steps_set(vl_chunk_steps *c, const int64_t d[3], size_t stride_y, size_t stride_z);
 
 /* VL_CHUNK interior samples at p + j d, j = 0 .. VL_CHUNK - 1, into out, and the largest
  * of each eight into top. steps holds the offsets j d of an orthographic view's shared
@@ -63,26 +62,26 @@ typedef void vl_sample_chunk_fn(const vl_voxels *v, const int64_t p[3], const in
 
 typedef struct {
     vl_voxels vox;
-    vl_chunk_steps steps;           /* an orthographic view's direction (else not valid) */
+    vl_chunk_steps steps; /* an orthographic view's direction (else not valid) */
     const vl_tf_table *tf;
     const vl_tf_step_entry *preint; /* VL_PREINT_SIZE^2, when pre-integrating */
     const uint8_t *brick_skip;      /* per brick: 0 where a sample inside can be visible;
                                      * d > 0 where no sample within d - 1 bricks can be */
     size_t brick_stride_y, brick_stride_z;
-    uint32_t t_stop_q30;        /* front-to-back stops once transmittance is at or below this */
-    uint32_t invisible_below_q16;   /* values below this are invisible (0 when not skipping) */
+    uint32_t t_stop_q30;          /* front-to-back stops once transmittance is at or below this */
+    uint32_t invisible_below_q16; /* values below this are invisible (0 when not skipping) */
     uint32_t background_q30[3];
-    vl_sample_chunk_fn *chunk[2];   /* the backend's chunk sampler: [0] rows, [1] z-pairs */
+    vl_sample_chunk_fn *chunk[2]; /* the backend's chunk sampler: [0] rows, [1] z-pairs */
 } vl_loop_ctx;
 
 /* Where the shells compositor keeps a pixel between shells. */
 typedef struct {
     int64_t p_q32[3];
-    int64_t k;                  /* the shell of the next interior sample */
-    uint32_t next;              /* the next pixel waiting for the same pass */
-    uint32_t left;              /* interior samples still to take */
-    uint32_t front;             /* pre-integration: the value at the segment's front */
-    uint32_t t, c[3];           /* in the preset's format */
+    int64_t k;        /* the shell of the next interior sample */
+    uint32_t next;    /* the next pixel waiting for the same pass */
+    uint32_t left;    /* interior samples still to take */
+    uint32_t front;   /* pre-integration: the value at the segment's front */
+    uint32_t t, c[3]; /* in the preset's format */
 } vl_shell_pixel;
 
 /* Composites one ray into acc (background included). Returns the samples taken. */
@@ -92,18 +91,26 @@ typedef uint32_t (*vl_ray_loop)(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl
 typedef uint64_t (*vl_shell_loop)(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
                                   vl_shell_pixel *st, vl_accum *acc);
 
-typedef enum { VL_SAMPLE_TRILINEAR, VL_SAMPLE_TRILINEAR_Q8, VL_SAMPLE_NEAREST,
-               VL_SAMPLER_COUNT } vl_sampler;
-typedef enum { VL_COMPOSITE_Q30, VL_COMPOSITE_Q15, VL_COMPOSITE_Q15_FAST,
-               VL_COMPOSITE_PREINT } vl_compositor;
+typedef enum {
+    VL_SAMPLE_TRILINEAR,
+    VL_SAMPLE_TRILINEAR_Q8,
+    VL_SAMPLE_NEAREST,
+    VL_SAMPLER_COUNT
+} vl_sampler;
+typedef enum {
+    VL_COMPOSITE_Q30,
+    VL_COMPOSITE_Q15,
+    VL_COMPOSITE_Q15_FAST,
+    VL_COMPOSITE_PREINT
+} vl_compositor;
 
 /* A kind of sample loop: one entry of the list in loop_kinds.h. */
 typedef struct {
     vl_sampler sampler;
     vl_compositor compositor;
     vl_order order;
-    bool chunked;               /* the backend samples a chunk at a time (vl_loop_ctx.chunk) */
-    bool grey;                  /* the table's three colour channels are equal everywhere */
+    bool chunked; /* the backend samples a chunk at a time (vl_loop_ctx.chunk) */
+    bool grey;    /* the table's three colour channels are equal everywhere */
 } vl_loop_kind;
 
 /* Composites VL_GROUP rays at once, each as the ray loop would (the same bits), ray *rays[k]

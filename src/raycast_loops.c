@@ -23,8 +23,8 @@ ALWAYS_INLINE void ray_front(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state
 }
 
 /* Its end: the back partial segment unless the ray is opaque, and the colour into acc. */
-ALWAYS_INLINE void ray_back(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state *s,
-                            vl_accum *acc, uint64_t *taken, vl_sampler sm, vl_compositor m, int g)
+ALWAYS_INLINE void ray_back(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state *s, vl_accum *acc,
+                            uint64_t *taken, vl_sampler sm, vl_compositor m, int g)
 {
     if (end_visible(ctx, ray, 1) && s->t > t_stop(ctx, m)) {
         partial(ctx, s, sample_near_chunks(&ctx->vox, ray->end_pos_q32[1], ray->step_q32, sm),
@@ -61,8 +61,8 @@ ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const
  */
 ALWAYS_INLINE uint32_t step_begin(const vl_loop_ctx *ctx, state *s, int64_t p[3],
                                   const int64_t d[3], const run_axes *ra, uint32_t left,
-                                  uint32_t stop, uint64_t *taken, vl_sampler sm,
-                                  vl_compositor m, int chunked, int g, uint32_t q[VL_CHUNK],
+                                  uint32_t stop, uint64_t *taken, vl_sampler sm, vl_compositor m,
+                                  int chunked, int g, uint32_t q[VL_CHUNK],
                                   uint32_t top[VL_CHUNK / 8], int *sampled)
 {
     *sampled = 0;
@@ -87,10 +87,9 @@ ALWAYS_INLINE uint32_t step_begin(const vl_loop_ctx *ctx, state *s, int64_t p[3]
     return j;
 }
 
-ALWAYS_INLINE uint32_t step_end(const vl_loop_ctx *ctx, state *s, int64_t p[3],
-                                const int64_t d[3], uint32_t left, uint32_t stop,
-                                uint64_t *taken, vl_compositor m, int g,
-                                const uint32_t q[VL_CHUNK], const uint32_t top[VL_CHUNK / 8])
+ALWAYS_INLINE uint32_t step_end(const vl_loop_ctx *ctx, state *s, int64_t p[3], const int64_t d[3],
+                                uint32_t left, uint32_t stop, uint64_t *taken, vl_compositor m,
+                                int g, const uint32_t q[VL_CHUNK], const uint32_t top[VL_CHUNK / 8])
 {
     /* the ray's last chunk may be short: only its first `left` values are the ray's */
     uint32_t n = left < VL_CHUNK ? left : VL_CHUNK, j = 0;
@@ -113,14 +112,14 @@ ALWAYS_INLINE uint32_t step_end(const vl_loop_ctx *ctx, state *s, int64_t p[3],
     return j;
 }
 
-ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3],
-                                const int64_t d[3], const run_axes *ra,
-                                uint32_t left, uint32_t stop, uint64_t *taken, vl_sampler sm,
-                                vl_compositor m, int chunked, int g)
+ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3], const int64_t d[3],
+                                const run_axes *ra, uint32_t left, uint32_t stop, uint64_t *taken,
+                                vl_sampler sm, vl_compositor m, int chunked, int g)
 {
     uint32_t q[VL_CHUNK], top[VL_CHUNK / 8];
     int sampled;
-    uint32_t k = step_begin(ctx, s, p, d, ra, left, stop, taken, sm, m, chunked, g, q, top, &sampled);
+    uint32_t k = step_begin(ctx, s, p, d, ra, left, stop, taken, sm, m, chunked, g, q, top,
+                            &sampled);
     return sampled ? step_end(ctx, s, p, d, left, stop, taken, m, g, q, top) : k;
 }
 
@@ -263,46 +262,48 @@ ALWAYS_INLINE uint32_t ray_btf(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
 
 #define FTB_GREY(G) ((G) ? GREY : 0)
 
-#define RAY_FTB(V, SMN, MN, SM, M, CH, G)                                                    \
-    static uint32_t ftb##V##_##SMN##_##MN(const vl_loop_ctx *c, const vl_ray_fx *r, vl_accum *a) \
-    {                                                                                         \
-        return ray_ftb(c, r, a, SM, M, CH, FTB_GREY(G));                                      \
+#define RAY_FTB(V, SMN, MN, SM, M, CH, G)                                                          \
+    static uint32_t ftb##V##_##SMN##_##MN(const vl_loop_ctx *c, const vl_ray_fx *r, vl_accum *a)   \
+    {                                                                                              \
+        return ray_ftb(c, r, a, SM, M, CH, FTB_GREY(G));                                           \
     }
-#define SHELLS_FTB(V, SMN, MN, SM, M, CH, G)                                                 \
-    static uint64_t shells##V##_##SMN##_##MN(const vl_loop_ctx *c, const vl_ray_fx *r,       \
-                                             uint32_t n, vl_shell_pixel *st, vl_accum *a)     \
-    {                                                                                         \
-        return shells_ftb(c, r, n, st, a, SM, M, CH, FTB_GREY(G));                            \
+#define SHELLS_FTB(V, SMN, MN, SM, M, CH, G)                                                       \
+    static uint64_t shells##V##_##SMN##_##MN(const vl_loop_ctx *c, const vl_ray_fx *r, uint32_t n, \
+                                             vl_shell_pixel *st, vl_accum *a)                      \
+    {                                                                                              \
+        return shells_ftb(c, r, n, st, a, SM, M, CH, FTB_GREY(G));                                 \
     }
-#define GROUP_FTB(V, SMN, MN, SM, M, CH, G)                                                  \
-    static uint32_t group##V##_##SMN##_##MN(const vl_loop_ctx *c, const vl_ray_fx *const *r,  \
-                                            vl_accum *const *a)                               \
-    {                                                                                         \
-        return group_ftb(c, r, a, SM, M, CH, FTB_GREY(G));                                    \
+#define GROUP_FTB(V, SMN, MN, SM, M, CH, G)                                                        \
+    static uint32_t group##V##_##SMN##_##MN(const vl_loop_ctx *c, const vl_ray_fx *const *r,       \
+                                            vl_accum *const *a)                                    \
+    {                                                                                              \
+        return group_ftb(c, r, a, SM, M, CH, FTB_GREY(G));                                         \
     }
 
 /* The functions a kind has, by its LOOPS (loop_kinds.h), and its entry in the table. */
-#define DEFINE_FTB_RGS(V, SMN, MN, SM, M, CH, G) \
-    RAY_FTB(V, SMN, MN, SM, M, CH, G) GROUP_FTB(V, SMN, MN, SM, M, CH, G) SHELLS_FTB(V, SMN, MN, SM, M, CH, G)
-#define DEFINE_FTB_RS(V, SMN, MN, SM, M, CH, G) \
+#define DEFINE_FTB_RGS(V, SMN, MN, SM, M, CH, G)                                                   \
+    RAY_FTB(V, SMN, MN, SM, M, CH, G)                                                              \
+    GROUP_FTB(V, SMN, MN, SM, M, CH, G) SHELLS_FTB(V, SMN, MN, SM, M, CH, G)
+#define DEFINE_FTB_RS(V, SMN, MN, SM, M, CH, G)                                                    \
     RAY_FTB(V, SMN, MN, SM, M, CH, G) SHELLS_FTB(V, SMN, MN, SM, M, CH, G)
-#define DEFINE_BTF_R(V, SMN, MN, SM, M, CH, G)                                               \
-    static uint32_t btf##V##_##SMN##_##MN(const vl_loop_ctx *c, const vl_ray_fx *r, vl_accum *a) \
-    {                                                                                         \
-        return ray_btf(c, r, a, SM, M);                                                       \
+#define DEFINE_BTF_R(V, SMN, MN, SM, M, CH, G)                                                     \
+    static uint32_t btf##V##_##SMN##_##MN(const vl_loop_ctx *c, const vl_ray_fx *r, vl_accum *a)   \
+    {                                                                                              \
+        return ray_btf(c, r, a, SM, M);                                                            \
     }
-#define ENTRY_FTB_RGS(V, SMN, MN) ftb##V##_##SMN##_##MN, group##V##_##SMN##_##MN, shells##V##_##SMN##_##MN
+#define ENTRY_FTB_RGS(V, SMN, MN)                                                                  \
+    ftb##V##_##SMN##_##MN, group##V##_##SMN##_##MN, shells##V##_##SMN##_##MN
 #define ENTRY_FTB_RS(V, SMN, MN) ftb##V##_##SMN##_##MN, NULL, shells##V##_##SMN##_##MN
 #define ENTRY_BTF_R(V, SMN, MN) btf##V##_##SMN##_##MN, NULL, NULL
 
 #define ORDER_FTB VL_FRONT_TO_BACK
 #define ORDER_BTF VL_BACK_TO_FRONT
 
-#define DEFINE_KIND(V, SMN, MN, SM, M, ORDER, CH, G, LOOPS) \
+#define DEFINE_KIND(V, SMN, MN, SM, M, ORDER, CH, G, LOOPS)                                        \
     DEFINE_##ORDER##_##LOOPS(V, SMN, MN, SM, M, CH, G)
 VL_LOOP_KINDS(DEFINE_KIND)
 
-#define TABLE_ENTRY(V, SMN, MN, SM, M, ORDER, CH, G, LOOPS) \
+#define TABLE_ENTRY(V, SMN, MN, SM, M, ORDER, CH, G, LOOPS)                                        \
     {{SM, M, ORDER_##ORDER, CH, G}, ENTRY_##ORDER##_##LOOPS(V, SMN, MN)},
 static const vl_loops loop_table[] = {VL_LOOP_KINDS(TABLE_ENTRY)};
 

@@ -21,17 +21,17 @@
 struct vl_renderer {
     const vl_volume *vol;
     uint32_t max_width, max_height;
-    vl_accum *accum;            /* per-tile blocks: tile t's pixels are contiguous */
+    vl_accum *accum; /* per-tile blocks: tile t's pixels are contiguous */
     vl_tf_table *tf;
-    int tf_valid;               /* tf holds the table for tf_source at tf->step_vox */
+    int tf_valid; /* tf holds the table for tf_source at tf->step_vox */
     vl_scene_transfer tf_source;
-    vl_value_map tf_map;        /* stored values to data units, as the tables were built */
-    vl_tf_step_entry *preint;   /* VL_PREINT_SIZE^2 */
+    vl_value_map tf_map;      /* stored values to data units, as the tables were built */
+    vl_tf_step_entry *preint; /* VL_PREINT_SIZE^2 */
     vl_preint_scratch *preint_scratch;
-    int preint_valid;           /* preint holds the table for tf_source at preint_step */
+    int preint_valid; /* preint holds the table for tf_source at preint_step */
     double preint_step;
-    vl_skip skip;               /* empty-space skipping (skip.h) */
-    vl_cover cover;             /* orthographic views of sparse volumes (cover.h) */
+    vl_skip skip;   /* empty-space skipping (skip.h) */
+    vl_cover cover; /* orthographic views of sparse volumes (cover.h) */
     /* The shells loop's working memory: sets for a band of a tile each, claimed by the
      * thread rendering the tile (as partial buffers are), so it scales with the threads
      * and the tile, not the image */
@@ -39,18 +39,18 @@ struct vl_renderer {
         vl_ray_fx *rays;
         vl_shell_pixel *state;
         atomic_int busy;
-    } *work;
+    } * work;
     uint32_t n_work;
-    size_t work_pixels;         /* pixels per set: whole rows of the widest image */
+    size_t work_pixels; /* pixels per set: whole rows of the widest image */
 
     vl_scene_render rs;
     uint32_t tile, tiles_x, tiles_y;
-    vl_setup_frame setup;       /* the camera and what every ray's set-up shares */
-    const vl_backend *backend;  /* chosen per frame from render.simd and the CPU */
+    vl_setup_frame setup;      /* the camera and what every ray's set-up shares */
+    const vl_backend *backend; /* chosen per frame from render.simd and the CPU */
     vl_loop_ctx ctx;
     vl_ray_loop loop;
     vl_ray_group_loop group_loop; /* front to back: VL_GROUP rays at a time */
-    vl_shell_loop shells;       /* non-NULL when the scene asks for shells */
+    vl_shell_loop shells;         /* non-NULL when the scene asks for shells */
 };
 
 /* Pixels per working set of the shells loop: a 64 x 64 tile, or whole rows of the widest
@@ -119,8 +119,7 @@ int vl_renderer_create(vl_renderer **out, const vl_volume *vol, uint32_t max_wid
     if (r->work_pixels > pixels)
         r->work_pixels = pixels;
     int work_rc = work_alloc(r, VL_WORK_SETS);
-    if (!r->accum || !r->tf || !r->preint || !r->preint_scratch || skip_rc ||
-        cover_rc || work_rc) {
+    if (!r->accum || !r->tf || !r->preint || !r->preint_scratch || skip_rc || cover_rc || work_rc) {
         vl_renderer_destroy(r);
         return VL_ERR_NOMEM;
     }
@@ -170,11 +169,11 @@ static vl_loop_kind loop_kind(const vl_scene_render *rs, const vl_backend *b, in
 {
     vl_loop_kind k;
     k.order = rs->order;
-    k.sampler = rs->interpolation == VL_NEAREST ? VL_SAMPLE_NEAREST
+    k.sampler = rs->interpolation == VL_NEAREST      ? VL_SAMPLE_NEAREST
                 : rs->precision == VL_PRECISION_FAST ? VL_SAMPLE_TRILINEAR_Q8
-                                                      : VL_SAMPLE_TRILINEAR;
-    k.compositor = rs->preintegrated ? VL_COMPOSITE_PREINT
-                   : rs->precision == VL_PRECISION_FAST ? VL_COMPOSITE_Q15_FAST
+                                                     : VL_SAMPLE_TRILINEAR;
+    k.compositor = rs->preintegrated                        ? VL_COMPOSITE_PREINT
+                   : rs->precision == VL_PRECISION_FAST     ? VL_COMPOSITE_Q15_FAST
                    : rs->precision == VL_PRECISION_BALANCED ? VL_COMPOSITE_Q15
                                                             : VL_COMPOSITE_Q30;
     int plain = k.compositor == VL_COMPOSITE_PREINT || k.order == VL_BACK_TO_FRONT;
@@ -246,10 +245,11 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
     r->ctx.brick_skip = r->skip.skip;
     r->ctx.brick_stride_y = bricks.n[0];
     r->ctx.brick_stride_z = (size_t)bricks.n[0] * bricks.n[1];
-    r->ctx.invisible_below_q16 =
-        vl_skip_update(&r->skip, bricks, r->tf, kind.compositor, rs->skip_empty);
-    vl_cover_input ci = {&r->setup.cam, rs->width, rs->height, r->tile, r->tiles_y,
-                         bricks, r->skip.skip, sp, r->backend->cover_brick};
+    r->ctx.invisible_below_q16 = vl_skip_update(&r->skip, bricks, r->tf, kind.compositor,
+                                                rs->skip_empty);
+    vl_cover_input ci = {&r->setup.cam, rs->width,  rs->height,
+                         r->tile,       r->tiles_y, bricks,
+                         r->skip.skip,  sp,         r->backend->cover_brick};
     vl_cover_prepare(&r->cover, &ci);
     r->setup.cover = vl_cover_get_view(&r->cover);
     return VL_OK;
@@ -331,7 +331,8 @@ static void tile_rays(const vl_renderer *r, const vl_area *a, vl_ray_fx *rays)
                 x += lanes, i += lanes;
                 continue;
             }
-            if (!covered(r, a->x + x, a->y + y) || !r->backend->setup_ray(&r->setup, a->x + x, a->y + y, &rays[i]))
+            if (!covered(r, a->x + x, a->y + y) ||
+                !r->backend->setup_ray(&r->setup, a->x + x, a->y + y, &rays[i]))
                 vl_ray_none(&rays[i]);
             x++, i++;
         }
@@ -391,7 +392,8 @@ uint64_t vl_renderer_render_tile(vl_renderer *r, uint32_t tile)
             }
             unsigned lanes, hits = lanes_setup(r, &a, x, y, free_slot, &lanes);
             if (hits == NO_LANES) {
-                hits = covered(r, a.x + x, a.y + y) && r->backend->setup_ray(&r->setup, a.x + x, a.y + y, free_slot[0]);
+                hits = covered(r, a.x + x, a.y + y) &&
+                       r->backend->setup_ray(&r->setup, a.x + x, a.y + y, free_slot[0]);
                 lanes = 1;
             }
             for (unsigned l = 0; l < lanes; l++, x++, acc++) {

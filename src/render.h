@@ -8,7 +8,7 @@
 #include "volume.h"
 
 typedef struct {
-    uint32_t x, y, width, height;   /* pixels; y = 0 is the top row */
+    uint32_t x, y, width, height; /* pixels; y = 0 is the top row */
 } vl_area;
 
 typedef struct vl_renderer vl_renderer;
@@ -35,8 +35,8 @@ uint64_t vl_renderer_render_tile(vl_renderer *r, uint32_t tile);
 
 /* Converts tile i to a display format (row stride in bytes), with ordered dithering
  * if the scene asks for it. Dithering uses image coordinates, so tiles agree. */
-void vl_renderer_tile_pixels(const vl_renderer *r, uint32_t tile, vl_format format,
-                             void *out, size_t stride);
+void vl_renderer_tile_pixels(const vl_renderer *r, uint32_t tile, vl_format format, void *out,
+                             size_t stride);
 /* The whole image in a display format, rows top to bottom. */
 void vl_renderer_read_pixels(const vl_renderer *r, vl_format format, void *out, size_t stride);
 /* Linear RGB floats, width*height*3, rows top to bottom, not clamped or quantised. */

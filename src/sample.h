@@ -61,7 +61,8 @@ ALWAYS_INLINE uint32_t sample(const vl_voxels *v, const int64_t p[3], vl_sampler
  */
 ALWAYS_INLINE int zpairs_suit(const int64_t d[3])
 {
-    int64_t ax = d[0] < 0 ? -d[0] : d[0], ay = d[1] < 0 ? -d[1] : d[1], az = d[2] < 0 ? -d[2] : d[2];
+    int64_t ax = d[0] < 0 ? -d[0] : d[0], ay = d[1] < 0 ? -d[1] : d[1],
+            az = d[2] < 0 ? -d[2] : d[2];
     return 4 * ax < 3 * (ay > az ? ay : az);
 }
 

@@ -34,10 +34,14 @@ void vl_scene_defaults(vl_scene *s)
 const char *vl_format_name(vl_format f)
 {
     switch (f) {
-    case VL_GREY8: return "grey8";
-    case VL_RGB888: return "rgb888";
-    case VL_RGB565: return "rgb565";
-    case VL_XRGB8888: return "xrgb8888";
+    case VL_GREY8:
+        return "grey8";
+    case VL_RGB888:
+        return "rgb888";
+    case VL_RGB565:
+        return "rgb565";
+    case VL_XRGB8888:
+        return "xrgb8888";
     }
     return "?";
 }

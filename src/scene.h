@@ -17,9 +17,9 @@ typedef enum { VL_RAYCAST, VL_SHELLS } vl_algorithm;
 typedef enum { VL_PRECISION_FAST, VL_PRECISION_BALANCED, VL_PRECISION_HIGH } vl_precision;
 
 typedef struct {
-    double value;    /* data units */
-    double r, g, b;  /* 0..1 */
-    double opacity;  /* per unit distance (vl_scene_transfer.unit_vox), 0..1 */
+    double value;   /* data units */
+    double r, g, b; /* 0..1 */
+    double opacity; /* per unit distance (vl_scene_transfer.unit_vox), 0..1 */
 } vl_tf_point;
 
 typedef struct {
@@ -29,49 +29,50 @@ typedef struct {
     uint32_t dims[3];
     int has_type;
     vl_sample_type type;
-    vl_endian endian;           /* default little */
+    vl_endian endian; /* default little */
     int has_spacing;
-    double spacing[3];          /* physical units per voxel; default 1 1 1 */
-    uint64_t byte_skip;         /* raw files: bytes before the data; default 0 */
+    double spacing[3];  /* physical units per voxel; default 1 1 1 */
+    uint64_t byte_skip; /* raw files: bytes before the data; default 0 */
     /* data units = slope * stored value + intercept (CT rescale); default 1 and 0 */
     double slope, intercept;
 } vl_scene_volume;
 
 typedef struct {
-    double unit_vox;            /* the distance, in voxels, the opacities refer to; default 1 */
+    double unit_vox; /* the distance, in voxels, the opacities refer to; default 1 */
     int n_points;
-    vl_tf_point points[VL_TF_MAX_POINTS]; /* sorted by value (parser keeps file order; must be non-decreasing) */
+    vl_tf_point points
+        [VL_TF_MAX_POINTS]; /* sorted by value (parser keeps file order; must be non-decreasing) */
 } vl_scene_transfer;
 
 typedef struct {
-    vl_projection projection;   /* default orthographic */
-    double azimuth_deg;         /* default 0 */
-    double elevation_deg;       /* default 0 */
-    int distance_fit;           /* 1 (default): perspective eye placed so the bounding sphere fills the fov */
-    double distance;            /* physical units, eye to box centre; 0 = eye at the centre */
-    double fov_deg;             /* vertical, perspective; default 30 */
-    int pixel_size_fit;         /* 1 (default): shorter image side spans the bounding sphere's diameter */
-    double pixel_size_vox;      /* orthographic: voxels per pixel */
-    double roll_deg;            /* turns the image about the view direction; default 0 */
+    vl_projection projection; /* default orthographic */
+    double azimuth_deg;       /* default 0 */
+    double elevation_deg;     /* default 0 */
+    int distance_fit; /* 1 (default): perspective eye placed so the bounding sphere fills the fov */
+    double distance;  /* physical units, eye to box centre; 0 = eye at the centre */
+    double fov_deg;   /* vertical, perspective; default 30 */
+    int pixel_size_fit; /* 1 (default): shorter image side spans the bounding sphere's diameter */
+    double pixel_size_vox; /* orthographic: voxels per pixel */
+    double roll_deg;       /* turns the image about the view direction; default 0 */
 } vl_scene_camera;
 
 typedef struct {
-    uint32_t width, height;     /* default 256 x 256 */
-    double step_vox;            /* sample distance in voxels; default 0.125 (see README) */
+    uint32_t width, height;         /* default 256 x 256 */
+    double step_vox;                /* sample distance in voxels; default 0.125 (see README) */
     vl_interpolation interpolation; /* default trilinear */
-    vl_order order;             /* default front-to-back */
-    double termination;         /* transmittance at which a ray stops; default 0.002; 0 = never */
-    uint32_t tile;              /* tile side in pixels; default 32 */
-    uint32_t threads;           /* 0 (default) = one per core */
-    vl_format format;           /* default rgb888 */
-    int dither;                 /* ordered dithering at output; default 0 */
-    double background[3];       /* default 0 0 0 */
-    vl_algorithm algorithm;     /* default raycast */
-    vl_precision precision;     /* default high */
-    int jitter;                 /* interleaved 4x4 sample offsets against wood grain; default 0 */
-    int preintegrated;          /* pre-integrated transfer function; default 0 */
-    int skip_empty;             /* empty-space skipping by brick; default 1 */
-    int simd;                   /* SIMD sample path where the CPU has one: 0 off, 1 (the
+    vl_order order;                 /* default front-to-back */
+    double termination;     /* transmittance at which a ray stops; default 0.002; 0 = never */
+    uint32_t tile;          /* tile side in pixels; default 32 */
+    uint32_t threads;       /* 0 (default) = one per core */
+    vl_format format;       /* default rgb888 */
+    int dither;             /* ordered dithering at output; default 0 */
+    double background[3];   /* default 0 0 0 */
+    vl_algorithm algorithm; /* default raycast */
+    vl_precision precision; /* default high */
+    int jitter;             /* interleaved 4x4 sample offsets against wood grain; default 0 */
+    int preintegrated;      /* pre-integrated transfer function; default 0 */
+    int skip_empty;         /* empty-space skipping by brick; default 1 */
+    int simd;               /* SIMD sample path where the CPU has one: 0 off, 1 (the
                                  * default) the widest, VL_SIMD_AVX2 at most 8 lanes */
 } vl_scene_render;
 

@@ -11,9 +11,9 @@
 /* The per-frame constants every ray's set-up reads (filled by vl_setup_frame_init). */
 typedef struct {
     vl_camera cam;
-    uint32_t dims[3];           /* the volume's voxels per axis */
-    int jitter;                 /* interleaved sampling offsets (render.jitter) */
-    double step_phys;           /* the step along a ray, physical units */
+    uint32_t dims[3]; /* the volume's voxels per axis */
+    int jitter;       /* interleaved sampling offsets (render.jitter) */
+    double step_phys; /* the step along a ray, physical units */
     /* reciprocals, and an orthographic camera's direction, whose step and clipping
      * terms every ray shares */
     double inv_spacing[3], inv_step, inv_vox_len;
@@ -35,8 +35,7 @@ void vl_setup_frame_init(vl_setup_frame *f, const vl_camera *cam, const uint32_t
 
 /* Pixel (px, py)'s ray, cut to the cover's depths when cut is set: 0 if it misses the
  * box (plain C; the backends' set_up_ray give the same bits). */
-int vl_setup_ray_plain(const vl_setup_frame *f, uint32_t px, uint32_t py, vl_ray_fx *ray,
-                       int cut);
+int vl_setup_ray_plain(const vl_setup_frame *f, uint32_t px, uint32_t py, vl_ray_fx *ray, int cut);
 
 /* A miss: no samples, no partial segments, so the pixel is the background. (What the
  * shells loop reads of a ray; the rest is never read when n is 0.) */

@@ -15,8 +15,9 @@ static inline int64_t to_q32(double x)
 
 /* Padded voxel-index coordinate of a physical point: voxel i's centre is at i + 1. (Inlined:
  * three per ray, a fifth of a sparse view's time went into ray setup.) */
-static inline __attribute__((always_inline)) void
-to_index_q32(const vl_setup_frame *f, const double o[3], const double d[3], double t, int64_t out[3])
+static inline __attribute__((always_inline)) void to_index_q32(const vl_setup_frame *f,
+                                                               const double o[3], const double d[3],
+                                                               double t, int64_t out[3])
 {
     const uint32_t *dims = f->dims;
     for (int a = 0; a < 3; a++) {
@@ -36,14 +37,15 @@ static inline uint32_t len_to_q16(double len_phys, double inv_vox_len)
 /* Interleaved sampling: a fixed 4x4 pattern of offsets (in steps) against wood grain. */
 static inline double jitter_offset(uint32_t px, uint32_t py)
 {
-    static const uint8_t order[4][4] = {{0, 8, 2, 10}, {12, 4, 14, 6}, {3, 11, 1, 9}, {15, 7, 13, 5}};
+    static const uint8_t order[4][4] = {
+        {0, 8, 2, 10}, {12, 4, 14, 6}, {3, 11, 1, 9}, {15, 7, 13, 5}};
     return (order[py & 3][px & 3] + 0.5) / 16.0;
 }
 
 /* What a ray needs of its direction: the step in Q32 with its run reciprocals (see
  * vl_ray_fx), and 1 / d for clipping. */
-static inline void direction_terms(const vl_setup_frame *f, const double d[3],
-                                   int64_t step_q32[3], uint32_t run_r[3], double inv_d[3])
+static inline void direction_terms(const vl_setup_frame *f, const double d[3], int64_t step_q32[3],
+                                   uint32_t run_r[3], double inv_d[3])
 {
     for (int a = 0; a < 3; a++) {
         step_q32[a] = to_q32(f->step_phys * d[a] * f->inv_spacing[a]);
@@ -60,8 +62,9 @@ typedef void index_fn(const vl_setup_frame *f, const double o[3], const double d
 /* The range of shells [kf, kl] that pixel (px, py)'s cover block can see (with a cover):
  * sample k sits at depth (k + j) h, so kf is the first at or beyond the block's t0, kl
  * the last at or before its t1. */
-static inline __attribute__((always_inline)) void
-cover_shells(const vl_setup_frame *f, uint32_t px, uint32_t py, double j, double *kf, double *kl)
+static inline __attribute__((always_inline)) void cover_shells(const vl_setup_frame *f, uint32_t px,
+                                                               uint32_t py, double j, double *kf,
+                                                               double *kl)
 {
     const vl_cover_block *c = vl_cover_at(&f->cover, px, py);
     *kf = vl_ceil_fast((double)c->t0 * f->inv_step - j);
@@ -75,9 +78,10 @@ cover_shells(const vl_setup_frame *f, uint32_t px, uint32_t py, double j, double
  * left are the same ones, from pos moved on in fixed point as the loops would move it.
  * (The partial segments stay: they are sampled only where visible anyway.)
  */
-static inline __attribute__((always_inline)) void
-set_interior(const vl_setup_frame *f, vl_ray_fx *ray, double ka, double kb, double kf, double kl,
-             const int64_t *pos, size_t stride)
+static inline __attribute__((always_inline)) void set_interior(const vl_setup_frame *f,
+                                                               vl_ray_fx *ray, double ka, double kb,
+                                                               double kf, double kl,
+                                                               const int64_t *pos, size_t stride)
 {
     double lo = kf > ka ? kf : ka, hi = kl < kb ? kl : kb;
     int64_t k = 0;
@@ -97,9 +101,10 @@ set_interior(const vl_setup_frame *f, vl_ray_fx *ray, double ka, double kb, doub
 
 /* Splits pixel (px, py)'s ray into partial and interior segments. 0 if it misses. The
  * voxel indices come from to_index (either kind: the same bits). */
-static inline __attribute__((always_inline)) int
-setup_ray_with(const vl_setup_frame *f, uint32_t px, uint32_t py, vl_ray_fx *ray, index_fn *to_index,
-               int cut)
+static inline __attribute__((always_inline)) int setup_ray_with(const vl_setup_frame *f,
+                                                                uint32_t px, uint32_t py,
+                                                                vl_ray_fx *ray, index_fn *to_index,
+                                                                int cut)
 {
     double o[3], d[3], t_in, t_out, inv_d[3];
     int64_t step_q32[3];
@@ -161,8 +166,8 @@ typedef struct {
 } lane_terms;
 
 /* The cover blocks' depths t0, t1 for pixels px .. px + lanes - 1 of row py. */
-static inline void cover_lanes(const vl_setup_frame *f, uint32_t px, uint32_t py, int lanes, float *t0,
-                               float *t1)
+static inline void cover_lanes(const vl_setup_frame *f, uint32_t px, uint32_t py, int lanes,
+                               float *t0, float *t1)
 {
     for (int l = 0; l < lanes; l++) {
         const vl_cover_block *c = vl_cover_at(&f->cover, px + (uint32_t)l, py);
@@ -172,9 +177,9 @@ static inline void cover_lanes(const vl_setup_frame *f, uint32_t px, uint32_t py
 }
 
 /* The rays of the lanes that hit, as setup_ray_with stores them. */
-static inline __attribute__((always_inline)) void
-store_lanes(const vl_setup_frame *f, vl_ray_fx *const *ray, unsigned hits, int lanes,
-            const lane_terms *lt)
+static inline __attribute__((always_inline)) void store_lanes(const vl_setup_frame *f,
+                                                              vl_ray_fx *const *ray, unsigned hits,
+                                                              int lanes, const lane_terms *lt)
 {
     for (int l = 0; l < lanes; l++) {
         if (!(hits >> l & 1))

@@ -4,7 +4,6 @@
 #ifndef VL_SHELLS_LOOP_H
 #define VL_SHELLS_LOOP_H
 
-
 /* Sorts pixel indices by the shell their ray enters at (Shell's method: small, in place,
  * deterministic; ties keep any order, since pixels do not depend on each other). */
 static void sort_by_k0(uint32_t *idx, uint32_t n, const vl_ray_fx *rays)
@@ -76,8 +75,8 @@ ALWAYS_INLINE void shells_finish(const vl_loop_ctx *ctx, const vl_ray_fx *rays, 
  * bit for bit the ray caster's. The tile stops as soon as every pixel is opaque or done.
  */
 ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
-                                  vl_shell_pixel *st, vl_accum *acc, vl_sampler sm,
-                                  vl_compositor m, int chunked, int g)
+                                  vl_shell_pixel *st, vl_accum *acc, vl_sampler sm, vl_compositor m,
+                                  int chunked, int g)
 {
     uint64_t taken = 0;
     uint32_t stop = t_stop(ctx, m);
@@ -119,8 +118,8 @@ ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays,
                     done = --px->left == 0 || s.t <= stop;
                 } else {
                     run_axes ra = run_setup(&rays[i], d);
-                    uint32_t passed = ray_step(ctx, &s, px->p_q32, d, &ra, px->left, stop,
-                                               &taken, sm, m, chunked, g);
+                    uint32_t passed = ray_step(ctx, &s, px->p_q32, d, &ra, px->left, stop, &taken,
+                                               sm, m, chunked, g);
                     px->k += passed;
                     px->left -= passed;
                     done = px->left == 0 || s.t <= stop;

@@ -95,7 +95,8 @@ static void skip_distances(vl_skip *k, const uint32_t n[3])
  * are covered; the distances only when a mark changed. Pre-integrated segments span two
  * samples, so they never skip.
  */
-uint32_t vl_skip_update(vl_skip *k, vl_bricks b, const vl_tf_table *tf, vl_compositor m, int enabled)
+uint32_t vl_skip_update(vl_skip *k, vl_bricks b, const vl_tf_table *tf, vl_compositor m,
+                        int enabled)
 {
     size_t n = (size_t)b.n[0] * b.n[1] * b.n[2];
     uint32_t invisible_below_q16 = 0;
@@ -106,8 +107,7 @@ uint32_t vl_skip_update(vl_skip *k, vl_bricks b, const vl_tf_table *tf, vl_compo
         uint32_t shift = m == VL_COMPOSITE_Q15_FAST ? VL_FAST_TF_SHIFT : VL_TF_SHIFT;
         k->visible_prefix[0] = 0;
         for (uint32_t i = 0; i < entries; i++)
-            k->visible_prefix[i + 1] =
-                k->visible_prefix[i] + (uint32_t)visible_entry(tf, i, m);
+            k->visible_prefix[i + 1] = k->visible_prefix[i] + (uint32_t)visible_entry(tf, i, m);
         uint32_t round = 1u << (shift - 1), first = 0;
         while (first < entries && k->visible_prefix[first + 1] == 0)
             first++;

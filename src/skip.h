@@ -10,12 +10,12 @@
 #include "volume.h"
 
 typedef struct {
-    uint8_t *empty;             /* 1 where the brick is invisible under the current table */
-    uint8_t *empty_prev;        /* the marks skip was computed from */
-    uint8_t *skip;              /* 0: visible; d > 0: every brick within d - 1 is invisible */
+    uint8_t *empty;      /* 1 where the brick is invisible under the current table */
+    uint8_t *empty_prev; /* the marks skip was computed from */
+    uint8_t *skip;       /* 0: visible; d > 0: every brick within d - 1 is invisible */
     uint8_t *scratch;
-    uint32_t *visible_prefix;   /* running count of visible table entries */
-    int valid;                  /* skip holds the distances for empty_prev */
+    uint32_t *visible_prefix; /* running count of visible table entries */
+    int valid;                /* skip holds the distances for empty_prev */
 } vl_skip;
 
 /* The memory for `bricks` bricks: 0, or -1 without memory (then vl_skip_free it). */

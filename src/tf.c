@@ -101,7 +101,7 @@ void vl_tf_table_build(vl_tf_table *t, const vl_scene_transfer *tf, vl_value_map
             r->c_q30[c] = to_q30(col);
         }
         double rho_q40 = rho * 1099511627776.0;
-        r->rho_q40 = isinf(rho) ? VL_RHO_OPAQUE_Q40
+        r->rho_q40 = isinf(rho)                          ? VL_RHO_OPAQUE_Q40
                      : rho_q40 >= (double)VL_RHO_MAX_Q40 ? VL_RHO_MAX_Q40
                                                          : (uint64_t)(rho_q40 + 0.5);
         r->pad = 0;

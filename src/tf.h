@@ -20,19 +20,19 @@ double vl_tf_extinction(double opacity, double unit_vox);
 #define VL_TF_ENTRIES ((1u << VL_TF_BITS) + 1)
 
 typedef struct {
-    uint32_t alpha_q30;     /* opacity of one full step */
-    uint32_t ca_q30[3];     /* colour times that opacity */
+    uint32_t alpha_q30; /* opacity of one full step */
+    uint32_t ca_q30[3]; /* colour times that opacity */
 } vl_tf_step_entry;
 
 typedef struct {
-    uint64_t rho_q40;       /* extinction per voxel, VL_RHO_OPAQUE_Q40 for opacity 1 */
-    uint32_t c_q30[3];      /* colour */
+    uint64_t rho_q40;  /* extinction per voxel, VL_RHO_OPAQUE_Q40 for opacity 1 */
+    uint32_t c_q30[3]; /* colour */
     uint32_t pad;
 } vl_tf_rho_entry;
 
 typedef struct {
-    uint16_t alpha_q15;     /* the Q15 presets' opacity of one full step */
-    uint16_t c_q15[3];      /* colour, not premultiplied (see raycast_loops.c) */
+    uint16_t alpha_q15; /* the Q15 presets' opacity of one full step */
+    uint16_t c_q15[3];  /* colour, not premultiplied (see raycast_loops.c) */
 } vl_tf_step16_entry;
 
 /* Pre-integrated segments (Engel, Kraus and Ertl 2001): opacity and colour of a full step
@@ -50,8 +50,8 @@ typedef struct {
     struct {
         uint32_t alpha_q30, ca_q30;
     } grey_step[VL_TF_ENTRIES]; /* step[] with one channel, built when grey (half the size) */
-    double step_vox;        /* the step the table was built for */
-    int grey;               /* every entry's three colour channels are equal */
+    double step_vox;            /* the step the table was built for */
+    int grey;                   /* every entry's three colour channels are equal */
 } vl_tf_table;
 
 /* Sub-segments per pre-integrated step, and the extinction/colour samples they visit. */

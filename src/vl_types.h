@@ -6,7 +6,14 @@
 #include <stdint.h>
 
 typedef enum {
-    VL_U8, VL_S8, VL_U16, VL_S16, VL_U32, VL_S32, VL_F32, VL_F64,
+    VL_U8,
+    VL_S8,
+    VL_U16,
+    VL_S16,
+    VL_U32,
+    VL_S32,
+    VL_F32,
+    VL_F64,
     VL_TYPE_COUNT
 } vl_sample_type;
 

@@ -14,8 +14,8 @@ struct vl_volume {
     uint32_t dims[3];
     double spacing[3];
     vl_value_map map;
-    uint16_t *q16;              /* padded: (dims[0]+2) x (dims[1]+2) x (dims[2]+2) */
-    uint16_t *zpair;            /* NULL, or the z-pairs of 8-bit values (see vl_voxels) */
+    uint16_t *q16;   /* padded: (dims[0]+2) x (dims[1]+2) x (dims[2]+2) */
+    uint16_t *zpair; /* NULL, or the z-pairs of 8-bit values (see vl_voxels) */
     size_t stride_y, stride_z;
     uint64_t *slice_generation; /* dims[2] */
     uint16_t *brick_min, *brick_max;
@@ -56,13 +56,20 @@ vl_value_map vl_value_map_for_range(vl_sample_type type, double lo, double hi)
 vl_value_map vl_value_map_for_type(vl_sample_type type)
 {
     switch (type) {
-    case VL_U8: return vl_value_map_for_range(type, 0, 255);
-    case VL_S8: return vl_value_map_for_range(type, -128, 127);
-    case VL_U16: return vl_value_map_for_range(type, 0, 65535);
-    case VL_S16: return vl_value_map_for_range(type, -32768, 32767);
-    case VL_U32: return vl_value_map_for_range(type, 0, 4294967295.0);
-    case VL_S32: return vl_value_map_for_range(type, -2147483648.0, 2147483647.0);
-    default: return vl_value_map_for_range(type, 0, 1);
+    case VL_U8:
+        return vl_value_map_for_range(type, 0, 255);
+    case VL_S8:
+        return vl_value_map_for_range(type, -128, 127);
+    case VL_U16:
+        return vl_value_map_for_range(type, 0, 65535);
+    case VL_S16:
+        return vl_value_map_for_range(type, -32768, 32767);
+    case VL_U32:
+        return vl_value_map_for_range(type, 0, 4294967295.0);
+    case VL_S32:
+        return vl_value_map_for_range(type, -2147483648.0, 2147483647.0);
+    default:
+        return vl_value_map_for_range(type, 0, 1);
     }
 }
 
@@ -208,15 +215,24 @@ static void update_zpairs(vl_volume *v, uint32_t z0, uint32_t z1)
 static double sample_value(const void *px, vl_sample_type type, size_t i)
 {
     switch (type) {
-    case VL_U8: return ((const uint8_t *)px)[i];
-    case VL_S8: return ((const int8_t *)px)[i];
-    case VL_U16: return ((const uint16_t *)px)[i];
-    case VL_S16: return ((const int16_t *)px)[i];
-    case VL_U32: return ((const uint32_t *)px)[i];
-    case VL_S32: return ((const int32_t *)px)[i];
-    case VL_F32: return ((const float *)px)[i];
-    case VL_F64: return ((const double *)px)[i];
-    default: return 0;
+    case VL_U8:
+        return ((const uint8_t *)px)[i];
+    case VL_S8:
+        return ((const int8_t *)px)[i];
+    case VL_U16:
+        return ((const uint16_t *)px)[i];
+    case VL_S16:
+        return ((const int16_t *)px)[i];
+    case VL_U32:
+        return ((const uint32_t *)px)[i];
+    case VL_S32:
+        return ((const int32_t *)px)[i];
+    case VL_F32:
+        return ((const float *)px)[i];
+    case VL_F64:
+        return ((const double *)px)[i];
+    default:
+        return 0;
     }
 }
 
@@ -308,10 +324,22 @@ int vl_volume_put_all(vl_volume *v, const void *samples, vl_sample_type type)
     return VL_OK;
 }
 
-const uint32_t *vl_volume_dims(const vl_volume *v) { return v->dims; }
-const double *vl_volume_spacing(const vl_volume *v) { return v->spacing; }
-vl_value_map vl_volume_map(const vl_volume *v) { return v->map; }
-vl_volume_counters vl_volume_get_counters(const vl_volume *v) { return v->counters; }
+const uint32_t *vl_volume_dims(const vl_volume *v)
+{
+    return v->dims;
+}
+const double *vl_volume_spacing(const vl_volume *v)
+{
+    return v->spacing;
+}
+vl_value_map vl_volume_map(const vl_volume *v)
+{
+    return v->map;
+}
+vl_volume_counters vl_volume_get_counters(const vl_volume *v)
+{
+    return v->counters;
+}
 
 uint64_t vl_volume_slice_generation(const vl_volume *v, uint32_t z)
 {

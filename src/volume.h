@@ -14,7 +14,7 @@
 typedef struct {
     double offset;
     double scale;
-    int shift;          /* >= 0: q = (v - offset) << shift exactly; -1: generic rounding */
+    int shift; /* >= 0: q = (v - offset) << shift exactly; -1: generic rounding */
 } vl_value_map;
 
 /* The map for data known to lie in [lo, hi] (for a file: its min and max). */
@@ -24,8 +24,8 @@ vl_value_map vl_value_map_for_type(vl_sample_type type);
 
 typedef struct {
     uint64_t slices_received;
-    uint64_t slices_dropped;     /* wrong size, z out of range, sequence gaps */
-    uint64_t samples_clamped;    /* outside the value map */
+    uint64_t slices_dropped;  /* wrong size, z out of range, sequence gaps */
+    uint64_t samples_clamped; /* outside the value map */
 } vl_volume_counters;
 
 typedef struct vl_volume vl_volume;
@@ -56,11 +56,11 @@ uint64_t vl_volume_slice_generation(const vl_volume *v, uint32_t z);
  * of (x, y, z + 1), so one 32-bit load brings the four voxels of a row pair a trilinear
  * sample reads (x and x + 1 at z and z + 1), and two loads all eight. */
 typedef struct {
-    const uint16_t *q16;        /* points at padded voxel (0, 0, 0) */
-    const uint16_t *zpair;      /* NULL when there is none */
-    size_t stride_y, stride_z;  /* in samples */
-    uint32_t last_corner;       /* the largest index whose trilinear reads stay inside */
-    uint32_t dims[3];           /* unpadded */
+    const uint16_t *q16;       /* points at padded voxel (0, 0, 0) */
+    const uint16_t *zpair;     /* NULL when there is none */
+    size_t stride_y, stride_z; /* in samples */
+    uint32_t last_corner;      /* the largest index whose trilinear reads stay inside */
+    uint32_t dims[3];          /* unpadded */
 } vl_voxels;
 vl_voxels vl_volume_voxels(const vl_volume *v);
 
@@ -71,7 +71,7 @@ vl_voxels vl_volume_voxels(const vl_volume *v);
 #define VL_BRICK_SHIFT 3
 typedef struct {
     const uint16_t *min_q16, *max_q16;
-    uint32_t n[3];              /* bricks per axis */
+    uint32_t n[3]; /* bricks per axis */
 } vl_bricks;
 vl_bricks vl_volume_bricks(const vl_volume *v);
 

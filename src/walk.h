@@ -46,8 +46,7 @@ ALWAYS_INLINE run_axes run_setup(const vl_ray_fx *ray, const int64_t d[3])
     return ra;
 }
 
-ALWAYS_INLINE uint32_t run_length(const int64_t p[3], const run_axes *ra, uint32_t e,
-                                  uint32_t left)
+ALWAYS_INLINE uint32_t run_length(const int64_t p[3], const run_axes *ra, uint32_t e, uint32_t left)
 {
     /* e <= 255 bricks: the distance is below 2^43, and 2^27 * 2^32 fits */
     uint64_t extra = (uint64_t)(e - 1) << BRICK_BITS, k = UINT64_MAX;

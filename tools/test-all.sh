@@ -12,6 +12,9 @@ mkdir -p "$out"
 status=0
 step() { echo; echo "=== $*"; }
 
+step "formatting (tools/check-format.sh)"
+bash "$here/tools/check-format.sh" || status=1
+
 step "suite (release build)"
 cmake -S "$here" -B "$out/release" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$out/release" -j"$jobs"

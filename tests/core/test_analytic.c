@@ -80,7 +80,8 @@ static void test_homogeneous(void)
                         memcpy(s.render.background, bg, sizeof bg);
                         s.transfer.unit_vox = units[u];
                         s.transfer.n_points = 1;
-                        s.transfer.points[0] = (vl_tf_point){100, colour[0], colour[1], colour[2], alphas[a]};
+                        s.transfer.points[0] = (vl_tf_point){100, colour[0], colour[1], colour[2],
+                                                             alphas[a]};
                         render(v, &s);
                         double trans = pow(1 - alphas[a], 10.0 / units[u]);
                         for (uint32_t py = 0; py < H; py++)
@@ -89,16 +90,22 @@ static void test_homogeneous(void)
                                 double y = pixel_centre(H - 1 - py, H, pixel, 10);
                                 int inside = x > 0.01 && x < 9.99 && y > 0.01 && y < 9.99;
                                 for (int c = 0; c < 3; c++) {
-                                    double want = inside ? colour[c] * (1 - trans) + bg[c] * trans : bg[c];
+                                    double want = inside ? colour[c] * (1 - trans) + bg[c] * trans
+                                                         : bg[c];
                                     double got = image[(py * W + px) * 3 + c];
                                     double err = fabs(got - want);
                                     if (err > worst)
                                         worst = err;
                                     if (err > 2e-6) {
                                         CHECK_NEAR(got, want, 2e-6);
-                                        fprintf(stderr, "  alpha %g unit %g step %g order %d interp %d pixel %u,%u\n",
-                                                alphas[a], units[u], steps[st], order, interp, px, py);
-                                        px = W; py = H; c = 3;
+                                        fprintf(stderr,
+                                                "  alpha %g unit %g step %g order %d interp %d "
+                                                "pixel %u,%u\n",
+                                                alphas[a], units[u], steps[st], order, interp, px,
+                                                py);
+                                        px = W;
+                                        py = H;
+                                        c = 3;
                                     }
                                 }
                             }

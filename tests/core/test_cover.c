@@ -53,9 +53,11 @@ static uint64_t check_cuts(const vl_renderer *r, uint32_t w, uint32_t h, uint64_
                 for (uint32_t i = 0; i < whole.n; i++)
                     seen |= sample_visible(r, &whole, i);
                 for (int e = 0; e < 2; e++)
-                    seen |= whole.end_len_q16[e] && vl_renderer_brick_visible(r, whole.end_pos_q32[e]);
+                    seen |= whole.end_len_q16[e] &&
+                            vl_renderer_brick_visible(r, whole.end_pos_q32[e]);
                 if (seen) {
-                    fprintf(stderr, "pixel %u %u left out, yet its ray meets a visible brick\n", x, y);
+                    fprintf(stderr, "pixel %u %u left out, yet its ray meets a visible brick\n", x,
+                            y);
                     vl_test_failures++;
                     return cut;
                 }
@@ -82,7 +84,8 @@ static uint64_t check_cuts(const vl_renderer *r, uint32_t w, uint32_t h, uint64_
                     continue;
                 cut++;
                 if (sample_visible(r, &whole, i)) {
-                    fprintf(stderr, "pixel %u %u: sample %u cut, yet in a visible brick\n", x, y, i);
+                    fprintf(stderr, "pixel %u %u: sample %u cut, yet in a visible brick\n", x, y,
+                            i);
                     vl_test_failures++;
                     return cut;
                 }
@@ -92,23 +95,24 @@ static uint64_t check_cuts(const vl_renderer *r, uint32_t w, uint32_t h, uint64_
     /* four or eight at a time, where the frame has it: the same rays, cut the same way */
     for (uint32_t y = 0; y < h; y++)
         for (uint32_t n = 4; n <= 8; n += 4)
-        for (uint32_t x = 0; x + n <= w; x += n) {
-            vl_ray_fx q[8], p;
-            vl_ray_fx *const qp[8] = {&q[0], &q[1], &q[2], &q[3], &q[4], &q[5], &q[6], &q[7]};
-            int hits = n == 4 ? vl_renderer_setup_quad(r, x, y, qp) : vl_renderer_setup_eight(r, x, y, qp);
-            if (hits < 0)
-                continue;
-            (*quads)++;
-            for (uint32_t l = 0; l < n; l++) {
-                int hit = vl_renderer_setup_plain(r, x + l, y, &p);
-                if (hit != (hits >> l & 1) || (hit && !same_ray(&p, &q[l]))) {
-                    fprintf(stderr, "pixel %u %u: the %u-at-once set-up cuts otherwise\n",
-                            x + l, y, n);
-                    vl_test_failures++;
-                    return cut;
+            for (uint32_t x = 0; x + n <= w; x += n) {
+                vl_ray_fx q[8], p;
+                vl_ray_fx *const qp[8] = {&q[0], &q[1], &q[2], &q[3], &q[4], &q[5], &q[6], &q[7]};
+                int hits = n == 4 ? vl_renderer_setup_quad(r, x, y, qp)
+                                  : vl_renderer_setup_eight(r, x, y, qp);
+                if (hits < 0)
+                    continue;
+                (*quads)++;
+                for (uint32_t l = 0; l < n; l++) {
+                    int hit = vl_renderer_setup_plain(r, x + l, y, &p);
+                    if (hit != (hits >> l & 1) || (hit && !same_ray(&p, &q[l]))) {
+                        fprintf(stderr, "pixel %u %u: the %u-at-once set-up cuts otherwise\n",
+                                x + l, y, n);
+                        vl_test_failures++;
+                        return cut;
+                    }
                 }
             }
-        }
     return cut;
 }
 
@@ -192,10 +196,11 @@ int main(void)
                 if (!alg && !simd)
                     skipped += n;
                 if (memcmp(base, img, sizeof img)) {
-                    fprintf(stderr, "differs: view %d (azimuth %.3f elevation %.3f roll %.3f "
-                            "step %.3f) shells %d simd %d\n", view, s.camera.azimuth_deg,
-                            s.camera.elevation_deg, s.camera.roll_deg, s.render.step_vox, alg,
-                            simd);
+                    fprintf(stderr,
+                            "differs: view %d (azimuth %.3f elevation %.3f roll %.3f "
+                            "step %.3f) shells %d simd %d\n",
+                            view, s.camera.azimuth_deg, s.camera.elevation_deg, s.camera.roll_deg,
+                            s.render.step_vox, alg, simd);
                     vl_test_failures++;
                 }
                 compared++;
@@ -223,14 +228,15 @@ int main(void)
         s.render.step_vox = view % 4 == 0 ? uniform(&rng, 1.5, 4.0) : uniform(&rng, 0.2, 1.2);
         s.render.jitter = view % 2;
         s.render.skip_empty = 1;
-        s.render.simd = view / 2 % 2; /* the cover built one block or four at a time */
+        s.render.simd = view / 2 % 2;            /* the cover built one block or four at a time */
         s.render.tile = view % 5 == 4 ? 10 : 16; /* tiles of whole cover blocks, or not */
         CHECK(vl_renderer_prepare(r, &s) == 0);
         vl_renderer_cover_tiles(r);
         cut += check_cuts(r, W, H, &kept, &quads);
     }
-    printf("cuts checked: %llu samples cut, %llu kept; %ld set-ups of four or eight pixels compared\n",
-           (unsigned long long)cut, (unsigned long long)kept, quads);
+    printf(
+        "cuts checked: %llu samples cut, %llu kept; %ld set-ups of four or eight pixels compared\n",
+        (unsigned long long)cut, (unsigned long long)kept, quads);
     CHECK(cut > kept); /* the cover does cut, on most of the rays' length */
     CHECK(quads > 0 || !vl_cpu_avx2());
 

@@ -5,7 +5,10 @@
 #include "tf.h"
 #include "volume.h"
 
-static double q30(uint32_t v) { return (double)v / VL_ONE_Q30; }
+static double q30(uint32_t v)
+{
+    return (double)v / VL_ONE_Q30;
+}
 
 static void test_mul_lerp(void)
 {
@@ -79,7 +82,8 @@ static void test_opacity_correction(void)
                 CHECK_NEAR(q30(e->alpha_q30), want, 1e-9);
                 CHECK_NEAR(q30(e->ca_q30[1]), 0.5 * want, 1e-9);
                 if (alphas[a] == 1)
-                    CHECK(e->alpha_q30 == VL_ONE_Q30 && table.rho[100].rho_q40 == VL_RHO_OPAQUE_Q40);
+                    CHECK(e->alpha_q30 == VL_ONE_Q30 &&
+                          table.rho[100].rho_q40 == VL_RHO_OPAQUE_Q40);
                 if (alphas[a] > 0)
                     CHECK(e->alpha_q30 > 0); /* a faint tissue never rounds to nothing */
             }

@@ -101,7 +101,9 @@ int main(void)
                 int dx = (int)x - 8, dy = (int)y - 10, dz = (int)z - 7;
                 int ex = (int)x - 25, ey = (int)y - 6, ez = (int)z - 19;
                 int d2 = dx * dx + dy * dy + dz * dz, e2 = ex * ex + ey * ey + ez * ez;
-                data[i] = (uint16_t)(d2 < 20 ? 4000 - 150 * d2 : e2 < 12 ? 2500 + 40 * (int)(i % 7) : 0);
+                data[i] = (uint16_t)(d2 < 20   ? 4000 - 150 * d2
+                                     : e2 < 12 ? 2500 + 40 * (int)(i % 7)
+                                               : 0);
             }
     vl_volume_put_all(v, data, VL_U16);
     s.camera.projection = VL_ORTHOGRAPHIC;

@@ -54,39 +54,40 @@ int main(void)
         CHECK(vl_renderer_prepare(r, &s) == 0);
         for (uint32_t y = 0; y < s.render.height; y++)
             for (uint32_t w = 4; w <= 8; w += 4) /* four and eight at once */
-            for (uint32_t x = 0; x + w <= s.render.width; x += w) {
-                vl_ray_fx quad[8], plain;
-                vl_ray_fx *const lane[8] = {&quad[0], &quad[1], &quad[2], &quad[3],
-                                            &quad[4], &quad[5], &quad[6], &quad[7]};
-                int got = w == 4 ? vl_renderer_setup_quad(r, x, y, lane)
-                                 : vl_renderer_setup_eight(r, x, y, lane);
-                if (got < 0)
-                    continue;
-                quads++;
-                eights += w == 8;
-                for (uint32_t l = 0; l < w; l++) {
-                    int hit = vl_renderer_setup_plain(r, x + l, y, &plain);
-                    if (hit != (got >> l & 1)) {
-                        fprintf(stderr, "trial %d pixel (%u, %u): hit %d against %d\n", trial,
-                                x + l, y, got >> l & 1, hit);
-                        vl_test_failures++;
+                for (uint32_t x = 0; x + w <= s.render.width; x += w) {
+                    vl_ray_fx quad[8], plain;
+                    vl_ray_fx *const lane[8] = {&quad[0], &quad[1], &quad[2], &quad[3],
+                                                &quad[4], &quad[5], &quad[6], &quad[7]};
+                    int got = w == 4 ? vl_renderer_setup_quad(r, x, y, lane)
+                                     : vl_renderer_setup_eight(r, x, y, lane);
+                    if (got < 0)
                         continue;
-                    }
-                    hits += hit;
-                    misses += !hit;
-                    shallow += hit && plain.n == 0;
-                    if (hit && !same_ray(&quad[l], &plain)) {
-                        fprintf(stderr, "trial %d pixel (%u, %u): the rays differ\n", trial,
-                                x + l, y);
-                        vl_test_failures++;
+                    quads++;
+                    eights += w == 8;
+                    for (uint32_t l = 0; l < w; l++) {
+                        int hit = vl_renderer_setup_plain(r, x + l, y, &plain);
+                        if (hit != (got >> l & 1)) {
+                            fprintf(stderr, "trial %d pixel (%u, %u): hit %d against %d\n", trial,
+                                    x + l, y, got >> l & 1, hit);
+                            vl_test_failures++;
+                            continue;
+                        }
+                        hits += hit;
+                        misses += !hit;
+                        shallow += hit && plain.n == 0;
+                        if (hit && !same_ray(&quad[l], &plain)) {
+                            fprintf(stderr, "trial %d pixel (%u, %u): the rays differ\n", trial,
+                                    x + l, y);
+                            vl_test_failures++;
+                        }
                     }
                 }
-            }
         vl_renderer_destroy(r);
         vl_volume_destroy(v);
     }
     printf("%ld set-ups of four or eight compared (%ld of eight): %ld rays hit (%ld without "
-           "interior samples), %ld miss\n", quads, eights, hits, shallow, misses);
+           "interior samples), %ld miss\n",
+           quads, eights, hits, shallow, misses);
     /* where the CPU has the four-at-once set-up, it must have been compared, on all kinds
      * of rays (the orthographic views with an axis-aligned direction have none) */
     if (vl_cpu_avx2())

@@ -102,7 +102,8 @@ int main(void)
                             s.render.simd = simd == 2 ? VL_SIMD_AVX2 : simd;
                             render_frame(r, &s, img);
                             if (memcmp(base, img, sizeof img)) {
-                                fprintf(stderr, "differs: camera %d precision %d option %d "
+                                fprintf(stderr,
+                                        "differs: camera %d precision %d option %d "
                                         "shells %d skip %d simd %d\n",
                                         cam, prec, opt, alg, skip, simd);
                                 vl_test_failures++;
@@ -198,7 +199,8 @@ int main(void)
     CHECK(vl_renderer_create(&ru, u, W, H) == 0);
     for (int cam = 0; cam < 3; cam++)
         for (int prec = 0; prec < 3; prec++) { /* the partial segments' reads, q8 and q15 */
-            s.camera.azimuth_deg = 25 + 40 * cam; /* both kinds of SIMD reads where there are z-pairs */
+            s.camera.azimuth_deg = 25 +
+                                   40 * cam; /* both kinds of SIMD reads where there are z-pairs */
             s.render.precision = (vl_precision)prec;
             render_frame(r, &s, base);
             render_frame(ru, &s, img);
