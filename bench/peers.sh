@@ -97,8 +97,8 @@ json_get() {
 
 # ---- cost per sample -------------------------------------------------------------------
 # Instructions (callgrind Ir, inclusive, so with the SIMD sampler they call) of the
-# sample-loop functions (ftb_*, group_*, shells_* and their SIMD and grey kinds ftb8_*, ftbg_*,
-# ftb8g_*, ...) in src/raycast_loops.c,
+# sample-loop functions (ftb_*, group_*, shells_* and their chunked and grey kinds ftbc_*,
+# ftbg_*, ftbcg_*, ..., as src/loop_kinds.h names them) in src/raycast_loops.c,
 # over the warm-up and the one timed frame, divided by the samples of those two frames
 # ("samples" below counts both frames).
 if [ "$MODE" = cost ]; then
@@ -121,7 +121,7 @@ if [ "$MODE" = cost ]; then
         samples=$(json_get "$OUT/logs/callgrind.$alg.json" samples)
         callgrind_annotate --inclusive=yes --threshold=100 "$cg" >"$cg.txt" 2>/dev/null
         # the loops themselves, and the whole frame (ray setup and tiles included)
-        ir=$(awk '/:(ftb|shells|group)8?g?_[a-z0-9]+_[a-z0-9]+ \[/ { gsub(",", "", $1); s += $1 } END { print s + 0 }' "$cg.txt")
+        ir=$(awk '/:(ftb|shells|group)c?g?_[a-z0-9]+_[a-z0-9]+ \[/ { gsub(",", "", $1); s += $1 } END { print s + 0 }' "$cg.txt")
         frame=$(awk '/:vl_cli_render_frame \[/ { gsub(",", "", $1); print $1; exit }' "$cg.txt")
         printf '%-9s %-7s %7s %10s %11s %9.1f %11s %9.1f\n' "$alg" shells "${W_COST}x$W_COST" \
             "$((2 * samples))" "$ir" "$(awk -v i="$ir" -v s="$samples" 'BEGIN {print i / (2 * s)}')" \

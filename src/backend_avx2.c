@@ -109,7 +109,7 @@ AVX2 void zpair_rows(const vl_voxels *v, __m256i at, __m256i pairs[4])
 
 AVX2 __m256i lerp8(__m256i a, __m256i b, __m256i w, int q8)
 {
-    __m256i round = _mm256_set1_epi32(q8 ? 128 : VL_ROUND_NEAREST_Q15);
+    __m256i round = _mm256_set1_epi32(q8 ? VL_ROUND_NEAREST_Q8 : VL_ROUND_NEAREST_Q15);
     __m256i t = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_sub_epi32(b, a), w), round);
     return _mm256_add_epi32(a, q8 ? _mm256_srai_epi32(t, 8) : _mm256_srai_epi32(t, 15));
 }

@@ -20,7 +20,7 @@ _Static_assert(VL_CHUNK == 16, "the 16-lane sampler takes a chunk at once");
 
 AVX512 __m512i lerp16(__m512i a, __m512i b, __m512i w, int q8)
 {
-    __m512i round = _mm512_set1_epi32(q8 ? 128 : VL_ROUND_NEAREST_Q15);
+    __m512i round = _mm512_set1_epi32(q8 ? VL_ROUND_NEAREST_Q8 : VL_ROUND_NEAREST_Q15);
     __m512i t = _mm512_add_epi32(_mm512_mullo_epi32(_mm512_sub_epi32(b, a), w), round);
     return _mm512_add_epi32(a, q8 ? _mm512_srai_epi32(t, 8) : _mm512_srai_epi32(t, 15));
 }

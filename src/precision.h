@@ -2,6 +2,8 @@
 #ifndef VL_PRECISION_H
 #define VL_PRECISION_H
 
+#include "vl_fixed.h"
+
 /*
  * Every preset keeps sample positions in Q32 (int64) and 16-bit voxels; they differ in
  * the interpolation weights, the transfer-function table and the compositing formats.
@@ -24,7 +26,5 @@
 #define VL_FAST_WEIGHT_BITS 8
 #define VL_FAST_TF_SHIFT 6
 #define VL_FAST_TF_ENTRIES ((1u << (16 - VL_FAST_TF_SHIFT)) + 1)
-#define VL_ONE_Q15U ((uint32_t)1 << 15)
-#define VL_ROUND_NEAREST_Q15U ((uint32_t)1 << 14)
 
 #endif

@@ -13,7 +13,7 @@
 
 ALWAYS_INLINE int32_t lerp_q8(int32_t a, int32_t b, int32_t w_q8)
 {
-    return a + (((b - a) * w_q8 + 128) >> 8);
+    return a + (((b - a) * w_q8 + VL_ROUND_NEAREST_Q8) >> 8);
 }
 
 /* The trilinear value at p from its eight voxels: row r of c0 at z, of c1 at z + 1, with

@@ -16,11 +16,14 @@
 #define VL_ONE_Q30 ((uint32_t)1 << 30)
 #define VL_ONE_Q16 ((uint32_t)1 << 16)
 #define VL_ONE_Q15 ((int32_t)1 << 15)
+#define VL_ONE_Q15U ((uint32_t)1 << 15) /* the Q15 presets' opacity and transmittance */
 
 /* Rounding offsets: "nearest" adds half an LSB of the format being shifted away. */
 #define VL_ROUND_NEAREST_Q30 ((uint64_t)1 << 29)
 #define VL_ROUND_NEAREST_Q15 ((int32_t)1 << 14)
 #define VL_ROUND_NEAREST_Q32 ((int64_t)1 << 31)
+#define VL_ROUND_NEAREST_Q15U ((uint32_t)1 << 14)
+#define VL_ROUND_NEAREST_Q8 ((int32_t)1 << 7) /* the fast preset's Q8 weights */
 
 /* Weight of a Q32 position: its fraction reduced to Q15 (truncated: the position
  * itself already carries 32 fraction bits, so the truncation bias is 2^-16 voxel). */
