@@ -1,5 +1,6 @@
 /* The NEON sample path (aarch64, armhf): a chunk's trilinear samples four lanes at a time,
  * in integer NEON only (tools/check-integer-only.sh disassembles this file's object). */
+#include "backend.h"
 #include "backend_neon.h"
 
 #if VL_HAVE_NEON && !defined(__ARM_NEON)
@@ -190,4 +191,16 @@ void vl_neon_sample_chunk_q8(const vl_voxels *v, const int64_t p[3], const int64
 {
     sample_chunk(v, p, d, steps, 1, out, top);
 }
+/* The table (backend.h): the chunk samplers; set-up and cover as the scalar backend's.
+ * The z-pair slot takes the rows sampler too: the z-pairs are made only on CPUs with
+ * gathers, and the 16-bit rows hold the same values. */
+const vl_backend vl_backend_neon = {
+    .name = "neon",
+    .available = vl_neon_available,
+    .vector_bits = 128,
+    .chunk = {[VL_SAMPLE_TRILINEAR] = {vl_neon_sample_chunk_q15, vl_neon_sample_chunk_q15},
+              [VL_SAMPLE_TRILINEAR_Q8] = {vl_neon_sample_chunk_q8, vl_neon_sample_chunk_q8}},
+    .setup_ray = vl_scalar_setup_ray,
+    .cover_brick = vl_scalar_cover_brick,
+};
 #endif

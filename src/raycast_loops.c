@@ -1,647 +1,15 @@
 /* The sample loops: integer only (tools/check-integer-only.sh disassembles their ARM
  * objects to prove it).
  * Each loop is one generic function specialised at compile time by constant arguments,
- * so the per-sample path has no branch on a scene option. */
+ * one specialisation per kind of the list in loop_kinds.h, so the per-sample path has no
+ * branch on a scene option. Sampling (sample.h), walking and skipping (walk.h) and
+ * compositing (composite.h) are inlined into them. */
 #include <string.h>
 #include "raycast.h"
-#include "precision.h"
-#include "vl_fixed.h"
-#include "backend_neon.h"
-
-#define ALWAYS_INLINE static inline __attribute__((always_inline))
-
-/* ---- sampling ---------------------------------------------------------------------- */
-
-ALWAYS_INLINE int32_t lerp_q8(int32_t a, int32_t b, int32_t w_q8)
-{
-    return a + (((b - a) * w_q8 + 128) >> 8);
-}
-
-/* The trilinear value at p from its eight voxels: row r of c0 at z, of c1 at z + 1, with
- * the rows (x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1). */
-ALWAYS_INLINE uint32_t trilinear(const int32_t c0[4], const int32_t c1[4], const int64_t p[3],
-                                 vl_sampler s)
-{
-    if (s == VL_SAMPLE_TRILINEAR_Q8) {
-        int32_t wx = (int32_t)((uint64_t)p[0] >> 24) & 0xff;
-        int32_t wy = (int32_t)((uint64_t)p[1] >> 24) & 0xff;
-        int32_t wz = (int32_t)((uint64_t)p[2] >> 24) & 0xff;
-        int32_t a0 = lerp_q8(c0[0], c0[1], wx), a1 = lerp_q8(c0[2], c0[3], wx);
-        int32_t b0 = lerp_q8(c1[0], c1[1], wx), b1 = lerp_q8(c1[2], c1[3], wx);
-        return (uint32_t)lerp_q8(lerp_q8(a0, a1, wy), lerp_q8(b0, b1, wy), wz);
-    }
-    int32_t wx = (int32_t)((uint64_t)p[0] >> VL_WEIGHT_SHIFT) & 0x7fff;
-    int32_t wy = (int32_t)((uint64_t)p[1] >> VL_WEIGHT_SHIFT) & 0x7fff;
-    int32_t wz = (int32_t)((uint64_t)p[2] >> VL_WEIGHT_SHIFT) & 0x7fff;
-    int32_t a0 = vl_lerp_q15(c0[0], c0[1], wx), a1 = vl_lerp_q15(c0[2], c0[3], wx);
-    int32_t b0 = vl_lerp_q15(c1[0], c1[1], wx), b1 = vl_lerp_q15(c1[2], c1[3], wx);
-    return (uint32_t)vl_lerp_q15(vl_lerp_q15(a0, a1, wy), vl_lerp_q15(b0, b1, wy), wz);
-}
-
-ALWAYS_INLINE uint32_t sample(const vl_voxels *v, const int64_t p[3], vl_sampler s)
-{
-    if (s == VL_SAMPLE_NEAREST) {
-        size_t ix = (size_t)((p[0] + VL_ROUND_NEAREST_Q32) >> 32);
-        size_t iy = (size_t)((p[1] + VL_ROUND_NEAREST_Q32) >> 32);
-        size_t iz = (size_t)((p[2] + VL_ROUND_NEAREST_Q32) >> 32);
-        return v->q16[ix + iy * v->stride_y + iz * v->stride_z];
-    }
-    size_t ix = (size_t)(p[0] >> 32), iy = (size_t)(p[1] >> 32), iz = (size_t)(p[2] >> 32);
-    const uint16_t *a = v->q16 + ix + iy * v->stride_y + iz * v->stride_z;
-    const uint16_t *b = a + v->stride_z;
-    size_t sy = v->stride_y;
-    const int32_t c0[4] = {a[0], a[1], a[sy], a[sy + 1]}, c1[4] = {b[0], b[1], b[sy], b[sy + 1]};
-    return trilinear(c0, c1, p, s);
-}
-
-/*
- * Whether a ray with step d reads the z-pairs (where there are any) rather than the 16-bit
- * rows: measured faster unless the ray runs mostly along x, where the gathers' lanes fall
- * close together and were up to half as slow again (sparse sampling at elevation 0: 87
- * against 104 ms at azimuth 0, 121 against 81 at 90, crossing near 37 degrees).
- */
-ALWAYS_INLINE int zpairs_suit(const int64_t d[3])
-{
-    int64_t ax = d[0] < 0 ? -d[0] : d[0], ay = d[1] < 0 ? -d[1] : d[1], az = d[2] < 0 ? -d[2] : d[2];
-    return 4 * ax < 3 * (ay > az ? ay : az);
-}
-
-/* sample() for trilinear samplers, reading an 8-bit volume's z-pairs where it has them
- * and a ray with step d reads them (the same bytes: a q16 there is its byte times 256).
- * A partial segment's sample is then read from the lines the chunks around it read, not
- * from the 16-bit copy the SIMD sampler leaves cold: its first load was a cache miss per
- * ray, 5 % of the time. */
-ALWAYS_INLINE uint32_t sample_near_chunks(const vl_voxels *v, const int64_t p[3],
-                                          const int64_t d[3], vl_sampler s)
-{
-    if (!v->zpair || s == VL_SAMPLE_NEAREST || !zpairs_suit(d))
-        return sample(v, p, s);
-    size_t ix = (size_t)(p[0] >> 32), iy = (size_t)(p[1] >> 32), iz = (size_t)(p[2] >> 32);
-    const uint16_t *a = v->zpair + ix + iy * v->stride_y + iz * v->stride_z, *b = a + v->stride_y;
-    /* each word: the voxel's byte at z, and above it the byte at z + 1 */
-    const int32_t c0[4] = {(a[0] & 0xff) << 8, (a[1] & 0xff) << 8, (b[0] & 0xff) << 8,
-                           (b[1] & 0xff) << 8};
-    const int32_t c1[4] = {a[0] & 0xff00, a[1] & 0xff00, b[0] & 0xff00, b[1] & 0xff00};
-    return trilinear(c0, c1, p, s);
-}
-
-/* The brick's skip distance at p: 0 if a sample there can be visible (see vl_loop_ctx). */
-ALWAYS_INLINE uint32_t brick_skip(const vl_loop_ctx *ctx, const int64_t p[3])
-{
-    size_t b = (size_t)(p[0] >> (32 + VL_BRICK_SHIFT)) +
-               (size_t)(p[1] >> (32 + VL_BRICK_SHIFT)) * ctx->brick_stride_y +
-               (size_t)(p[2] >> (32 + VL_BRICK_SHIFT)) * ctx->brick_stride_z;
-    return ctx->brick_skip[b];
-}
-
-/*
- * Runs of samples inside a box of bricks. For a ray, `flip` turns a position's offset in
- * its brick into the distance to the brick's far face along the ray on each axis
- * (all ones where the ray goes up, 0 where it goes down), and run_r is 2^48 / |step| per
- * axis, rounded down. From p on, the samples within the bricks up to e - 1 away from
- * p's brick are at least min over axes of (distance / |step|) + 1 of them: each
- * quotient is found by one multiply, never too large. An empty run may therefore be
- * skipped at once (those samples change nothing, whatever jumps they are skipped in);
- * back to front, a visible run is sampled without looking at the bricks again.
- */
-#define BRICK_BITS (32 + VL_BRICK_SHIFT)
-#define BRICK_OFFSET_MASK (((int64_t)1 << BRICK_BITS) - 1)
-
-typedef struct {
-    int64_t flip[3];
-    uint64_t r[3];
-} run_axes;
-
-ALWAYS_INLINE run_axes run_setup(const vl_ray_fx *ray, const int64_t d[3])
-{
-    run_axes ra;
-    for (int a = 0; a < 3; a++) {
-        ra.flip[a] = d[a] > 0 ? BRICK_OFFSET_MASK : 0;
-        ra.r[a] = ray->run_r[a];
-    }
-    return ra;
-}
-
-ALWAYS_INLINE uint32_t run_length(const int64_t p[3], const run_axes *ra, uint32_t e,
-                                  uint32_t left)
-{
-    /* e <= 255 bricks: the distance is below 2^43, and 2^27 * 2^32 fits */
-    uint64_t extra = (uint64_t)(e - 1) << BRICK_BITS, k = UINT64_MAX;
-    for (int a = 0; a < 3; a++) {
-        uint64_t dist = (uint64_t)((p[a] & BRICK_OFFSET_MASK) ^ ra->flip[a]) + extra;
-        uint64_t ka = ((dist >> 16) * ra->r[a]) >> 32;
-        k = ka < k ? ka : k;
-    }
-    return k < left ? (uint32_t)k + 1 : left;
-}
-
-ALWAYS_INLINE void jump(int64_t p[3], const int64_t d[3], uint32_t k)
-{
-    p[0] += (int64_t)k * d[0];
-    p[1] += (int64_t)k * d[1];
-    p[2] += (int64_t)k * d[2];
-}
-
-/*
- * Consecutive samples of one ray eight at once, for x86-64 CPUs with AVX2 (chosen at run
- * time). Positions p + j d stay 64-bit (four lanes); the voxels come 32 bits at a time,
- * each bringing an x-neighbour pair: from the 16-bit rows one load each (gathers
- * measured slower there), or from an 8-bit volume's z-pairs by two gathers per eight
- * samples (a pair at z and z + 1 in each lane). The weights come from the positions'
- * low 32 bits, and the seven lerps run on eight 32-bit lanes. It is the scalar sample()'s
- * integer arithmetic lane by lane, so the values are the same bits.
- */
-#if defined(__x86_64__) && !defined(VL_NO_AVX2)
-#define VL_HAVE_AVX2 1
-#include <immintrin.h>
-
-#define AVX2 __attribute__((target("avx2"), always_inline)) static inline
-
-/* The low 32 bits of the eight 64-bit lanes of a and b, in order. */
-AVX2 __m256i low_dwords(__m256i a, __m256i b)
-{
-    const __m256i even = _mm256_setr_epi32(0, 2, 4, 6, 0, 2, 4, 6);
-    return _mm256_blend_epi32(_mm256_permutevar8x32_epi32(a, even),
-                              _mm256_permutevar8x32_epi32(b, even), 0xf0);
-}
-
-/* The padded voxel indices of the eight samples at pos, modulo 2^32, clamped to
- * last_corner: a chunk may run past the end of its ray (those samples are never
- * composited) and must still read inside the volume (the padded volume has fewer than
- * 2^31 voxels). */
-AVX2 __m256i voxel_index(const vl_voxels *v, const __m256i pos[2][3])
-{
-    __m256i at[2];
-    for (int h = 0; h < 2; h++)
-        at[h] = _mm256_add_epi64(
-            _mm256_srli_epi64(pos[h][0], 32),
-            _mm256_add_epi64(_mm256_mul_epu32(_mm256_srli_epi64(pos[h][1], 32),
-                                              _mm256_set1_epi64x((long long)v->stride_y)),
-                             _mm256_mul_epu32(_mm256_srli_epi64(pos[h][2], 32),
-                                              _mm256_set1_epi64x((long long)v->stride_z))));
-    return _mm256_min_epu32(low_dwords(at[0], at[1]), _mm256_set1_epi32((int)v->last_corner));
-}
-
-/*
- * The same for the samples p + j d, j = base .. base + 7, with the offsets j d from the
- * table c, without 64-bit lanes: the high words of p + j d are p's plus j d's plus the
- * carry out of the low words, so the index is p's (one scalar sum), the table's jd_at[j]
- * and a stride per axis whose low words carried (f[a] holds the low words' sums).
- */
-AVX2 __m256i voxel_index_shared(const vl_voxels *v, const int64_t p[3], const vl_chunk_steps *c,
-                                int base, const __m256i f[3])
-{
-    const uint32_t stride[3] = {1, (uint32_t)v->stride_y, (uint32_t)v->stride_z};
-    const __m256i sign = _mm256_set1_epi32((int)0x80000000u);
-    uint32_t p_at = 0;
-    for (int a = 0; a < 3; a++)
-        p_at += (uint32_t)((uint64_t)p[a] >> 32) * stride[a];
-    __m256i at = _mm256_add_epi32(_mm256_set1_epi32((int)p_at),
-                                  _mm256_loadu_si256((const __m256i *)(const void *)(c->jd_at + base)));
-    for (int a = 0; a < 3; a++) {
-        /* carried where the sum is below p's low word, unsigned */
-        __m256i lo = _mm256_set1_epi32((int)(uint32_t)p[a]);
-        __m256i carry = _mm256_cmpgt_epi32(_mm256_xor_si256(lo, sign), _mm256_xor_si256(f[a], sign));
-        at = _mm256_add_epi32(at, _mm256_and_si256(carry, _mm256_set1_epi32((int)stride[a])));
-    }
-    return _mm256_min_epu32(at, _mm256_set1_epi32((int)v->last_corner));
-}
-
-/* The four rows a trilinear sample reads, for the eight samples at the voxel indices
- * index: 32 bits at each (the voxel and its x-neighbour). */
-AVX2 void gather_rows(const vl_voxels *v, __m256i index, __m256i rows[4])
-{
-    const uint16_t *q = v->q16;
-    size_t sy = v->stride_y, sz = v->stride_z, off[4] = {0, sy, sz, sy + sz};
-    uint32_t at[8];
-    _mm256_storeu_si256((__m256i *)(void *)at, index);
-    for (int r = 0; r < 4; r++) {
-        uint32_t g[8];
-        for (int l = 0; l < 8; l++)
-            memcpy(&g[l], q + at[l] + off[r], 4);
-        rows[r] = _mm256_setr_epi32((int)g[0], (int)g[1], (int)g[2], (int)g[3], (int)g[4],
-                                    (int)g[5], (int)g[6], (int)g[7]);
-    }
-}
-
-/*
- * The same from the z-pairs (vl_voxels.zpair) for eight samples: bytes 0 1 2 3 of the
- * 32 bits at a row are voxels (x, z), (x, z + 1), (x + 1, z), (x + 1, z + 1), so two
- * gathers bring all eight voxels of eight samples (here gathers measured faster than
- * loads one by one; on the 16-bit rows, slower). pairs[r] gets row r as gather_rows has
- * it: the voxel's q16 in the low half, its x-neighbour's in the high half.
- */
-AVX2 void zpair_rows(const vl_voxels *v, __m256i at, __m256i pairs[4])
-{
-    const int *base = (const int *)(const void *)v->zpair;
-    const __m256i low = _mm256_set1_epi32(0x00ff00ff), high = _mm256_set1_epi32((int)0xff00ff00u);
-    for (int y = 0; y < 2; y++) {
-        __m256i row = _mm256_i32gather_epi32(base, at, 2);
-        at = _mm256_add_epi32(at, _mm256_set1_epi32((int)v->stride_y));
-        pairs[y] = _mm256_slli_epi32(_mm256_and_si256(row, low), 8); /* at z */
-        pairs[2 + y] = _mm256_and_si256(row, high);                 /* at z + 1 */
-    }
-}
-
-AVX2 __m256i lerp8(__m256i a, __m256i b, __m256i w, int q8)
-{
-    __m256i round = _mm256_set1_epi32(q8 ? 128 : VL_ROUND_NEAREST_Q15);
-    __m256i t = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_sub_epi32(b, a), w), round);
-    return _mm256_add_epi32(a, q8 ? _mm256_srai_epi32(t, 8) : _mm256_srai_epi32(t, 15));
-}
-
-/* zpair_rows and the four lerps along x for Q15, from the bytes: with a = 256 A and
- * b = 256 B, ((b - a) w + 2^14) >> 15 = ((B - A) w + 64) >> 7 exactly, and (B - A) w is
- * one multiply-add of the 16-bit pairs (A, B) and (-w, w), half the latency of a 32-bit
- * multiply on the chain that waits for the gathers. The same bits as lerp8. */
-AVX2 void zpair_lerp_x_q15(const vl_voxels *v, __m256i at, __m256i wx, __m256i lx[4])
-{
-    const int *base = (const int *)(const void *)v->zpair;
-    const __m256i low = _mm256_set1_epi32(0x00ff00ff), r64 = _mm256_set1_epi32(64);
-    const __m256i wpair = _mm256_or_si256(
-        _mm256_slli_epi32(wx, 16),
-        _mm256_and_si256(_mm256_sub_epi32(_mm256_setzero_si256(), wx), _mm256_set1_epi32(0xffff)));
-    for (int y = 0; y < 2; y++) {
-        __m256i row = _mm256_i32gather_epi32(base, at, 2);
-        at = _mm256_add_epi32(at, _mm256_set1_epi32((int)v->stride_y));
-        __m256i pz0 = _mm256_and_si256(row, low);                       /* at z */
-        __m256i pz1 = _mm256_and_si256(_mm256_srli_epi32(row, 8), low); /* at z + 1 */
-        lx[y] = _mm256_add_epi32(
-            _mm256_slli_epi32(_mm256_and_si256(row, _mm256_set1_epi32(0xff)), 8),
-            _mm256_srai_epi32(_mm256_add_epi32(_mm256_madd_epi16(pz0, wpair), r64), 7));
-        lx[2 + y] = _mm256_add_epi32(
-            _mm256_and_si256(row, _mm256_set1_epi32(0xff00)),
-            _mm256_srai_epi32(_mm256_add_epi32(_mm256_madd_epi16(pz1, wpair), r64), 7));
-    }
-}
-
-/* The samples at p + j d, j = base .. base + 7, into out[0..7]; the offsets j d from the
- * table c when given (the shared direction of an orthographic view), else computed. */
-AVX2 __m256i sample8_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                          const vl_chunk_steps *c, int base, int q8, int zpair, uint32_t *out)
-{
-    __m256i w[3], f[3], at;
-    if (c) {
-        for (int a = 0; a < 3; a++)
-            f[a] = _mm256_add_epi32(
-                _mm256_set1_epi32((int)(uint32_t)p[a]),
-                _mm256_loadu_si256((const __m256i *)(const void *)(c->jd_lo[a] + base)));
-        at = voxel_index_shared(v, p, c, base, f);
-    } else {
-        __m256i pos[2][3];
-        for (int a = 0; a < 3; a++) {
-            uint64_t u = (uint64_t)d[a], b0 = (uint64_t)base * u;
-            pos[0][a] = _mm256_add_epi64(_mm256_set1_epi64x(p[a]),
-                                         _mm256_setr_epi64x((long long)b0, (long long)(b0 + u),
-                                                            (long long)(b0 + 2 * u),
-                                                            (long long)(b0 + 3 * u)));
-            pos[1][a] = _mm256_add_epi64(pos[0][a], _mm256_set1_epi64x((long long)(4 * u)));
-            f[a] = low_dwords(pos[0][a], pos[1][a]);
-        }
-        at = voxel_index(v, pos);
-    }
-    for (int a = 0; a < 3; a++)
-        w[a] = q8 ? _mm256_srli_epi32(f[a], 24) : _mm256_srli_epi32(f[a], VL_WEIGHT_SHIFT);
-    __m256i lx[4];
-    if (zpair && !q8) {
-        zpair_lerp_x_q15(v, at, w[0], lx);
-    } else {
-        __m256i lo16 = _mm256_set1_epi32(0xffff), g[4];
-        if (zpair)
-            zpair_rows(v, at, g);
-        else
-            gather_rows(v, at, g);
-        for (int r = 0; r < 4; r++)
-            lx[r] = lerp8(_mm256_and_si256(g[r], lo16), _mm256_srli_epi32(g[r], 16), w[0], q8);
-    }
-    __m256i val = lerp8(lerp8(lx[0], lx[1], w[1], q8), lerp8(lx[2], lx[3], w[1], q8), w[2], q8);
-    _mm256_storeu_si256((__m256i *)(void *)out, val);
-    return val;
-}
-
-/* The largest of eight lanes. */
-AVX2 uint32_t max8(__m256i v)
-{
-    __m128i m = _mm_max_epu32(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
-    m = _mm_max_epu32(m, _mm_shuffle_epi32(m, 0x4e));
-    m = _mm_max_epu32(m, _mm_shuffle_epi32(m, 0xb1));
-    return (uint32_t)_mm_cvtsi128_si32(m);
-}
-
-/* VL_CHUNK samples from p on, eight at a time, and the largest value of each eight. */
-AVX2 void sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                            const vl_chunk_steps *steps, int q8, int zpair,
-                            uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])
-{
-    /* two loops, so that each is compiled for its own kind of offsets */
-    if (steps->valid && steps->d[0] == d[0] && steps->d[1] == d[1] && steps->d[2] == d[2]) {
-        for (int base = 0; base < VL_CHUNK; base += 8)
-            top[base / 8] = max8(sample8_avx2(v, p, d, steps, base, q8, zpair, out + base));
-    } else {
-        for (int base = 0; base < VL_CHUNK; base += 8)
-            top[base / 8] = max8(sample8_avx2(v, p, d, NULL, base, q8, zpair, out + base));
-    }
-}
-
-/*
- * A chunk in one call on CPUs with AVX-512 (F, DQ, BW): sample8_avx2's values on sixteen
- * lanes (the same bits: its arithmetic, except the Q15 lerps along x, done by an exact
- * equivalent), for the z-pairs only, which are what dense 8-bit data reads. Nearly
- * half the instructions of two 8-lane calls, yet only 2-4 % faster: the loop around the
- * sampler and the loads take as long.
- */
-#define AVX512 __attribute__((target("avx512f,avx512dq,avx512bw"), always_inline)) static inline
-_Static_assert(VL_CHUNK == 16, "the 16-lane sampler takes a chunk at once");
-
-AVX512 __m512i lerp16(__m512i a, __m512i b, __m512i w, int q8)
-{
-    __m512i round = _mm512_set1_epi32(q8 ? 128 : VL_ROUND_NEAREST_Q15);
-    __m512i t = _mm512_add_epi32(_mm512_mullo_epi32(_mm512_sub_epi32(b, a), w), round);
-    return _mm512_add_epi32(a, q8 ? _mm512_srai_epi32(t, 8) : _mm512_srai_epi32(t, 15));
-}
-
-/* The chunk's samples from p on, from the z-pairs, with the offsets from the table c
- * (an orthographic view's) or computed; the largest of each eight into top. */
-AVX512 void chunk16_avx512(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                           const vl_chunk_steps *c, int q8, uint32_t out[VL_CHUNK],
-                           uint32_t top[VL_CHUNK / 8])
-{
-    __m512i w[3], at;
-    const long long stride[3] = {1, (long long)v->stride_y, (long long)v->stride_z};
-    if (c) {
-        /*
-         * The voxel offset of p + j d modulo 2^32 (all the index needs: see voxel_index)
-         * without 64-bit lanes: the high words of p + j d are p's plus j d's plus the carry
-         * out of the low words, so the offset is p's (one scalar sum), the table's jd_at[j]
-         * and a stride per axis whose low words carried. Fewer steps from p to the gathers.
-         */
-        uint32_t base = 0;
-        for (int a = 0; a < 3; a++)
-            base += (uint32_t)((uint64_t)p[a] >> 32) * (uint32_t)stride[a];
-        at = _mm512_add_epi32(_mm512_set1_epi32((int)base),
-                              _mm512_loadu_si512((const void *)c->jd_at));
-        for (int a = 0; a < 3; a++) {
-            __m512i lo = _mm512_set1_epi32((int)(uint32_t)p[a]);
-            __m512i f = _mm512_add_epi32(lo, _mm512_loadu_si512((const void *)c->jd_lo[a]));
-            __mmask16 carry = _mm512_cmplt_epu32_mask(f, lo);
-            at = _mm512_mask_add_epi32(at, carry, at, _mm512_set1_epi32((int)stride[a]));
-            w[a] = q8 ? _mm512_srli_epi32(f, 24) : _mm512_srli_epi32(f, VL_WEIGHT_SHIFT);
-        }
-    } else {
-        /* positions in 64-bit lanes, two vectors per axis; indices and weights in 32-bit
-         * ones */
-        __m512i at64[2] = {_mm512_setzero_si512(), _mm512_setzero_si512()};
-        for (int a = 0; a < 3; a++) {
-            long long u = d[a];
-            __m512i pos[2], pa = _mm512_set1_epi64(p[a]);
-            pos[0] = _mm512_add_epi64(pa, _mm512_mullo_epi64(_mm512_set1_epi64(u),
-                                      _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7)));
-            pos[1] = _mm512_add_epi64(pos[0], _mm512_set1_epi64(8 * u));
-            __m512i f = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvtepi64_epi32(pos[0])),
-                                           _mm512_cvtepi64_epi32(pos[1]), 1);
-            w[a] = q8 ? _mm512_srli_epi32(f, 24) : _mm512_srli_epi32(f, VL_WEIGHT_SHIFT);
-            for (int h = 0; h < 2; h++) {
-                __m512i i = _mm512_srli_epi64(pos[h], 32);
-                at64[h] = _mm512_add_epi64(
-                    at64[h], a ? _mm512_mul_epu32(i, _mm512_set1_epi64(stride[a])) : i);
-            }
-        }
-        at = _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvtepi64_epi32(at64[0])),
-                                _mm512_cvtepi64_epi32(at64[1]), 1);
-    }
-    at = _mm512_min_epu32(at, _mm512_set1_epi32((int)v->last_corner));
-    const __m512i low = _mm512_set1_epi32(0x00ff00ff), high = _mm512_set1_epi32((int)0xff00ff00u);
-    const __m512i lo16 = _mm512_set1_epi32(0xffff);
-    __m512i x0[4], x1[4], lx[4];
-    /* Q15's lerps along x by one multiply-add from the bytes, as zpair_lerp_x_q15 */
-    const __m512i wpair = _mm512_or_si512(_mm512_slli_epi32(w[0], 16),
-                                          _mm512_and_si512(_mm512_sub_epi32(_mm512_setzero_si512(),
-                                                                            w[0]),
-                                                           lo16));
-    for (int y = 0; y < 2; y++) {
-        __m512i row = _mm512_i32gather_epi32(at, (const void *)v->zpair, 2);
-        at = _mm512_add_epi32(at, _mm512_set1_epi32((int)v->stride_y));
-        if (!q8) {
-            __m512i pz0 = _mm512_and_si512(row, low);                        /* at z */
-            __m512i pz1 = _mm512_and_si512(_mm512_srli_epi32(row, 8), low);  /* at z + 1 */
-            const __m512i r64 = _mm512_set1_epi32(64);
-            lx[y] = _mm512_add_epi32(
-                _mm512_slli_epi32(_mm512_and_si512(row, _mm512_set1_epi32(0xff)), 8),
-                _mm512_srai_epi32(_mm512_add_epi32(_mm512_madd_epi16(pz0, wpair), r64), 7));
-            lx[2 + y] = _mm512_add_epi32(
-                _mm512_and_si512(row, _mm512_set1_epi32(0xff00)),
-                _mm512_srai_epi32(_mm512_add_epi32(_mm512_madd_epi16(pz1, wpair), r64), 7));
-            continue;
-        }
-        __m512i zlo = _mm512_slli_epi32(_mm512_and_si512(row, low), 8); /* at z */
-        __m512i zhi = _mm512_and_si512(row, high);                      /* at z + 1 */
-        x0[y] = _mm512_and_si512(zlo, lo16);
-        x1[y] = _mm512_srli_epi32(zlo, 16);
-        x0[2 + y] = _mm512_and_si512(zhi, lo16);
-        x1[2 + y] = _mm512_srli_epi32(zhi, 16);
-    }
-    if (q8)
-        for (int k = 0; k < 4; k++)
-            lx[k] = lerp16(x0[k], x1[k], w[0], q8);
-    __m512i val = lerp16(lerp16(lx[0], lx[1], w[1], q8), lerp16(lx[2], lx[3], w[1], q8), w[2], q8);
-    _mm512_storeu_si512((void *)out, val);
-    top[0] = _mm512_mask_reduce_max_epu32(0x00ff, val);
-    top[1] = _mm512_mask_reduce_max_epu32(0xff00, val);
-}
-
-#define SAMPLE_CHUNK16(NAME, Q8)                                                          \
-    __attribute__((target("avx512f,avx512dq,avx512bw"), noinline)) static void NAME(     \
-        const vl_voxels *v, const int64_t p[3], const int64_t d[3],                      \
-        const vl_chunk_steps *steps, uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8]) \
-    {                                                                                    \
-        int shared = steps->valid && steps->d[0] == d[0] && steps->d[1] == d[1] &&      \
-                     steps->d[2] == d[2];                                                \
-        if (shared) /* two calls, so that each is compiled for its own kind of offsets */ \
-            chunk16_avx512(v, p, d, steps, Q8, out, top);                                \
-        else                                                                             \
-            chunk16_avx512(v, p, d, NULL, Q8, out, top);                                 \
-    }
-SAMPLE_CHUNK16(sample16_q15_zpair, 0)
-SAMPLE_CHUNK16(sample16_q8_zpair, 1)
-
-/* Out of line, so that the loops calling them need no AVX2 themselves. */
-#define SAMPLE_CHUNK(NAME, Q8, ZPAIR)                                                      \
-    __attribute__((target("avx2"), noinline)) static void NAME(                           \
-        const vl_voxels *v, const int64_t p[3], const int64_t d[3],                       \
-        const vl_chunk_steps *steps, uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])  \
-    {                                                                                     \
-        sample_chunk_avx2(v, p, d, steps, Q8, ZPAIR, out, top);                            \
-    }
-SAMPLE_CHUNK(sample_chunk_q15, 0, 0)
-SAMPLE_CHUNK(sample_chunk_q8, 1, 0)
-SAMPLE_CHUNK(sample_chunk_q15_zpair, 0, 1)
-SAMPLE_CHUNK(sample_chunk_q8_zpair, 1, 1)
-#endif
-
-/* ---- compositing, in the preset's format ---------------------------------------------- */
-
-typedef struct {
-    uint32_t t, c[3];
-} state;
-
-/* How a ray composites: back to front, and whether the table is grey (all three colour
- * channels equal everywhere: then one is computed and copied, the same bits). */
-#define BTF 1
-#define GREY 2
-
-ALWAYS_INLINE uint32_t one(vl_compositor m)
-{
-    return m == VL_COMPOSITE_Q15 || m == VL_COMPOSITE_Q15_FAST ? VL_ONE_Q15U : VL_ONE_Q30;
-}
-
-ALWAYS_INLINE int is_q15(vl_compositor m)
-{
-    return m == VL_COMPOSITE_Q15 || m == VL_COMPOSITE_Q15_FAST;
-}
-
-/* Q30: front to back C += T (a c); T *= 1 - a. Back to front B = (a c) + (1 - a) B. */
-ALWAYS_INLINE void blend_q30(state *s, uint32_t alpha, const uint32_t ca[3], int f)
-{
-    uint32_t keep = VL_ONE_Q30 - alpha;
-    /* written out per channel so that the state stays in registers */
-    if (f & BTF) {
-        s->c[0] = vl_mul_q30(s->c[0], keep) + ca[0];
-        s->c[1] = vl_mul_q30(s->c[1], keep) + ca[1];
-        s->c[2] = vl_mul_q30(s->c[2], keep) + ca[2];
-    } else {
-        s->c[0] += vl_mul_q30(s->t, ca[0]);
-        if (!(f & GREY)) {
-            s->c[1] += vl_mul_q30(s->t, ca[1]);
-            s->c[2] += vl_mul_q30(s->t, ca[2]);
-        }
-    }
-    s->t = vl_mul_q30(s->t, keep);
-}
-
-/*
- * Q15, with unpremultiplied colour c. Front to back, the colour gained is the
- * transmittance lost times c, summed exactly in Q30 (Q15 x Q15): the sum can never
- * exceed 1 - T, so no rounding can saturate or wrap it. Back to front, one rounding
- * of (1 - a) B + a c, which cannot exceed 1 either.
- */
-ALWAYS_INLINE void blend_q15(state *s, uint32_t alpha, const uint32_t c[3], int f)
-{
-    uint32_t keep = VL_ONE_Q15U - alpha;
-    if (f & BTF) {
-        s->c[0] = (s->c[0] * keep + c[0] * alpha + VL_ROUND_NEAREST_Q15U) >> 15;
-        s->c[1] = (s->c[1] * keep + c[1] * alpha + VL_ROUND_NEAREST_Q15U) >> 15;
-        s->c[2] = (s->c[2] * keep + c[2] * alpha + VL_ROUND_NEAREST_Q15U) >> 15;
-        return;
-    }
-    uint32_t t = (s->t * keep + VL_ROUND_NEAREST_Q15U) >> 15, lost = s->t - t;
-    s->c[0] += lost * c[0];
-    if (!(f & GREY)) {
-        s->c[1] += lost * c[1];
-        s->c[2] += lost * c[2];
-    }
-    s->t = t;
-}
-
-/* An interior sample of value q16: one table lookup. */
-ALWAYS_INLINE void interior(const vl_loop_ctx *ctx, state *s, uint32_t q16, int f,
-                            vl_compositor m)
-{
-    const vl_tf_table *tf = ctx->tf;
-    if (!is_q15(m) && (f & GREY)) {
-        uint32_t i = (q16 + VL_TF_ROUND) >> VL_TF_SHIFT, ca[3] = {tf->grey_step[i].ca_q30, 0, 0};
-        blend_q30(s, tf->grey_step[i].alpha_q30, ca, f);
-        return;
-    }
-    if (!is_q15(m)) {
-        const vl_tf_step_entry *e = &tf->step[(q16 + VL_TF_ROUND) >> VL_TF_SHIFT];
-        blend_q30(s, e->alpha_q30, e->ca_q30, f);
-        return;
-    }
-    const vl_tf_step16_entry *e =
-        m == VL_COMPOSITE_Q15 ? &tf->step16[(q16 + VL_TF_ROUND) >> VL_TF_SHIFT]
-                              : &tf->fast16[(q16 + (1u << (VL_FAST_TF_SHIFT - 1))) >> VL_FAST_TF_SHIFT];
-    uint32_t c[3] = {e->c_q15[0], e->c_q15[1], e->c_q15[2]};
-    blend_q15(s, e->alpha_q15, c, f);
-}
-
-/* A pre-integrated segment from value front to value back. */
-ALWAYS_INLINE void segment(const vl_loop_ctx *ctx, state *s, uint32_t front, uint32_t back,
-                           int btf)
-{
-    const vl_tf_step_entry *e =
-        &ctx->preint[((front + VL_PREINT_ROUND) >> VL_PREINT_SHIFT) * VL_PREINT_SIZE +
-                     ((back + VL_PREINT_ROUND) >> VL_PREINT_SHIFT)];
-    blend_q30(s, e->alpha_q30, e->ca_q30, btf);
-}
-
-/* A partial segment: opacity from the extinction and the true length. */
-ALWAYS_INLINE void partial(const vl_loop_ctx *ctx, state *s, uint32_t q16, uint32_t len_q16,
-                           int f, vl_compositor m)
-{
-    const vl_tf_rho_entry *e = &ctx->tf->rho[(q16 + VL_TF_ROUND) >> VL_TF_SHIFT];
-    uint32_t alpha = vl_segment_alpha_q30(e->rho_q40, len_q16), col[3] = {0, 0, 0};
-    int channels = f & GREY ? 1 : 3;
-    if (is_q15(m)) {
-        for (int c = 0; c < channels; c++)
-            col[c] = (e->c_q30[c] + VL_ROUND_NEAREST_Q15U) >> 15;
-        blend_q15(s, (alpha + VL_ROUND_NEAREST_Q15U) >> 15, col, f);
-        return;
-    }
-    for (int c = 0; c < channels; c++)
-        col[c] = vl_mul_q30(e->c_q30[c], alpha);
-    blend_q30(s, alpha, col, f);
-}
-
-ALWAYS_INLINE void start(const vl_loop_ctx *ctx, state *s, int f, vl_compositor m)
-{
-    int btf = f & BTF;
-    s->t = one(m);
-    for (int c = 0; c < 3; c++) {
-        uint32_t bg = ctx->background_q30[c];
-        s->c[c] = !btf ? 0 : one(m) == VL_ONE_Q15U ? (bg + VL_ROUND_NEAREST_Q15U) >> 15 : bg;
-    }
-}
-
-/* To the framebuffer's Q30, with the background behind a front-to-back ray. Q15 front
- * to back already sums its colour in Q30. */
-ALWAYS_INLINE void finish(const vl_loop_ctx *ctx, const state *s, vl_accum *acc, int f,
-                          vl_compositor m)
-{
-    int shift = is_q15(m) ? 15 : 0, btf = f & BTF;
-    acc->t_q30 = s->t << shift;
-    for (int c = 0; c < 3; c++) {
-        uint32_t sc = f & GREY ? s->c[0] : s->c[c];
-        acc->c_q30[c] = btf ? sc << shift : sc;
-        if (!btf)
-            acc->c_q30[c] += vl_mul_q30(acc->t_q30, ctx->background_q30[c]);
-    }
-}
-
-ALWAYS_INLINE uint32_t t_stop(const vl_loop_ctx *ctx, vl_compositor m)
-{
-    return one(m) == VL_ONE_Q15U ? ctx->t_stop_q30 >> 15 : ctx->t_stop_q30;
-}
-
-ALWAYS_INLINE void advance(int64_t p[3], const int64_t d[3])
-{
-    p[0] += d[0];
-    p[1] += d[1];
-    p[2] += d[2];
-}
-
-ALWAYS_INLINE void retreat(int64_t p[3], const int64_t d[3])
-{
-    p[0] -= d[0];
-    p[1] -= d[1];
-    p[2] -= d[2];
-}
-
-/* Whether a ray has the partial segment e (0 front, 1 back) and it can be visible: one
- * lying in an invisible brick changes nothing, like any sample there. */
-ALWAYS_INLINE int end_visible(const vl_loop_ctx *ctx, const vl_ray_fx *ray, int e)
-{
-    return ray->end_len_q16[e] && !brick_skip(ctx, ray->end_pos_q32[e]);
-}
+#include "composite.h"
+#include "loop_kinds.h"
+#include "sample.h"
+#include "walk.h"
 
 /* A front-to-back ray's start: empty, then its front partial segment. */
 ALWAYS_INLINE void ray_front(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state *s,
@@ -656,8 +24,8 @@ ALWAYS_INLINE void ray_front(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state
 }
 
 /* Its end: the back partial segment unless the ray is opaque, and the colour into acc. */
-ALWAYS_INLINE void ray_back(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state *s,
-                            vl_accum *acc, uint64_t *taken, vl_sampler sm, vl_compositor m, int g)
+ALWAYS_INLINE void ray_back(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state *s, vl_accum *acc,
+                            uint64_t *taken, vl_sampler sm, vl_compositor m, int g)
 {
     if (end_visible(ctx, ray, 1) && s->t > t_stop(ctx, m)) {
         partial(ctx, s, sample_near_chunks(&ctx->vox, ray->end_pos_q32[1], ray->step_q32, sm),
@@ -669,37 +37,17 @@ ALWAYS_INLINE void ray_back(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state 
 
 /* ---- one ray at a time -------------------------------------------------------------- */
 
-/* VL_CHUNK samples from p on, by AVX2 (when simd is set and the sampler has such a path:
- * then 1) or not at all (0). */
+/* VL_CHUNK samples from p on, by the frame's backend (when the loop is chunked: then 1),
+ * or not at all (0). The backend's sampler for the layout the ray reads: the z-pairs
+ * where there are any and the direction suits them, else the 16-bit rows. */
 ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const int64_t d[3],
-                               vl_sampler sm, int simd, uint32_t out[VL_CHUNK],
-                               uint32_t top[VL_CHUNK / 8])
+                               int chunked, uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])
 {
-#if VL_HAVE_AVX2
+    if (!chunked)
+        return 0;
     int zpair = ctx->vox.zpair && zpairs_suit(d);
-    if (simd && zpair && ctx->wide && sm != VL_SAMPLE_NEAREST) {
-        (sm == VL_SAMPLE_TRILINEAR ? sample16_q15_zpair : sample16_q8_zpair)(&ctx->vox, p, d,
-                                                                             &ctx->steps, out, top);
-        return 1;
-    }
-    if (simd && sm == VL_SAMPLE_TRILINEAR) {
-        (zpair ? sample_chunk_q15_zpair : sample_chunk_q15)(&ctx->vox, p, d, &ctx->steps, out, top);
-        return 1;
-    }
-    if (simd && sm == VL_SAMPLE_TRILINEAR_Q8) {
-        (zpair ? sample_chunk_q8_zpair : sample_chunk_q8)(&ctx->vox, p, d, &ctx->steps, out, top);
-        return 1;
-    }
-#elif VL_HAVE_NEON
-    if (simd && sm != VL_SAMPLE_NEAREST) {
-        (sm == VL_SAMPLE_TRILINEAR ? vl_neon_sample_chunk_q15 : vl_neon_sample_chunk_q8)(
-            &ctx->vox, p, d, &ctx->steps, out, top);
-        return 1;
-    }
-#else
-    (void)ctx, (void)p, (void)d, (void)sm, (void)simd, (void)out, (void)top;
-#endif
-    return 0;
+    ctx->chunk[zpair](&ctx->vox, p, d, &ctx->steps, out, top);
+    return 1;
 }
 
 /*
@@ -714,8 +62,8 @@ ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const
  */
 ALWAYS_INLINE uint32_t step_begin(const vl_loop_ctx *ctx, state *s, int64_t p[3],
                                   const int64_t d[3], const run_axes *ra, uint32_t left,
-                                  uint32_t stop, uint64_t *taken, vl_sampler sm,
-                                  vl_compositor m, int simd, int g, uint32_t q[VL_CHUNK],
+                                  uint32_t stop, uint64_t *taken, vl_sampler sm, vl_compositor m,
+                                  int chunked, int g, uint32_t q[VL_CHUNK],
                                   uint32_t top[VL_CHUNK / 8], int *sampled)
 {
     *sampled = 0;
@@ -725,7 +73,7 @@ ALWAYS_INLINE uint32_t step_begin(const vl_loop_ctx *ctx, state *s, int64_t p[3]
         jump(p, d, k);
         return k;
     }
-    if (chunk_values(ctx, p, d, sm, simd, q, top)) {
+    if (chunk_values(ctx, p, d, chunked, q, top)) {
         *sampled = 1;
         return 0;
     }
@@ -740,10 +88,9 @@ ALWAYS_INLINE uint32_t step_begin(const vl_loop_ctx *ctx, state *s, int64_t p[3]
     return j;
 }
 
-ALWAYS_INLINE uint32_t step_end(const vl_loop_ctx *ctx, state *s, int64_t p[3],
-                                const int64_t d[3], uint32_t left, uint32_t stop,
-                                uint64_t *taken, vl_compositor m, int g,
-                                const uint32_t q[VL_CHUNK], const uint32_t top[VL_CHUNK / 8])
+ALWAYS_INLINE uint32_t step_end(const vl_loop_ctx *ctx, state *s, int64_t p[3], const int64_t d[3],
+                                uint32_t left, uint32_t stop, uint64_t *taken, vl_compositor m,
+                                int g, const uint32_t q[VL_CHUNK], const uint32_t top[VL_CHUNK / 8])
 {
     /* the ray's last chunk may be short: only its first `left` values are the ray's */
     uint32_t n = left < VL_CHUNK ? left : VL_CHUNK, j = 0;
@@ -766,19 +113,19 @@ ALWAYS_INLINE uint32_t step_end(const vl_loop_ctx *ctx, state *s, int64_t p[3],
     return j;
 }
 
-ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3],
-                                const int64_t d[3], const run_axes *ra,
-                                uint32_t left, uint32_t stop, uint64_t *taken, vl_sampler sm,
-                                vl_compositor m, int simd, int g)
+ALWAYS_INLINE uint32_t ray_step(const vl_loop_ctx *ctx, state *s, int64_t p[3], const int64_t d[3],
+                                const run_axes *ra, uint32_t left, uint32_t stop, uint64_t *taken,
+                                vl_sampler sm, vl_compositor m, int chunked, int g)
 {
     uint32_t q[VL_CHUNK], top[VL_CHUNK / 8];
     int sampled;
-    uint32_t k = step_begin(ctx, s, p, d, ra, left, stop, taken, sm, m, simd, g, q, top, &sampled);
+    uint32_t k = step_begin(ctx, s, p, d, ra, left, stop, taken, sm, m, chunked, g, q, top,
+                            &sampled);
     return sampled ? step_end(ctx, s, p, d, left, stop, taken, m, g, q, top) : k;
 }
 
 ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_accum *acc,
-                               vl_sampler sm, vl_compositor m, int simd, int g)
+                               vl_sampler sm, vl_compositor m, int chunked, int g)
 {
     state s;
     uint64_t taken = 0;
@@ -800,7 +147,7 @@ ALWAYS_INLINE uint32_t ray_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
         const int64_t *d = ray->step_q32;
         run_axes ra = run_setup(ray, d);
         for (uint32_t i = 0; i < ray->n && s.t > stop;)
-            i += ray_step(ctx, &s, p, d, &ra, ray->n - i, stop, &taken, sm, m, simd, g);
+            i += ray_step(ctx, &s, p, d, &ra, ray->n - i, stop, &taken, sm, m, chunked, g);
     }
     ray_back(ctx, ray, &s, acc, &taken, sm, m, g);
     return (uint32_t)taken;
@@ -821,7 +168,7 @@ typedef struct {
 } ray_walk;
 
 ALWAYS_INLINE uint32_t group_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *const *rays,
-                                 vl_accum *const *acc, vl_sampler sm, vl_compositor m, int simd,
+                                 vl_accum *const *acc, vl_sampler sm, vl_compositor m, int chunked,
                                  int g)
 {
     uint64_t taken = 0;
@@ -843,7 +190,7 @@ ALWAYS_INLINE uint32_t group_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *const 
             sampled[k] = 0;
             if (w[k].i < rays[k]->n && w[k].s.t > stop) {
                 w[k].i += step_begin(ctx, &w[k].s, w[k].p, rays[k]->step_q32, &w[k].ra,
-                                     rays[k]->n - w[k].i, stop, &taken, sm, m, simd, g, q[k],
+                                     rays[k]->n - w[k].i, stop, &taken, sm, m, chunked, g, q[k],
                                      top[k], &sampled[k]);
                 busy = 1;
             }
@@ -910,208 +257,56 @@ ALWAYS_INLINE uint32_t ray_btf(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
     return taken;
 }
 
-/* ---- shell by shell ----------------------------------------------------------------- */
+#include "shells_loop.h"
 
-/* Sorts pixel indices by the shell their ray enters at (Shell's method: small, in place,
- * deterministic; ties keep any order, since pixels do not depend on each other). */
-static void sort_by_k0(uint32_t *idx, uint32_t n, const vl_ray_fx *rays)
-{
-    static const uint32_t gaps[] = {701, 301, 132, 57, 23, 10, 4, 1};
-    for (int g = 0; g < 8; g++)
-        for (uint32_t i = gaps[g]; i < n; i++) {
-            uint32_t v = idx[i], j = i;
-            for (; j >= gaps[g] && rays[idx[j - gaps[g]]].k0 > rays[v].k0; j -= gaps[g])
-                idx[j] = idx[j - gaps[g]];
-            idx[j] = v;
-        }
-}
+/* ---- the specialisations: one per kind of the list (loop_kinds.h) -------------------- */
 
-/* The first partial segment of every pixel, and its state before the interior samples;
- * the pixels with samples to take go into order[], sorted by the shell they enter at. */
-ALWAYS_INLINE uint32_t shells_start(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
-                                    vl_shell_pixel *st, uint32_t *order, uint64_t *taken,
-                                    vl_sampler sm, vl_compositor m, int g)
-{
-    uint32_t stop = t_stop(ctx, m), n_order = 0;
-    for (uint32_t i = 0; i < n; i++) {
-        state s;
-        const vl_ray_fx *ray = &rays[i];
-        ray_front(ctx, ray, &s, taken, sm, m, g);
-        st[i].t = s.t;
-        for (int c = 0; c < 3; c++)
-            st[i].c[c] = s.c[c];
-        for (int a = 0; a < 3; a++)
-            st[i].p_q32[a] = ray->pos_q32[a];
-        st[i].k = ray->k0;
-        st[i].left = s.t > stop ? ray->n : 0;
-        if (st[i].left) {
-            if (m == VL_COMPOSITE_PREINT) {
-                for (int a = 0; a < 3; a++)
-                    st[i].p_q32[a] -= ray->step_q32[a] / 2;
-                st[i].front = sample(&ctx->vox, st[i].p_q32, sm);
-            }
-            order[n_order++] = i;
-        }
+#define FTB_GREY(G) ((G) ? GREY : 0)
+
+#define RAY_FTB(V, SMN, MN, SM, M, CH, G)                                                          \
+    static uint32_t ftb##V##_##SMN##_##MN(const vl_loop_ctx *c, const vl_ray_fx *r, vl_accum *a)   \
+    {                                                                                              \
+        return ray_ftb(c, r, a, SM, M, CH, FTB_GREY(G));                                           \
     }
-    sort_by_k0(order, n_order, rays);
-    return n_order;
-}
-
-/* The last partial segment of every pixel, and its colour into acc. */
-ALWAYS_INLINE void shells_finish(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
-                                 const vl_shell_pixel *st, vl_accum *acc, uint64_t *taken,
-                                 vl_sampler sm, vl_compositor m, int g)
-{
-    for (uint32_t i = 0; i < n; i++) {
-        state s = {st[i].t, {st[i].c[0], st[i].c[1], st[i].c[2]}};
-        ray_back(ctx, &rays[i], &s, &acc[i], taken, sm, m, g);
+#define SHELLS_FTB(V, SMN, MN, SM, M, CH, G)                                                       \
+    static uint64_t shells##V##_##SMN##_##MN(const vl_loop_ctx *c, const vl_ray_fx *r, uint32_t n, \
+                                             vl_shell_pixel *st, vl_accum *a)                      \
+    {                                                                                              \
+        return shells_ftb(c, r, n, st, a, SM, M, CH, FTB_GREY(G));                                 \
     }
-}
-
-/* Passes ahead a pixel can wait in (further jumps wait at the last and are put back). */
-#define SHELL_RING 64
-#define NO_PIXEL UINT32_MAX
-
-/*
- * The k-th samples of all rays lie on one sphere around the eye (a plane, orthographic).
- * The loop runs over the shells front to back, VL_CHUNK of them at a time: in each pass
- * every pixel of the tile whose next sample lies on those shells takes its step there
- * (VL_CHUNK samples, or a jump over empty bricks, which can put it passes ahead),
- * and the tile's accumulators hold each pixel's brightness between passes. So the tile
- * reads the volume one slab of shells after the other. Each pixel sees its samples in
- * the same order, through the same steps and arithmetic as in ray_ftb, so the image is
- * bit for bit the ray caster's. The tile stops as soon as every pixel is opaque or done.
- */
-ALWAYS_INLINE uint64_t shells_ftb(const vl_loop_ctx *ctx, const vl_ray_fx *rays, uint32_t n,
-                                  vl_shell_pixel *st, vl_accum *acc, vl_sampler sm,
-                                  vl_compositor m, int simd, int g)
-{
-    uint64_t taken = 0;
-    uint32_t stop = t_stop(ctx, m);
-    /* acc is free until the end: it holds the pixels in the order their first shell comes */
-    uint32_t *order = (uint32_t *)(void *)acc;
-    uint32_t n_order = shells_start(ctx, rays, n, st, order, &taken, sm, m, g), next = 0;
-    /* the pixels waiting for pass q are a list from wait[q % SHELL_RING], linked by next */
-    uint32_t wait[SHELL_RING], waiting = 0;
-    for (int b = 0; b < SHELL_RING; b++)
-        wait[b] = NO_PIXEL;
-    int64_t base = n_order ? rays[order[0]].k0 : 0, q = 0;
-    while (next < n_order || waiting) {
-        if (!waiting) /* nothing in between: go straight to the next entry */
-            q = (rays[order[next]].k0 - base) / VL_CHUNK;
-        int64_t k = base + q * VL_CHUNK; /* this pass: shells k .. k + VL_CHUNK - 1 */
-        uint32_t list = wait[q % SHELL_RING];
-        wait[q % SHELL_RING] = NO_PIXEL;
-        for (; next < n_order && rays[order[next]].k0 < k + VL_CHUNK; next++, waiting++) {
-            st[order[next]].next = list;
-            list = order[next];
-        }
-        while (list != NO_PIXEL) {
-            uint32_t i = list;
-            vl_shell_pixel *px = &st[i];
-            list = px->next;
-            waiting--;
-            if (px->k < k + VL_CHUNK) {
-                const int64_t *d = rays[i].step_q32;
-                int done;
-                state s = {px->t, {px->c[0], px->c[1], px->c[2]}};
-                if (m == VL_COMPOSITE_PREINT) {
-                    /* pre-integrated segments span two samples: a shell at a time, no skipping */
-                    advance(px->p_q32, d);
-                    uint32_t back = sample(&ctx->vox, px->p_q32, sm);
-                    segment(ctx, &s, px->front, back, 0);
-                    px->front = back;
-                    taken++;
-                    px->k++;
-                    done = --px->left == 0 || s.t <= stop;
-                } else {
-                    run_axes ra = run_setup(&rays[i], d);
-                    uint32_t passed = ray_step(ctx, &s, px->p_q32, d, &ra, px->left, stop,
-                                               &taken, sm, m, simd, g);
-                    px->k += passed;
-                    px->left -= passed;
-                    done = px->left == 0 || s.t <= stop;
-                }
-                px->t = s.t;
-                for (int c = 0; c < 3; c++)
-                    px->c[c] = s.c[c];
-                if (done) {
-                    px->left = 0;
-                    continue;
-                }
-            }
-            /* wait for the pass of the next sample: this one again, or a later one */
-            waiting++;
-            int64_t due = (px->k - base) / VL_CHUNK;
-            if (due <= q) {
-                px->next = list;
-                list = i;
-                continue;
-            }
-            if (due > q + SHELL_RING - 1)
-                due = q + SHELL_RING - 1;
-            px->next = wait[due % SHELL_RING];
-            wait[due % SHELL_RING] = i;
-        }
-        q++;
-        if (waiting && next == n_order) {
-            /* skip the passes nobody waits for */
-            int64_t empty = 0;
-            while (empty < SHELL_RING - 1 && wait[(q + empty) % SHELL_RING] == NO_PIXEL)
-                empty++;
-            q += empty;
-        }
-    }
-    shells_finish(ctx, rays, n, st, acc, &taken, sm, m, g);
-    return taken;
-}
-
-/* ---- the specialisations ------------------------------------------------------------ */
-
-/* Front-to-back loops come in four kinds: scalar or SIMD sampling (8), colour or grey
- * (g) compositing. */
-#define FTB_LOOPS(SM, SMNAME, M, MNAME, PFX, SIMD, G)                                         \
-    static uint32_t ftb##PFX##_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,   \
-                                                  vl_accum *a)                                \
-    {                                                                                         \
-        return ray_ftb(c, r, a, SM, M, SIMD, G);                                              \
-    }                                                                                         \
-    static uint64_t shells##PFX##_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r, \
-                                                     uint32_t n, vl_shell_pixel *st,          \
-                                                     vl_accum *a)                             \
-    {                                                                                         \
-        return shells_ftb(c, r, n, st, a, SM, M, SIMD, G);                                    \
-    }                                                                                         \
-    static uint32_t group##PFX##_##SMNAME##_##MNAME(const vl_loop_ctx *c,                     \
-                                                    const vl_ray_fx *const *r,                \
-                                                    vl_accum *const *a)                       \
-    {                                                                                         \
-        return group_ftb(c, r, a, SM, M, SIMD, G);                                            \
+#define GROUP_FTB(V, SMN, MN, SM, M, CH, G)                                                        \
+    static uint32_t group##V##_##SMN##_##MN(const vl_loop_ctx *c, const vl_ray_fx *const *r,       \
+                                            vl_accum *const *a)                                    \
+    {                                                                                              \
+        return group_ftb(c, r, a, SM, M, CH, FTB_GREY(G));                                         \
     }
 
-#define RAY_LOOPS(SM, SMNAME, M, MNAME)                                                      \
-    FTB_LOOPS(SM, SMNAME, M, MNAME, , 0, 0)                                                   \
-    FTB_LOOPS(SM, SMNAME, M, MNAME, 8, 1, 0)                                                  \
-    FTB_LOOPS(SM, SMNAME, M, MNAME, g, 0, GREY)                                               \
-    FTB_LOOPS(SM, SMNAME, M, MNAME, 8g, 1, GREY)                                              \
-    static uint32_t btf_##SMNAME##_##MNAME(const vl_loop_ctx *c, const vl_ray_fx *r,         \
-                                           vl_accum *a)                                       \
-    {                                                                                         \
-        return ray_btf(c, r, a, SM, M);                                                       \
+/* The functions a kind has, by its LOOPS (loop_kinds.h), and its entry in the table. */
+#define DEFINE_FTB_RGS(V, SMN, MN, SM, M, CH, G)                                                   \
+    RAY_FTB(V, SMN, MN, SM, M, CH, G)                                                              \
+    GROUP_FTB(V, SMN, MN, SM, M, CH, G) SHELLS_FTB(V, SMN, MN, SM, M, CH, G)
+#define DEFINE_FTB_RS(V, SMN, MN, SM, M, CH, G)                                                    \
+    RAY_FTB(V, SMN, MN, SM, M, CH, G) SHELLS_FTB(V, SMN, MN, SM, M, CH, G)
+#define DEFINE_BTF_R(V, SMN, MN, SM, M, CH, G)                                                     \
+    static uint32_t btf##V##_##SMN##_##MN(const vl_loop_ctx *c, const vl_ray_fx *r, vl_accum *a)   \
+    {                                                                                              \
+        return ray_btf(c, r, a, SM, M);                                                            \
     }
+#define ENTRY_FTB_RGS(V, SMN, MN)                                                                  \
+    ftb##V##_##SMN##_##MN, group##V##_##SMN##_##MN, shells##V##_##SMN##_##MN
+#define ENTRY_FTB_RS(V, SMN, MN) ftb##V##_##SMN##_##MN, NULL, shells##V##_##SMN##_##MN
+#define ENTRY_BTF_R(V, SMN, MN) btf##V##_##SMN##_##MN, NULL, NULL
 
-#define FOR_COMPOSITORS(SM, SMNAME)                      \
-    RAY_LOOPS(SM, SMNAME, VL_COMPOSITE_Q30, q30)         \
-    RAY_LOOPS(SM, SMNAME, VL_COMPOSITE_Q15, q15)         \
-    RAY_LOOPS(SM, SMNAME, VL_COMPOSITE_Q15_FAST, q15fast) \
-    RAY_LOOPS(SM, SMNAME, VL_COMPOSITE_PREINT, preint)
+#define ORDER_FTB VL_FRONT_TO_BACK
+#define ORDER_BTF VL_BACK_TO_FRONT
 
-FOR_COMPOSITORS(VL_SAMPLE_TRILINEAR, tri)
-FOR_COMPOSITORS(VL_SAMPLE_TRILINEAR_Q8, tri8)
-FOR_COMPOSITORS(VL_SAMPLE_NEAREST, near)
+#define DEFINE_KIND(V, SMN, MN, SM, M, ORDER, CH, G, LOOPS)                                        \
+    DEFINE_##ORDER##_##LOOPS(V, SMN, MN, SM, M, CH, G)
+VL_LOOP_KINDS(DEFINE_KIND)
 
-#define ROW(DIR, SMNAME) {DIR##_##SMNAME##_q30, DIR##_##SMNAME##_q15, DIR##_##SMNAME##_q15fast, DIR##_##SMNAME##_preint}
-#define TABLE(DIR) {ROW(DIR, tri), ROW(DIR, tri8), ROW(DIR, near)}
+#define TABLE_ENTRY(V, SMN, MN, SM, M, ORDER, CH, G, LOOPS)                                        \
+    {{SM, M, ORDER_##ORDER, CH, G}, ENTRY_##ORDER##_##LOOPS(V, SMN, MN)},
+static const vl_loops loop_table[] = {VL_LOOP_KINDS(TABLE_ENTRY)};
 
 void vl_chunk_steps_set(vl_chunk_steps *c, const int64_t d[3], size_t stride_y, size_t stride_z)
 {
@@ -1129,64 +324,13 @@ void vl_chunk_steps_set(vl_chunk_steps *c, const int64_t d[3], size_t stride_y, 
     c->valid = 1;
 }
 
-int vl_simd_wide_available(void)
+const vl_loops *vl_loops_find(vl_loop_kind k)
 {
-#if VL_HAVE_AVX2
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-           __builtin_cpu_supports("avx512bw");
-#else
-    return 0;
-#endif
+    for (size_t i = 0; i < sizeof loop_table / sizeof loop_table[0]; i++) {
+        const vl_loop_kind *e = &loop_table[i].kind;
+        if (e->sampler == k.sampler && e->compositor == k.compositor && e->order == k.order &&
+            e->chunked == k.chunked && e->grey == k.grey)
+            return &loop_table[i];
+    }
+    return NULL;
 }
-
-int vl_simd_available(void)
-{
-#if VL_HAVE_AVX2
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx2") != 0;
-#else
-    return 0;
-#endif
-}
-
-/* Which of the four front-to-back kinds: bit 0 SIMD, bit 1 grey. Pre-integrated tables
- * are never taken as grey, nor SIMD (their segments need two samples each). */
-static int ftb_variant(vl_loop_kind k)
-{
-    int plain = k.compositor == VL_COMPOSITE_PREINT;
-    int simd = !plain && k.simd && k.sampler != VL_SAMPLE_NEAREST &&
-               (vl_simd_available() || vl_neon_available());
-    return simd | (!plain && k.grey) << 1;
-}
-
-vl_ray_loop vl_raycast_loop(vl_loop_kind k)
-{
-    static const vl_ray_loop ftb[4][3][4] = {TABLE(ftb), TABLE(ftb8), TABLE(ftbg), TABLE(ftb8g)};
-    static const vl_ray_loop btf[3][4] = TABLE(btf);
-    if ((unsigned)k.sampler > 2 || (unsigned)k.compositor > 3)
-        return NULL;
-    if (k.back_to_front)
-        return btf[k.sampler][k.compositor];
-    return ftb[ftb_variant(k)][k.sampler][k.compositor];
-}
-
-vl_ray_group_loop vl_raycast_group_loop(vl_loop_kind k)
-{
-    static const vl_ray_group_loop rays[4][3][4] = {TABLE(group), TABLE(group8), TABLE(groupg),
-                                                    TABLE(group8g)};
-    if (k.back_to_front || k.compositor == VL_COMPOSITE_PREINT || (unsigned)k.sampler > 2 ||
-        (unsigned)k.compositor > 3)
-        return NULL;
-    return rays[ftb_variant(k)][k.sampler][k.compositor];
-}
-
-vl_shell_loop vl_shells_loop(vl_loop_kind k)
-{
-    static const vl_shell_loop shells[4][3][4] = {TABLE(shells), TABLE(shells8), TABLE(shellsg),
-                                                  TABLE(shells8g)};
-    if (k.back_to_front || (unsigned)k.sampler > 2 || (unsigned)k.compositor > 3)
-        return NULL;
-    return shells[ftb_variant(k)][k.sampler][k.compositor];
-}
-

@@ -8,7 +8,7 @@
 #include "volume.h"
 
 typedef struct {
-    uint32_t x, y, width, height;   /* pixels; y = 0 is the top row */
+    uint32_t x, y, width, height; /* pixels; y = 0 is the top row */
 } vl_area;
 
 typedef struct vl_renderer vl_renderer;
@@ -17,6 +17,10 @@ typedef struct vl_renderer vl_renderer;
 int vl_renderer_create(vl_renderer **out, const vl_volume *vol, uint32_t max_width,
                        uint32_t max_height);
 void vl_renderer_destroy(vl_renderer *r);
+/* How many threads will render tiles at once (default 4; more than that wait for each
+ * other's working memory): sizes the per-thread working memory. Not during a frame.
+ * 0, VL_ERR_ARG (0 or over 1024 threads) or VL_ERR_NOMEM (the memory as it was). */
+int vl_renderer_set_workers(vl_renderer *r, uint32_t threads);
 
 /* Per frame: camera, tables (rebuilt only if the transfer function or step changed),
  * tile grid and the specialised sample loop. No allocation. */
@@ -31,8 +35,8 @@ uint64_t vl_renderer_render_tile(vl_renderer *r, uint32_t tile);
 
 /* Converts tile i to a display format (row stride in bytes), with ordered dithering
  * if the scene asks for it. Dithering uses image coordinates, so tiles agree. */
-void vl_renderer_tile_pixels(const vl_renderer *r, uint32_t tile, vl_format format,
-                             void *out, size_t stride);
+void vl_renderer_tile_pixels(const vl_renderer *r, uint32_t tile, vl_format format, void *out,
+                             size_t stride);
 /* The whole image in a display format, rows top to bottom. */
 void vl_renderer_read_pixels(const vl_renderer *r, vl_format format, void *out, size_t stride);
 /* Linear RGB floats, width*height*3, rows top to bottom, not clamped or quantised. */

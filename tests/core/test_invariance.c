@@ -7,6 +7,7 @@
 #include <string.h>
 #include "vl_test.h"
 #include "render.h"
+#include "vl_error.h"
 
 #define W 97
 #define H 61
@@ -100,7 +101,9 @@ int main(void)
                 int dx = (int)x - 8, dy = (int)y - 10, dz = (int)z - 7;
                 int ex = (int)x - 25, ey = (int)y - 6, ez = (int)z - 19;
                 int d2 = dx * dx + dy * dy + dz * dz, e2 = ex * ex + ey * ey + ez * ez;
-                data[i] = (uint16_t)(d2 < 20 ? 4000 - 150 * d2 : e2 < 12 ? 2500 + 40 * (int)(i % 7) : 0);
+                data[i] = (uint16_t)(d2 < 20   ? 4000 - 150 * d2
+                                     : e2 < 12 ? 2500 + 40 * (int)(i % 7)
+                                               : 0);
             }
     vl_volume_put_all(v, data, VL_U16);
     s.camera.projection = VL_ORTHOGRAPHIC;
@@ -119,6 +122,21 @@ int main(void)
                 CHECK(memcmp(base, img, (size_t)W * H * 3) == 0);
                 CHECK(memcmp(base_f, img_f, sizeof img_f) == 0);
             }
+
+    /* The shells loop gives the ray caster's bits with its per-thread working memory:
+     * fewer sets than threads (so threads wait for each other's), and a tile of 128 over
+     * the whole 97 x 61 image, more pixels than a set holds (4096), rendered in bands. */
+    s.render.algorithm = VL_SHELLS;
+    CHECK(vl_renderer_set_workers(r, 0) == VL_ERR_ARG);
+    CHECK(vl_renderer_set_workers(r, 2) == 0);
+    const uint32_t shell_tiles[] = {7, 32, 128};
+    for (size_t t = 0; t < 3; t++)
+        for (int threads = 1; threads <= 4; threads++) {
+            s.render.tile = shell_tiles[t];
+            render(r, &s, threads, 0, VL_RGB888, img, img_f);
+            CHECK(memcmp(base, img, (size_t)W * H * 3) == 0);
+            CHECK(memcmp(base_f, img_f, sizeof img_f) == 0);
+        }
 
     vl_renderer_destroy(r);
     vl_volume_destroy(v);
