@@ -8,7 +8,15 @@
 #include "board.h"
 #include "vl_error.h"
 
-typedef enum { SEC_NONE, SEC_BOARD, SEC_DISPLAY, SEC_RENDER, SEC_KIOSK, SEC_SOURCE, SEC_KNOBS } section;
+typedef enum {
+    SEC_NONE,
+    SEC_BOARD,
+    SEC_DISPLAY,
+    SEC_RENDER,
+    SEC_KIOSK,
+    SEC_SOURCE,
+    SEC_KNOBS
+} section;
 
 typedef struct {
     char *err;
@@ -102,8 +110,10 @@ static int set_display(ctx *cx, vl_board *b, const char *k, const char *v)
 {
     if (!strcmp(k, "device")) {
         if (!display_spec_ok(v))
-            return fail(cx, "device: '%s': expected drm, drm:/dev/dri/cardN, fbdev:/dev/fbN, "
-                        "sdl or file:PATTERN", v);
+            return fail(cx,
+                        "device: '%s': expected drm, drm:/dev/dri/cardN, fbdev:/dev/fbN, "
+                        "sdl or file:PATTERN",
+                        v);
         return get_text(cx, k, v, b->display_device, sizeof b->display_device);
     }
     if (!strcmp(k, "connector"))
@@ -196,8 +206,8 @@ static int set_source(ctx *cx, vl_board *b, const char *k, const char *v)
         for (int i = 0; i < 5; i++)
             if (!strcmp(v, names[i])) {
                 const unsigned char *c = (const unsigned char *)codes[i];
-                b->pixel_fourcc = i ? (uint32_t)c[0] | (uint32_t)c[1] << 8 |
-                                          (uint32_t)c[2] << 16 | (uint32_t)c[3] << 24
+                b->pixel_fourcc = i ? (uint32_t)c[0] | (uint32_t)c[1] << 8 | (uint32_t)c[2] << 16 |
+                                          (uint32_t)c[3] << 24
                                     : 0;
                 return VL_OK;
             }
@@ -224,7 +234,7 @@ static int parse_line(ctx *cx, vl_board *b, char *s, section *sec)
         return VL_OK;
     if (*s == '[') {
         static const char *const names[] = {"[board]", "[display]", "[render]",
-                                            "[kiosk]", "[source]", "[knobs]"};
+                                            "[kiosk]", "[source]",  "[knobs]"};
         for (int i = 0; i < 6; i++)
             if (!strcmp(s, names[i])) {
                 *sec = (section)(i + 1);
@@ -247,12 +257,18 @@ static int parse_line(ctx *cx, vl_board *b, char *s, section *sec)
     if (!*s)
         return fail(cx, "empty key");
     switch (*sec) {
-    case SEC_BOARD: return set_board(cx, b, s, v);
-    case SEC_DISPLAY: return set_display(cx, b, s, v);
-    case SEC_RENDER: return set_render(cx, b, s, v);
-    case SEC_KIOSK: return set_kiosk(cx, b, s, v);
-    case SEC_SOURCE: return set_source(cx, b, s, v);
-    default: return fail(cx, "key '%s' before any section", s);
+    case SEC_BOARD:
+        return set_board(cx, b, s, v);
+    case SEC_DISPLAY:
+        return set_display(cx, b, s, v);
+    case SEC_RENDER:
+        return set_render(cx, b, s, v);
+    case SEC_KIOSK:
+        return set_kiosk(cx, b, s, v);
+    case SEC_SOURCE:
+        return set_source(cx, b, s, v);
+    default:
+        return fail(cx, "key '%s' before any section", s);
     }
 }
 

@@ -16,13 +16,13 @@ typedef vl_display_fit vl_board_fit;
  * --set override what it gives; what neither gives keeps the program's default). */
 typedef struct {
     char name[64], cpu[64];
-    uint32_t memory_mb;             /* 0: not given */
+    uint32_t memory_mb; /* 0: not given */
 
-    char display_device[VL_PATH_MAX];   /* drm, drm:/dev/dri/cardN, fbdev:..., sdl, file:... */
-    char connector[32];             /* "auto" (default) or a libdrm connector name */
-    uint32_t mode_width, mode_height;   /* 0 x 0: auto (the preferred mode) */
-    vl_board_fit fit;               /* default integer */
-    uint32_t render_width, render_height;   /* 0: follow the display */
+    char display_device[VL_PATH_MAX];     /* drm, drm:/dev/dri/cardN, fbdev:..., sdl, file:... */
+    char connector[32];                   /* "auto" (default) or a libdrm connector name */
+    uint32_t mode_width, mode_height;     /* 0 x 0: auto (the preferred mode) */
+    vl_board_fit fit;                     /* default integer */
+    uint32_t render_width, render_height; /* 0: follow the display */
 
     int has_tile, has_threads, has_format;
     uint32_t tile, threads;
@@ -32,10 +32,10 @@ typedef struct {
     double frame_budget_ms, idle_ms, overlay_seconds;
     int overlay;
 
-    char source_device[VL_PATH_MAX];    /* v4l2:/dev/videoN or file:PATH[@RATE]; "" not given */
-    uint32_t pixel_fourcc;          /* 0: auto */
-    char input[32];                 /* "" not given */
-    int marker;                     /* 1: slice index from the marker row */
+    char source_device[VL_PATH_MAX]; /* v4l2:/dev/videoN or file:PATH[@RATE]; "" not given */
+    uint32_t pixel_fourcc;           /* 0: auto */
+    char input[32];                  /* "" not given */
+    int marker;                      /* 1: slice index from the marker row */
 } vl_board;
 
 void vl_board_defaults(vl_board *b);

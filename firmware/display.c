@@ -30,9 +30,11 @@ static int compute_place(vl_display *d, vl_display_fit fit, char *err, size_t er
             w = fw * sh / fh;
         }
         if (!w || !h) {
-            snprintf(err, err_len, "display: a %llux%llu frame letterboxed on a %llux%llu "
-                     "screen leaves no pixel", (unsigned long long)fw, (unsigned long long)fh,
-                     (unsigned long long)sw, (unsigned long long)sh);
+            snprintf(err, err_len,
+                     "display: a %llux%llu frame letterboxed on a %llux%llu "
+                     "screen leaves no pixel",
+                     (unsigned long long)fw, (unsigned long long)fh, (unsigned long long)sw,
+                     (unsigned long long)sh);
             return VL_ERR_ARG;
         }
     } else if (fw <= sw && fh <= sh && fit == VL_FIT_INTEGER) {
@@ -41,7 +43,8 @@ static int compute_place(vl_display *d, vl_display_fit fit, char *err, size_t er
         h = fh * k;
     }
     if (w > sw || h > sh) {
-        snprintf(err, err_len, "display: the %llux%llu frame is larger than the %llux%llu "
+        snprintf(err, err_len,
+                 "display: the %llux%llu frame is larger than the %llux%llu "
                  "screen (fit %s does not scale down; fit = letterbox does)",
                  (unsigned long long)fw, (unsigned long long)fh, (unsigned long long)sw,
                  (unsigned long long)sh, fit_name(fit));
@@ -136,8 +139,10 @@ int vl_display_open_with(vl_display **out, const char *spec, const vl_display_op
         return vl_display_open_driver(out, vl_display_sdl_open, "", opts, err, err_len);
     if (!strncmp(spec, "file:", 5) && spec[5])
         return vl_display_open_driver(out, vl_display_file_open, spec + 5, opts, err, err_len);
-    snprintf(err, err_len, "display '%s': expected drm, drm:/dev/dri/cardN, fbdev:/dev/fbN, "
-             "sdl or file:PATTERN", spec);
+    snprintf(err, err_len,
+             "display '%s': expected drm, drm:/dev/dri/cardN, fbdev:/dev/fbN, "
+             "sdl or file:PATTERN",
+             spec);
     return VL_ERR_ARG;
 }
 
@@ -163,13 +168,34 @@ void vl_display_close(vl_display *d)
     free(d);
 }
 
-vl_format vl_display_format(const vl_display *d) { return d->format; }
-uint32_t vl_display_width(const vl_display *d) { return d->frame_width; }
-uint32_t vl_display_height(const vl_display *d) { return d->frame_height; }
-uint32_t vl_display_screen_width(const vl_display *d) { return d->screen_width; }
-uint32_t vl_display_screen_height(const vl_display *d) { return d->screen_height; }
-vl_area vl_display_placement(const vl_display *d) { return d->place; }
-const char *vl_display_error(const vl_display *d) { return d->err; }
+vl_format vl_display_format(const vl_display *d)
+{
+    return d->format;
+}
+uint32_t vl_display_width(const vl_display *d)
+{
+    return d->frame_width;
+}
+uint32_t vl_display_height(const vl_display *d)
+{
+    return d->frame_height;
+}
+uint32_t vl_display_screen_width(const vl_display *d)
+{
+    return d->screen_width;
+}
+uint32_t vl_display_screen_height(const vl_display *d)
+{
+    return d->screen_height;
+}
+vl_area vl_display_placement(const vl_display *d)
+{
+    return d->place;
+}
+const char *vl_display_error(const vl_display *d)
+{
+    return d->err;
+}
 
 /* The smallest area holding a and b; an area of width 0 is empty. */
 static vl_area area_union(vl_area a, vl_area b)
@@ -188,9 +214,10 @@ int vl_display_flush(vl_display *d, const vl_area *a, const void *pixels, size_t
 {
     if (a->x > d->frame_width || a->width > d->frame_width - a->x || a->y > d->frame_height ||
         a->height > d->frame_height - a->y) {
-        snprintf(d->err, sizeof d->err, "display: tile %ux%u at (%u, %u) lies outside the "
-                 "%ux%u frame", a->width, a->height, a->x, a->y, d->frame_width,
-                 d->frame_height);
+        snprintf(d->err, sizeof d->err,
+                 "display: tile %ux%u at (%u, %u) lies outside the "
+                 "%ux%u frame",
+                 a->width, a->height, a->x, a->y, d->frame_width, d->frame_height);
         return VL_ERR_ARG;
     }
     size_t line = (size_t)d->frame_width * d->bytes_pp;
@@ -301,7 +328,7 @@ int vl_display_frame_done(vl_display *d)
     d->damage[0] = (vl_area){0, 0, 0, 0};
     int rc = d->ops->present(d);
     if (!rc)
-        d->presents++;  /* a buffer not shown stays the back buffer */
+        d->presents++; /* a buffer not shown stays the back buffer */
     return rc;
 }
 
@@ -327,8 +354,8 @@ int vl_display_snapshot(vl_display *d, const char *path)
 
 /* Drivers this build was made without say so when asked for. */
 #ifndef VL_HAVE_DRM
-int vl_display_drm_open(vl_display *d, const char *arg, const vl_display_options *o,
-                        char *err, size_t err_len)
+int vl_display_drm_open(vl_display *d, const char *arg, const vl_display_options *o, char *err,
+                        size_t err_len)
 {
     (void)d, (void)arg, (void)o;
     snprintf(err, err_len, "display drm: this build has no DRM (libdrm-dev was not found)");
@@ -336,8 +363,8 @@ int vl_display_drm_open(vl_display *d, const char *arg, const vl_display_options
 }
 #endif
 #ifndef VL_HAVE_SDL2
-int vl_display_sdl_open(vl_display *d, const char *arg, const vl_display_options *o,
-                        char *err, size_t err_len)
+int vl_display_sdl_open(vl_display *d, const char *arg, const vl_display_options *o, char *err,
+                        size_t err_len)
 {
     (void)d, (void)arg, (void)o;
     snprintf(err, err_len, "display sdl: this build has no SDL2 (libsdl2-dev was not found)");

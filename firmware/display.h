@@ -56,9 +56,9 @@ typedef struct {
     /* The frame (render) size in pixels. 0 x 0: the screen's size; one of them 0: that one
      * from the other and the screen's aspect ratio. The file driver needs both. */
     uint32_t frame_width, frame_height;
-    vl_format scene_format;     /* the scene's render.format (file keeps it, drm prefers it) */
-    const char *connector;      /* DRM connector name; NULL or "auto": the first connected */
-    uint32_t mode_width, mode_height;   /* DRM mode; 0 x 0: the connector's preferred mode */
+    vl_format scene_format; /* the scene's render.format (file keeps it, drm prefers it) */
+    const char *connector;  /* DRM connector name; NULL or "auto": the first connected */
+    uint32_t mode_width, mode_height; /* DRM mode; 0 x 0: the connector's preferred mode */
     vl_display_fit fit;
 } vl_display_options;
 
@@ -82,10 +82,10 @@ int vl_display_open(vl_display **out, const char *spec, uint32_t frame_w, uint32
 /* Shows nothing more, gives the screen and the console back, frees d (NULL: nothing). */
 void vl_display_close(vl_display *d);
 
-vl_format vl_display_format(const vl_display *d);     /* the pixel format flush takes */
-uint32_t vl_display_width(const vl_display *d);       /* the frame's size, pixels */
+vl_format vl_display_format(const vl_display *d); /* the pixel format flush takes */
+uint32_t vl_display_width(const vl_display *d);   /* the frame's size, pixels */
 uint32_t vl_display_height(const vl_display *d);
-uint32_t vl_display_screen_width(const vl_display *d);    /* the screen's (mode's) size */
+uint32_t vl_display_screen_width(const vl_display *d); /* the screen's (mode's) size */
 uint32_t vl_display_screen_height(const vl_display *d);
 /* Where the frame lands on the screen, in screen pixels. */
 vl_area vl_display_placement(const vl_display *d);

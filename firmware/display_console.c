@@ -47,7 +47,7 @@ void vl_display_console_enter(void)
     if (fd < 0)
         return;
     if (ioctl(fd, KDSETMODE, KD_GRAPHICS)) {
-        close(fd);      /* not ours to switch (no permission): the console stays as it is */
+        close(fd); /* not ours to switch (no permission): the console stays as it is */
         return;
     }
     console_mode = mode;

@@ -30,11 +30,11 @@ typedef struct {
     char card[64];
     uint32_t connector_id, crtc_id;
     drmModeModeInfo mode;
-    drmModeCrtc *saved;         /* what the CRTC showed before, put back at close */
+    drmModeCrtc *saved; /* what the CRTC showed before, put back at close */
     drm_buffer buf[2];
-    int back;                   /* the buffer drawn into; the other one is shown */
-    int flip_pending;           /* a flip asked for and not yet done: both are in use */
-    int flips;                  /* 0 once the driver refused a page flip: set the CRTC */
+    int back;         /* the buffer drawn into; the other one is shown */
+    int flip_pending; /* a flip asked for and not yet done: both are in use */
+    int flips;        /* 0 once the driver refused a page flip: set the CRTC */
 } drm_display;
 
 static void on_flip(int fd, unsigned int seq, unsigned int sec, unsigned int usec, void *data)
@@ -56,12 +56,11 @@ static int wait_flip(vl_display *d)
         if (n <= 0) {
             snprintf(d->err, sizeof d->err, "%s: no page flip done within %d ms", m->card,
                      VL_DRM_FLIP_TIMEOUT_MS);
-            m->flip_pending = 0;    /* the next flip tries again rather than waiting on */
+            m->flip_pending = 0; /* the next flip tries again rather than waiting on */
             return VL_ERR_IO;
         }
         if (drmHandleEvent(m->fd, &ev)) {
-            snprintf(d->err, sizeof d->err, "%s: reading DRM events: %s", m->card,
-                     strerror(errno));
+            snprintf(d->err, sizeof d->err, "%s: reading DRM events: %s", m->card, strerror(errno));
             m->flip_pending = 0;
             return VL_ERR_IO;
         }
@@ -89,7 +88,7 @@ static int drm_present(vl_display *d)
         if (!drmModePageFlip(m->fd, m->crtc_id, fb, DRM_MODE_PAGE_FLIP_EVENT, m))
             m->flip_pending = 1;
         else if (errno == EINVAL || errno == ENOSYS || errno == EOPNOTSUPP)
-            m->flips = 0;       /* no flips on this CRTC: mode sets (they wait themselves) */
+            m->flips = 0; /* no flips on this CRTC: mode sets (they wait themselves) */
         else {
             snprintf(d->err, sizeof d->err, "%s: page flip: %s", m->card, strerror(errno));
             return VL_ERR_IO;
@@ -130,8 +129,7 @@ static void drm_destroy(vl_display *d)
     wait_flip(d);
     drmModeCrtc *s = m->saved;
     if (s && s->mode_valid)
-        drmModeSetCrtc(m->fd, s->crtc_id, s->buffer_id, s->x, s->y, &m->connector_id, 1,
-                       &s->mode);
+        drmModeSetCrtc(m->fd, s->crtc_id, s->buffer_id, s->x, s->y, &m->connector_id, 1, &s->mode);
     vl_display_console_leave();
     drm_free(m);
 }
@@ -166,8 +164,8 @@ static drmModeConnector *find_connector(int fd, const drmModeRes *res, const cha
             return NULL;
         }
         if (used < sizeof names)
-            used += (size_t)snprintf(names + used, sizeof names - used, "%s%s%s",
-                                     used ? ", " : "", name, connected ? "" : " (off)");
+            used += (size_t)snprintf(names + used, sizeof names - used, "%s%s%s", used ? ", " : "",
+                                     name, connected ? "" : " (off)");
         drmModeFreeConnector(c);
     }
     if (want)
@@ -181,9 +179,8 @@ static drmModeConnector *find_connector(int fd, const drmModeRes *res, const cha
 
 /* The mode of that size (the preferred one among several, else the first), or the
  * connector's preferred mode when width is 0. -1 with err listing the sizes if none. */
-static int find_mode(const drmModeConnector *c, const char *card, const char *name,
-                     uint32_t width, uint32_t height, drmModeModeInfo *out, char *err,
-                     size_t err_len)
+static int find_mode(const drmModeConnector *c, const char *card, const char *name, uint32_t width,
+                     uint32_t height, drmModeModeInfo *out, char *err, size_t err_len)
 {
     int best = -1;
     for (int i = 0; i < c->count_modes; i++) {
@@ -203,8 +200,8 @@ static int find_mode(const drmModeConnector *c, const char *card, const char *na
     for (int i = 0; i < c->count_modes && used < sizeof sizes; i++)
         used += (size_t)snprintf(sizes + used, sizeof sizes - used, "%s%ux%u", i ? ", " : "",
                                  c->modes[i].hdisplay, c->modes[i].vdisplay);
-    snprintf(err, err_len, "%s: connector %s has no mode %ux%u (it has: %s)", card, name,
-             width, height, sizes);
+    snprintf(err, err_len, "%s: connector %s has no mode %ux%u (it has: %s)", card, name, width,
+             height, sizes);
     return -1;
 }
 
@@ -235,8 +232,7 @@ static uint32_t find_crtc(int fd, const drmModeRes *res, const drmModeConnector 
 }
 
 /* A mapped, black dumb buffer with a frame buffer object in format fourcc. */
-static int make_buffer(int fd, uint32_t w, uint32_t h, uint32_t bpp, uint32_t fourcc,
-                       drm_buffer *b)
+static int make_buffer(int fd, uint32_t w, uint32_t h, uint32_t bpp, uint32_t fourcc, drm_buffer *b)
 {
     uint32_t pitch;
     uint64_t size, offset;
@@ -261,8 +257,7 @@ static int make_buffer(int fd, uint32_t w, uint32_t h, uint32_t bpp, uint32_t fo
 
 /* Both buffers, in RGB565 when the scene renders that and the driver takes it, else in
  * XRGB8888 (every KMS driver takes that). */
-static int make_buffers(vl_display *d, drm_display *m, vl_format scene, char *err,
-                        size_t err_len)
+static int make_buffers(vl_display *d, drm_display *m, vl_format scene, char *err, size_t err_len)
 {
     uint32_t w = m->mode.hdisplay, h = m->mode.vdisplay;
     for (int attempt = scene == VL_RGB565 ? 0 : 1; attempt < 2; attempt++) {
@@ -279,8 +274,8 @@ static int make_buffers(vl_display *d, drm_display *m, vl_format scene, char *er
         free_buffer(m->fd, &m->buf[1]);
         errno = e;
     }
-    snprintf(err, err_len, "%s: cannot make two %ux%u XRGB8888 dumb buffers: %s", m->card, w,
-             h, strerror(errno));
+    snprintf(err, err_len, "%s: cannot make two %ux%u XRGB8888 dumb buffers: %s", m->card, w, h,
+             strerror(errno));
     return VL_ERR_NO_DEVICE;
 }
 
@@ -316,8 +311,8 @@ done_res:
     return rc;
 }
 
-static int open_card(drm_display *m, const char *path, const vl_display_options *o,
-                     char *err, size_t err_len)
+static int open_card(drm_display *m, const char *path, const vl_display_options *o, char *err,
+                     size_t err_len)
 {
     snprintf(m->card, sizeof m->card, "%s", path);
     m->fd = open(path, O_RDWR | O_CLOEXEC);
@@ -354,8 +349,8 @@ static int find_card(drm_display *m, const vl_display_options *o, char *err, siz
     return VL_ERR_NO_DEVICE;
 }
 
-int vl_display_drm_open(vl_display *d, const char *card, const vl_display_options *o,
-                        char *err, size_t err_len)
+int vl_display_drm_open(vl_display *d, const char *card, const vl_display_options *o, char *err,
+                        size_t err_len)
 {
     drm_display *m = calloc(1, sizeof *m);
     if (!m) {
@@ -373,12 +368,10 @@ int vl_display_drm_open(vl_display *d, const char *card, const vl_display_option
         goto fail;
     m->saved = drmModeGetCrtc(m->fd, m->crtc_id);
     vl_display_console_enter();
-    if (drmModeSetCrtc(m->fd, m->crtc_id, m->buf[0].fb_id, 0, 0, &m->connector_id, 1,
-                       &m->mode)) {
+    if (drmModeSetCrtc(m->fd, m->crtc_id, m->buf[0].fb_id, 0, 0, &m->connector_id, 1, &m->mode)) {
         snprintf(err, err_len, "%s: cannot set mode %ux%u: %s%s", m->card, m->mode.hdisplay,
                  m->mode.vdisplay, strerror(errno),
-                 errno == EACCES || errno == EPERM ? " (another program is the DRM master?)"
-                                                   : "");
+                 errno == EACCES || errno == EPERM ? " (another program is the DRM master?)" : "");
         vl_display_console_leave();
         rc = VL_ERR_NO_DEVICE;
         goto fail;

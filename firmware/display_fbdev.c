@@ -14,23 +14,23 @@
 
 typedef struct {
     int fd;
-    void *map;                  /* the whole mapping, for munmap */
+    void *map; /* the whole mapping, for munmap */
     size_t map_len;
-    uint8_t *mem;               /* the visible page's first pixel */
+    uint8_t *mem; /* the visible page's first pixel */
     size_t line_bytes;
 } fbdev_display;
 
 static int fbdev_back_buffer(vl_display *d, uint8_t **pixels, size_t *pitch)
 {
     fbdev_display *f = d->drv;
-    *pixels = f->mem;           /* the mapping is the screen */
+    *pixels = f->mem; /* the mapping is the screen */
     *pitch = f->line_bytes;
     return 0;
 }
 
 static int fbdev_present(vl_display *d)
 {
-    (void)d;    /* drawn in place: nothing to hand over */
+    (void)d; /* drawn in place: nothing to hand over */
     return 0;
 }
 
@@ -61,8 +61,8 @@ static int pick_format(const struct fb_var_screeninfo *v, vl_format *out)
     return -1;
 }
 
-int vl_display_fbdev_open(vl_display *d, const char *device, const vl_display_options *o,
-                          char *err, size_t err_len)
+int vl_display_fbdev_open(vl_display *d, const char *device, const vl_display_options *o, char *err,
+                          size_t err_len)
 {
     struct fb_var_screeninfo var;
     struct fb_fix_screeninfo fix;
@@ -86,9 +86,10 @@ int vl_display_fbdev_open(vl_display *d, const char *device, const vl_display_op
         goto fail_open;
     }
     if (pick_format(&var, &d->format)) {
-        snprintf(err, err_len, "%s: %u bits per pixel (red at %u, green at %u, blue at %u): "
-                 "only RGB565 and XRGB8888 are supported", device, var.bits_per_pixel,
-                 var.red.offset, var.green.offset, var.blue.offset);
+        snprintf(err, err_len,
+                 "%s: %u bits per pixel (red at %u, green at %u, blue at %u): "
+                 "only RGB565 and XRGB8888 are supported",
+                 device, var.bits_per_pixel, var.red.offset, var.green.offset, var.blue.offset);
         rc = VL_ERR_UNSUPPORTED;
         goto fail_open;
     }

@@ -11,10 +11,10 @@
 
 typedef struct {
     char pattern[VL_PATH_MAX];
-    int numbered;               /* the pattern holds one integer conversion */
-    uint64_t frames;            /* frames finished */
-    uint8_t *fb;                /* the screen: width x height in the display's format */
-    uint8_t *out;               /* the same as 8-bit grey or RGB for the file */
+    int numbered;    /* the pattern holds one integer conversion */
+    uint64_t frames; /* frames finished */
+    uint8_t *fb;     /* the screen: width x height in the display's format */
+    uint8_t *out;    /* the same as 8-bit grey or RGB for the file */
 } file_display;
 
 static void frame_path(const file_display *f, uint64_t frame, char *buf, size_t len)
@@ -72,18 +72,22 @@ static void file_destroy(vl_display *d)
 
 static const vl_display_ops file_ops = {file_back_buffer, file_present, file_destroy};
 
-int vl_display_file_open(vl_display *d, const char *pattern, const vl_display_options *o,
-                         char *err, size_t err_len)
+int vl_display_file_open(vl_display *d, const char *pattern, const vl_display_options *o, char *err,
+                         size_t err_len)
 {
     int conv = vl_int_pattern_count(pattern);
     if (conv < 0 || conv > 1 || strlen(pattern) >= VL_PATH_MAX) {
-        snprintf(err, err_len, "display file:%s: the pattern may hold one %%d (or %%0Nd) "
-                 "and nothing else with %%", pattern);
+        snprintf(err, err_len,
+                 "display file:%s: the pattern may hold one %%d (or %%0Nd) "
+                 "and nothing else with %%",
+                 pattern);
         return VL_ERR_ARG;
     }
     if (!o->frame_width || !o->frame_height) {
-        snprintf(err, err_len, "display file:%s: a file has no screen to follow: give the "
-                 "frame's width and height", pattern);
+        snprintf(err, err_len,
+                 "display file:%s: a file has no screen to follow: give the "
+                 "frame's width and height",
+                 pattern);
         return VL_ERR_ARG;
     }
     uint32_t w = o->frame_width, h = o->frame_height;

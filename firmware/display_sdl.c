@@ -18,7 +18,7 @@ typedef struct {
     SDL_Window *window;
     SDL_Renderer *renderer;
     SDL_Texture *texture;
-    uint8_t *fb;                /* the screen, in the display's format */
+    uint8_t *fb; /* the screen, in the display's format */
     size_t pitch;
 } sdl_display;
 
@@ -58,7 +58,7 @@ static void sdl_free(sdl_display *s)
         SDL_DestroyWindow(s->window);
     SDL_QuitSubSystem(SDL_INIT_VIDEO);
     if (!SDL_WasInit(0))
-        SDL_Quit();     /* nothing else of SDL in use: what it set up besides (D-Bus) goes */
+        SDL_Quit(); /* nothing else of SDL in use: what it set up besides (D-Bus) goes */
     free(s->fb);
     free(s);
 }
@@ -70,8 +70,8 @@ static void sdl_destroy(vl_display *d)
 
 static const vl_display_ops sdl_ops = {sdl_back_buffer, sdl_present, sdl_destroy};
 
-int vl_display_sdl_open(vl_display *d, const char *arg, const vl_display_options *o,
-                        char *err, size_t err_len)
+int vl_display_sdl_open(vl_display *d, const char *arg, const vl_display_options *o, char *err,
+                        size_t err_len)
 {
     (void)arg;
     uint32_t w = VL_SDL_DEFAULT_WIDTH, h = VL_SDL_DEFAULT_HEIGHT;
@@ -93,8 +93,10 @@ int vl_display_sdl_open(vl_display *d, const char *arg, const vl_display_options
     const char *driver = SDL_GetCurrentVideoDriver(), *asked = getenv("SDL_VIDEODRIVER");
     if (driver && (!strcmp(driver, "offscreen") || !strcmp(driver, "dummy")) &&
         !(asked && strstr(asked, driver))) {
-        snprintf(err, err_len, "display sdl: no window system (DISPLAY and WAYLAND_DISPLAY "
-                 "unset or unusable); SDL offers only its %s driver", driver);
+        snprintf(err, err_len,
+                 "display sdl: no window system (DISPLAY and WAYLAND_DISPLAY "
+                 "unset or unusable); SDL offers only its %s driver",
+                 driver);
         SDL_QuitSubSystem(SDL_INIT_VIDEO);
         return VL_ERR_NO_DEVICE;
     }
@@ -108,15 +110,15 @@ int vl_display_sdl_open(vl_display *d, const char *arg, const vl_display_options
     d->format = rgb565 ? VL_RGB565 : VL_XRGB8888;
     s->pitch = (size_t)w * (rgb565 ? 2 : 4);
     s->fb = calloc(h, s->pitch);
-    s->window = SDL_CreateWindow("voxlum", SDL_WINDOWPOS_UNDEFINED, SDL_WINDOWPOS_UNDEFINED,
-                                 (int)w, (int)h, 0);
+    s->window = SDL_CreateWindow("voxlum", SDL_WINDOWPOS_UNDEFINED, SDL_WINDOWPOS_UNDEFINED, (int)w,
+                                 (int)h, 0);
     s->renderer = s->window ? SDL_CreateRenderer(s->window, -1, 0) : NULL;
     /* SDL2's RGB888 is 32 bits a pixel, the top byte unused: our XRGB8888 */
-    s->texture = s->renderer ? SDL_CreateTexture(s->renderer,
-                                                 rgb565 ? SDL_PIXELFORMAT_RGB565
-                                                        : SDL_PIXELFORMAT_RGB888,
-                                                 SDL_TEXTUREACCESS_STREAMING, (int)w, (int)h)
-                             : NULL;
+    s->texture = s->renderer
+                     ? SDL_CreateTexture(s->renderer,
+                                         rgb565 ? SDL_PIXELFORMAT_RGB565 : SDL_PIXELFORMAT_RGB888,
+                                         SDL_TEXTUREACCESS_STREAMING, (int)w, (int)h)
+                     : NULL;
     if (!s->fb || !s->texture) {
         snprintf(err, err_len, "display sdl: cannot make a %ux%u window: %s", w, h,
                  s->fb ? SDL_GetError() : "out of memory");

@@ -17,16 +17,16 @@ struct vl_file_source {
     vl_file_source_info info;
     size_t slice_bytes;
 
-    vl_raw_volume raw;          /* replay */
+    vl_raw_volume raw; /* replay */
 
-    char pattern[VL_PATH_MAX];  /* series */
+    char pattern[VL_PATH_MAX]; /* series */
     int first;
     vl_endian endian;
-    uint8_t *buf;               /* one slice, series only */
+    uint8_t *buf; /* one slice, series only */
 
     int started;
     uint64_t t0_us;
-    uint64_t sent;              /* slices offered so far, over all loops */
+    uint64_t sent; /* slices offered so far, over all loops */
     vl_err last;
 };
 
@@ -78,16 +78,14 @@ static int check_pattern(const char *pattern, vl_err *err)
 {
     int conversions = vl_int_pattern_count(pattern);
     if (conversions < 0)
-        return vl_fail(err, VL_ERR_ARG, "%s: a series pattern takes one %%d (or %%0Nd)",
-                       pattern);
+        return vl_fail(err, VL_ERR_ARG, "%s: a series pattern takes one %%d (or %%0Nd)", pattern);
     if (conversions != 1)
         return vl_fail(err, VL_ERR_ARG, "%s: a series pattern takes exactly one %%d", pattern);
     return VL_OK;
 }
 
-int vl_file_source_open_series(vl_file_source **out, const char *pattern, int first,
-                               uint32_t count, const uint32_t dims_xy[2],
-                               vl_sample_type type, vl_endian endian,
+int vl_file_source_open_series(vl_file_source **out, const char *pattern, int first, uint32_t count,
+                               const uint32_t dims_xy[2], vl_sample_type type, vl_endian endian,
                                const double spacing[3], const vl_file_source_config *cfg,
                                vl_err *err)
 {
@@ -137,8 +135,14 @@ void vl_file_source_close(vl_file_source *fs)
     free(fs);
 }
 
-vl_file_source_info vl_file_source_get_info(const vl_file_source *fs) { return fs->info; }
-const char *vl_file_source_last_error(const vl_file_source *fs) { return fs->last.msg; }
+vl_file_source_info vl_file_source_get_info(const vl_file_source *fs)
+{
+    return fs->info;
+}
+const char *vl_file_source_last_error(const vl_file_source *fs)
+{
+    return fs->last.msg;
+}
 
 static int host_is_big_endian(void)
 {
@@ -160,8 +164,7 @@ static size_t read_series_slice(vl_file_source *fs, uint32_t z)
     fclose(f);
     if (n != fs->slice_bytes || extra) {
         vl_fail(&fs->last, VL_ERR_FORMAT, "%s: %s than one %u x %u slice (%zu bytes)", path,
-                extra ? "longer" : "shorter", fs->info.dims[0], fs->info.dims[1],
-                fs->slice_bytes);
+                extra ? "longer" : "shorter", fs->info.dims[0], fs->info.dims[1], fs->slice_bytes);
         return extra ? n + 1 : n;
     }
     size_t ts = vl_type_size(fs->info.type);

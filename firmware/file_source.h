@@ -18,15 +18,15 @@
  * seq = loop * depth + z.
  */
 typedef struct {
-    double rate_hz;         /* slices per second; 0 = all slices at once (default 0) */
-    int loop;               /* 1: start again after the last slice (default 0: once) */
+    double rate_hz; /* slices per second; 0 = all slices at once (default 0) */
+    int loop;       /* 1: start again after the last slice (default 0: once) */
 } vl_file_source_config;
 
 typedef struct {
     uint32_t dims[3];
     double spacing[3];
     vl_sample_type type;
-    double data_min, data_max;  /* replay: of the file; series: of the type */
+    double data_min, data_max; /* replay: of the file; series: of the type */
 } vl_file_source_info;
 
 typedef struct vl_file_source vl_file_source;
@@ -38,9 +38,8 @@ int vl_file_source_open_volume(vl_file_source **out, const vl_scene_volume *sv,
                                const vl_file_source_config *cfg, vl_err *err);
 /* A series: pattern with one %d (or %0Nd), files first .. first+count-1 in z order, each
  * dims[0] x dims[1] samples of type in byte order endian. */
-int vl_file_source_open_series(vl_file_source **out, const char *pattern, int first,
-                               uint32_t count, const uint32_t dims_xy[2],
-                               vl_sample_type type, vl_endian endian,
+int vl_file_source_open_series(vl_file_source **out, const char *pattern, int first, uint32_t count,
+                               const uint32_t dims_xy[2], vl_sample_type type, vl_endian endian,
                                const double spacing[3], const vl_file_source_config *cfg,
                                vl_err *err);
 void vl_file_source_close(vl_file_source *fs);

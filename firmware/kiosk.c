@@ -33,8 +33,8 @@ typedef struct {
     double cost;
 } coarse_level;
 static const coarse_level levels[] = {
-    {2, 1, 0.5}, {4, 1, 0.25}, {8, 1, 0.14}, {4, 2, 0.07}, {8, 2, 0.04}, {8, 4, 0.012},
-    {16, 4, 0.008},
+    {2, 1, 0.5},  {4, 1, 0.25},  {8, 1, 0.14},   {4, 2, 0.07},
+    {8, 2, 0.04}, {8, 4, 0.012}, {16, 4, 0.008},
 };
 #define N_LEVELS (int)(sizeof levels / sizeof levels[0])
 
@@ -49,8 +49,8 @@ typedef enum { SHOWN_NONE, SHOWN_COARSE, SHOWN_REFINED } shown_kind;
 struct vl_kiosk {
     vl_kiosk_config cfg;
     vl_kiosk_parts parts;
-    vl_scene base;          /* the scene as given */
-    vl_scene scene;         /* under the mapping: what the full-quality frame renders */
+    vl_scene base;  /* the scene as given */
+    vl_scene scene; /* under the mapping: what the full-quality frame renders */
     vl_renderer *renderer;
     vl_pool *pool;
     uint32_t threads;
@@ -67,38 +67,38 @@ struct vl_kiosk {
 
     uint32_t width, height, bpp;
     vl_format format;
-    size_t stride;          /* of frame and small */
-    uint8_t *frame;         /* what the renderer made, whole frame */
-    uint8_t *small;         /* a coarse frame before scaling up */
-    uint8_t *scratch;       /* one tile per worker */
-    size_t scratch_tile;    /* bytes per worker's tile */
+    size_t stride;       /* of frame and small */
+    uint8_t *frame;      /* what the renderer made, whole frame */
+    uint8_t *small;      /* a coarse frame before scaling up */
+    uint8_t *scratch;    /* one tile per worker */
+    size_t scratch_tile; /* bytes per worker's tile */
     uint32_t tile, grid_w, grid_h;
-    uint8_t *dirty;         /* grid tiles to flush */
-    uint8_t *touched;       /* renderer tiles to render (partial frames) */
-    uint8_t *tile_changed;  /* renderer tiles whose pixels changed (written by workers) */
+    uint8_t *dirty;        /* grid tiles to flush */
+    uint8_t *touched;      /* renderer tiles to render (partial frames) */
+    uint8_t *tile_changed; /* renderer tiles whose pixels changed (written by workers) */
 
-    uint64_t *slice_gen;    /* generation of each slice as last shown */
+    uint64_t *slice_gen; /* generation of each slice as last shown */
     uint32_t dirty_z0, dirty_z1;
     int slices_pending;
-    unsigned changes;       /* VL_KNOB_CHANGED_* not yet rendered */
-    uint64_t cause_us;      /* the first input since the last frame, NONE if none */
+    unsigned changes;  /* VL_KNOB_CHANGED_* not yet rendered */
+    uint64_t cause_us; /* the first input since the last frame, NONE if none */
     uint64_t slice_arrival_us;
     uint64_t last_input_us; /* the last knob event that changed a parameter */
     uint64_t last_slice_us; /* the last commit */
     uint64_t prev_slice_us; /* the one before: slices "pour in" when it is recent */
-    int coarse_for_slices;  /* the coarse frame up was for slices whose partial frame missed the budget */
+    int coarse_for_slices; /* the coarse frame up was for slices whose partial frame missed the budget */
     shown_kind showing;
     int overlay_dirty;
 
-    double full_ms;         /* measured, <0 until then */
-    double flush_ms;        /* measured: compose, flush and frame_done */
+    double full_ms;  /* measured, <0 until then */
+    double flush_ms; /* measured: compose, flush and frame_done */
     double level_ms[N_LEVELS];
     int calibrated;
-    int level;              /* the last coarse level used */
+    int level; /* the last coarse level used */
 
     vl_kiosk_status st;
     uint64_t rate_start_us, rate_frames, rate_slices;
-    uint64_t origin_us;     /* the first update's time: the overlay's "since" clock */
+    uint64_t origin_us; /* the first update's time: the overlay's "since" clock */
     int started;
     vl_kiosk_counters c;
     log_state logs[LOG_SITES];
@@ -350,7 +350,8 @@ static int make_buffers(vl_kiosk *k, char *err, size_t err_len)
     k->touched = calloc((size_t)k->width * k->height, 1);
     k->tile_changed = calloc((size_t)k->width * k->height, 1);
     k->slice_gen = calloc(vl_volume_dims(k->parts.volume)[2], sizeof *k->slice_gen);
-    if (!k->frame || !k->small || !k->scratch || !k->dirty || !k->touched || !k->tile_changed || !k->slice_gen)
+    if (!k->frame || !k->small || !k->scratch || !k->dirty || !k->touched || !k->tile_changed ||
+        !k->slice_gen)
         goto fail;
     return VL_OK;
 fail:
@@ -388,8 +389,8 @@ int vl_kiosk_create(vl_kiosk **out, const vl_kiosk_config *cfg, const vl_kiosk_p
         k->cfg.log = log_stderr;
     k->parts = *parts;
     set_scene(k, parts->scene, parts->knobs);
-    k->cause_us = k->last_input_us = k->last_slice_us = k->prev_slice_us =
-        k->slice_arrival_us = NONE;
+    k->cause_us = k->last_input_us = k->last_slice_us = k->prev_slice_us = k->slice_arrival_us =
+        NONE;
     k->full_ms = -1;
     for (int i = 0; i < N_LEVELS; i++)
         k->level_ms[i] = -1;
@@ -404,8 +405,8 @@ int vl_kiosk_create(vl_kiosk **out, const vl_kiosk_config *cfg, const vl_kiosk_p
     const vl_scene_render *rs = &k->base.render;
     rc = vl_renderer_create(&k->renderer, parts->volume, rs->width, rs->height);
     if (rc) {
-        snprintf(err, err_len, "kiosk: cannot make a %ux%u renderer: %s", rs->width,
-                 rs->height, vl_strerror(rc));
+        snprintf(err, err_len, "kiosk: cannot make a %ux%u renderer: %s", rs->width, rs->height,
+                 vl_strerror(rc));
         goto fail;
     }
     rc = make_buffers(k, err, err_len);
@@ -437,15 +438,16 @@ void vl_kiosk_destroy(vl_kiosk *k)
     free(k);
 }
 
-int vl_kiosk_reload(vl_kiosk *k, const vl_scene *scene, const vl_knob_config *knobs,
-                    char *err, size_t err_len)
+int vl_kiosk_reload(vl_kiosk *k, const vl_scene *scene, const vl_knob_config *knobs, char *err,
+                    size_t err_len)
 {
     if (scene->render.width != k->width || scene->render.height != k->height ||
         scene->render.format != k->base.render.format ||
         (scene->render.tile ? scene->render.tile : 32) != k->tile) {
-        snprintf(err, err_len, "reload: the image size, format and tile must stay %ux%u %s "
-                 "tile %u (restart the kiosk to change them)", k->width, k->height,
-                 vl_format_name(k->base.render.format), k->tile);
+        snprintf(err, err_len,
+                 "reload: the image size, format and tile must stay %ux%u %s "
+                 "tile %u (restart the kiosk to change them)",
+                 k->width, k->height, vl_format_name(k->base.render.format), k->tile);
         return VL_ERR_ARG;
     }
     close_knobs(k);
@@ -464,10 +466,10 @@ int vl_kiosk_reload(vl_kiosk *k, const vl_scene *scene, const vl_knob_config *kn
 
 typedef struct {
     vl_kiosk *k;
-    uint8_t *dst;           /* frame or small */
-    const uint8_t *only;    /* renderer tiles to render, NULL: all */
-    int compare;            /* 1: copy a tile into dst only where it changed */
-    int abortable;          /* 1: stop when cfg.input_pending says input waits */
+    uint8_t *dst;        /* frame or small */
+    const uint8_t *only; /* renderer tiles to render, NULL: all */
+    int compare;         /* 1: copy a tile into dst only where it changed */
+    int abortable;       /* 1: stop when cfg.input_pending says input waits */
     uint64_t t0_us;
     atomic_int aborted;
 } frame_job;
@@ -526,8 +528,7 @@ static void render_tile_job(void *ctx, uint32_t t, uint32_t worker)
 static int run_tiles_abortable(vl_kiosk *k, uint8_t *dst, const uint8_t *only, int compare,
                                int abortable, uint64_t t0_us)
 {
-    frame_job job = {k, dst, only, compare, abortable && compare && k->cfg.input_pending,
-                     t0_us, 0};
+    frame_job job = {k, dst, only, compare, abortable && compare && k->cfg.input_pending, t0_us, 0};
     atomic_init(&job.aborted, 0);
     uint32_t n = vl_renderer_tile_count(k->renderer);
     vl_pool_run(k->pool, n, render_tile_job, &job, 0);
@@ -642,8 +643,7 @@ static void check_black(vl_kiosk *k)
     k->st.data_max = q_to_data(m, hi);
     k->st.visible_min = vmin;
     k->st.visible_max = vmax;
-    int black = n && hi >= lo &&
-                (vmin > vmax || k->st.data_max <= vmin || k->st.data_min >= vmax);
+    int black = n && hi >= lo && (vmin > vmax || k->st.data_max <= vmin || k->st.data_min >= vmax);
     if (black != k->st.black)
         k->overlay_dirty = 1;
     k->st.black = black;
@@ -652,12 +652,18 @@ static void check_black(vl_kiosk *k)
 static const char *source_words(vl_source_state s)
 {
     switch (s) {
-    case VL_SOURCE_LIVE: return "live";
-    case VL_SOURCE_WAITING: return "waiting for the device";
-    case VL_SOURCE_STALLED: return "stalled";
-    case VL_SOURCE_LOST: return "device lost, retrying";
-    case VL_SOURCE_DONE: return "file ended";
-    default: return "none";
+    case VL_SOURCE_LIVE:
+        return "live";
+    case VL_SOURCE_WAITING:
+        return "waiting for the device";
+    case VL_SOURCE_STALLED:
+        return "stalled";
+    case VL_SOURCE_LOST:
+        return "device lost, retrying";
+    case VL_SOURCE_DONE:
+        return "file ended";
+    default:
+        return "none";
     }
 }
 
@@ -729,8 +735,8 @@ static uint32_t flush_dirty(vl_kiosk *k, uint64_t now_us, int *display_rc)
                 a.width = k->width - a.x;
             if (a.y + a.height > k->height)
                 a.height = k->height - a.y;
-            int frc = vl_display_flush(d, &a, src + (size_t)a.y * k->stride +
-                                                  (size_t)a.x * k->bpp, k->stride);
+            int frc = vl_display_flush(d, &a, src + (size_t)a.y * k->stride + (size_t)a.x * k->bpp,
+                                       k->stride);
             if (frc && !rc)
                 rc = frc;
             count++;
@@ -938,8 +944,7 @@ int vl_kiosk_update(vl_kiosk *k, uint64_t now_us, uint64_t *took_us)
             double prep_ms = (double)(vl_fw_now_us() - t0) / 1e3;
             uint32_t n = touched_tiles(k), total = vl_renderer_tile_count(k->renderer);
             double est = prep_ms + k->full_ms * n / (total ? total : 1);
-            int active = recent(k, k->last_input_us, now_us) ||
-                         recent(k, k->prev_slice_us, now_us);
+            int active = recent(k, k->last_input_us, now_us) || recent(k, k->prev_slice_us, now_us);
             if (k->cfg.coarse && active && est + k->flush_ms > k->cfg.frame_budget_ms) {
                 a = DO_COARSE;
                 k->coarse_for_slices = 1;
@@ -959,8 +964,8 @@ int vl_kiosk_update(vl_kiosk *k, uint64_t now_us, uint64_t *took_us)
          * the coarse frame for it is due within the budget */
         int abortable = k->cfg.coarse && k->showing != SHOWN_NONE && k->full_ms >= 0 &&
                         k->full_ms + k->flush_ms > k->cfg.frame_budget_ms;
-        if (!rc && run_tiles_abortable(k, k->frame, NULL, k->showing != SHOWN_NONE,
-                                       abortable, t0)) {
+        if (!rc &&
+            run_tiles_abortable(k, k->frame, NULL, k->showing != SHOWN_NONE, abortable, t0)) {
             k->c.aborted_frames++;
             *took_us = vl_fw_now_us() - t0;
             return 0;
@@ -1059,10 +1064,22 @@ uint64_t vl_kiosk_deadline(const vl_kiosk *k)
     return d;
 }
 
-vl_kiosk_counters vl_kiosk_get_counters(const vl_kiosk *k) { return k->c; }
-const vl_knob_params *vl_kiosk_params(const vl_kiosk *k) { return &k->map.p; }
-const vl_scene *vl_kiosk_scene(const vl_kiosk *k) { return &k->scene; }
-vl_kiosk_status vl_kiosk_get_status(const vl_kiosk *k) { return k->st; }
+vl_kiosk_counters vl_kiosk_get_counters(const vl_kiosk *k)
+{
+    return k->c;
+}
+const vl_knob_params *vl_kiosk_params(const vl_kiosk *k)
+{
+    return &k->map.p;
+}
+const vl_scene *vl_kiosk_scene(const vl_kiosk *k)
+{
+    return &k->scene;
+}
+vl_kiosk_status vl_kiosk_get_status(const vl_kiosk *k)
+{
+    return k->st;
+}
 
 void vl_kiosk_coarse_choice(const vl_kiosk *k, double *step_factor, uint32_t *res_divisor)
 {

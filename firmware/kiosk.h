@@ -43,28 +43,28 @@ typedef enum { VL_FRAME_COARSE, VL_FRAME_REFINED } vl_frame_kind;
 
 /* One flushed frame, as the --log CSV has it. */
 typedef struct {
-    uint64_t frame;             /* from 0 */
-    uint64_t end_us;            /* end of the flush, on the caller's clock */
+    uint64_t frame;  /* from 0 */
+    uint64_t end_us; /* end of the flush, on the caller's clock */
     vl_frame_kind kind;
-    double render_ms;           /* prepare + render + convert (+ scale up) */
-    uint32_t tiles;             /* tiles flushed */
+    double render_ms; /* prepare + render + convert (+ scale up) */
+    uint32_t tiles;   /* tiles flushed */
     int has_latency;
-    double latency_ms;          /* from the knob event or slice arrival that caused it */
+    double latency_ms; /* from the knob event or slice arrival that caused it */
 } vl_kiosk_frame;
 typedef void (*vl_kiosk_frame_fn)(void *user, const vl_kiosk_frame *f);
 
 typedef struct {
-    uint32_t threads;           /* render threads; 0 (default) = the scene's, then one per core */
-    double frame_budget_ms;     /* default 100 */
-    double idle_ms;             /* default 250 */
-    int overlay;                /* default 1 (drawn where firmware/overlay.h exists) */
-    double overlay_seconds;     /* default 2 */
-    int coarse;                 /* 1 (default): coarse frames while input is active */
-    int virtual_clock;          /* 1: the caller's clock is not CLOCK_MONOTONIC (a
+    uint32_t threads;       /* render threads; 0 (default) = the scene's, then one per core */
+    double frame_budget_ms; /* default 100 */
+    double idle_ms;         /* default 250 */
+    int overlay;            /* default 1 (drawn where firmware/overlay.h exists) */
+    double overlay_seconds; /* default 2 */
+    int coarse;             /* 1 (default): coarse frames while input is active */
+    int virtual_clock;      /* 1: the caller's clock is not CLOCK_MONOTONIC (a
                                  * simulation): device retries set no deadline */
-    uint32_t log_repeat_s;      /* a standing error is logged again at most this often (60) */
-    uint32_t gpio_retry_ms;     /* absent GPIO encoders are requested again this often (2000) */
-    vl_kiosk_log_fn log;        /* default: "voxlum kiosk: LINE" to stderr */
+    uint32_t log_repeat_s;  /* a standing error is logged again at most this often (60) */
+    uint32_t gpio_retry_ms; /* absent GPIO encoders are requested again this often (2000) */
+    vl_kiosk_log_fn log;    /* default: "voxlum kiosk: LINE" to stderr */
     void *log_user;
     vl_kiosk_frame_fn on_frame; /* called after every flushed frame, or NULL */
     void *frame_user;
@@ -77,35 +77,39 @@ typedef struct {
 } vl_kiosk_config;
 
 typedef struct {
-    uint64_t updates;           /* vl_kiosk_update calls */
-    uint64_t frames;            /* frames flushed */
+    uint64_t updates; /* vl_kiosk_update calls */
+    uint64_t frames;  /* frames flushed */
     uint64_t coarse_frames, refined_frames, partial_frames;
     uint64_t tiles_flushed;
-    uint64_t slices_shown;      /* slices committed and then shown in a frame */
-    uint64_t knob_events;       /* from the drivers and injected */
-    uint64_t param_changes;     /* updates where the mapping changed a parameter */
-    uint64_t display_errors;    /* frames the display refused (or part of) */
-    uint64_t late_frames;       /* frames whose latency exceeded the budget */
-    uint64_t aborted_frames;    /* full frames dropped for input that came meanwhile */
+    uint64_t slices_shown;   /* slices committed and then shown in a frame */
+    uint64_t knob_events;    /* from the drivers and injected */
+    uint64_t param_changes;  /* updates where the mapping changed a parameter */
+    uint64_t display_errors; /* frames the display refused (or part of) */
+    uint64_t late_frames;    /* frames whose latency exceeded the budget */
+    uint64_t aborted_frames; /* full frames dropped for input that came meanwhile */
     uint64_t render_us_sum, render_us_max;
 } vl_kiosk_counters;
 
 /* The state of the slice source, for the overlay. */
 typedef enum {
-    VL_SOURCE_NONE, VL_SOURCE_LIVE, VL_SOURCE_WAITING, VL_SOURCE_STALLED, VL_SOURCE_LOST,
+    VL_SOURCE_NONE,
+    VL_SOURCE_LIVE,
+    VL_SOURCE_WAITING,
+    VL_SOURCE_STALLED,
+    VL_SOURCE_LOST,
     VL_SOURCE_DONE
 } vl_source_state;
 
 /* What the overlay says; vl_kiosk_overlay_lines turns it into text. */
 typedef struct {
-    const char *param;          /* the parameter a knob last moved, or NULL */
+    const char *param; /* the parameter a knob last moved, or NULL */
     double value;
-    uint64_t param_us;          /* when it moved */
+    uint64_t param_us; /* when it moved */
     double overlay_seconds;
     vl_source_state source;
-    uint64_t source_since_us;   /* stalled: the last slice's time */
+    uint64_t source_since_us; /* stalled: the last slice's time */
     double frame_hz, slice_hz;
-    int black;                  /* the data lie outside the transfer function's visible range */
+    int black; /* the data lie outside the transfer function's visible range */
     double data_min, data_max, visible_min, visible_max;
 } vl_kiosk_status;
 
@@ -118,11 +122,11 @@ int vl_kiosk_overlay_lines(const vl_kiosk_status *st, uint64_t now_us,
 
 /* What the kiosk drives. It owns none of it; everything must outlive the kiosk. */
 typedef struct {
-    const vl_scene *scene;      /* the scene; the kiosk renders a copy under the mapping */
-    vl_volume *volume;          /* written only by vl_kiosk_update (commits) */
-    vl_slice_inbox *inbox;      /* NULL: the volume never changes */
+    const vl_scene *scene; /* the scene; the kiosk renders a copy under the mapping */
+    vl_volume *volume;     /* written only by vl_kiosk_update (commits) */
+    vl_slice_inbox *inbox; /* NULL: the volume never changes */
     vl_display *display;
-    const vl_knob_config *knobs;    /* mapping and devices; NULL: defaults, no devices */
+    const vl_knob_config *knobs; /* mapping and devices; NULL: defaults, no devices */
 } vl_kiosk_parts;
 
 typedef struct vl_kiosk vl_kiosk;
@@ -154,8 +158,8 @@ uint64_t vl_kiosk_deadline(const vl_kiosk *k);
 int vl_kiosk_knob_fds(vl_kiosk *k, int *fds, int max);
 /* Takes a new scene (SIGHUP): the mapping starts again from it; the volume is kept.
  * The image size and format must stay those the kiosk was made for. */
-int vl_kiosk_reload(vl_kiosk *k, const vl_scene *scene, const vl_knob_config *knobs,
-                    char *err, size_t err_len);
+int vl_kiosk_reload(vl_kiosk *k, const vl_scene *scene, const vl_knob_config *knobs, char *err,
+                    size_t err_len);
 
 vl_kiosk_counters vl_kiosk_get_counters(const vl_kiosk *k);
 const vl_knob_params *vl_kiosk_params(const vl_kiosk *k);

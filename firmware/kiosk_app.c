@@ -28,20 +28,22 @@
 #define MAX_SETS 64
 #define MAX_KNOB_LINES 64
 #define MAX_FILE_BYTES (64u << 20)
-#define STALL_US 2000000        /* a live device without a slice this long is "stalled" */
+#define STALL_US 2000000 /* a live device without a slice this long is "stalled" */
 #define BACKOFF_MIN_MS 100
 #define BACKOFF_MAX_MS 2000
 #define NONE UINT64_MAX
 
 static const char *prog = "voxlum-kiosk";
 
-#define die_line(...) (fprintf(stderr, "%s: ", prog), fprintf(stderr, __VA_ARGS__), \
-                       fputc('\n', stderr))
+#define die_line(...)                                                                              \
+    (fprintf(stderr, "%s: ", prog), fprintf(stderr, __VA_ARGS__), fputc('\n', stderr))
 
 static void usage(FILE *f)
 {
-    fprintf(f,
-        "usage: %s SCENE [--board FILE] [--display drm[:/dev/dri/cardN]|fbdev:/dev/fbN|sdl|file:PATTERN]\n"
+    fprintf(
+        f,
+        "usage: %s SCENE [--board FILE] [--display "
+        "drm[:/dev/dri/cardN]|fbdev:/dev/fbN|sdl|file:PATTERN]\n"
         "       [--source file:PATH[@RATE]|v4l2:/dev/videoN] [--loop] [--knobs FILE]\n"
         "       [--knob KEY=VALUE]... [--events FILE] [--frames N] [--seconds S]\n"
         "       [--budget MS] [--idle MS] [--log FILE.csv] [--clock real|virtual]\n"
@@ -116,8 +118,8 @@ typedef struct {
     const char *scene_path, *board_path, *display, *source, *events, *knobs_path, *log_path;
     long frames;
     double seconds, budget_ms, idle_ms;
-    int loop, clock;        /* clock: -1 default, 0 real, 1 virtual */
-    int overlay;            /* -1 default (the board's, else on), 0 off, 1 on */
+    int loop, clock; /* clock: -1 default, 0 real, 1 virtual */
+    int overlay;     /* -1 default (the board's, else on), 0 off, 1 on */
     long threads;
     const char *knob_lines[MAX_KNOB_LINES];
     int n_knob_lines;
@@ -257,12 +259,12 @@ typedef struct {
     /* the source thread (real clock) */
     pthread_t source_thread;
     int source_thread_running;
-    int wake_fd;                    /* eventfd: the source thread offered slices */
-    int stop_fd;                    /* eventfd: the source thread is to stop */
+    int wake_fd; /* eventfd: the source thread offered slices */
+    int stop_fd; /* eventfd: the source thread is to stop */
     atomic_uint_fast64_t first_arrival_us, last_slice_us;
     atomic_int source_done, device_open;
     char dir[VL_PATH_MAX];
-    uint64_t update_now;            /* the clock at the update under way */
+    uint64_t update_now; /* the clock at the update under way */
     int sig_fd;
 } app;
 
@@ -453,8 +455,9 @@ static int open_v4l2_source(app *a, const char *device)
 
 static int open_source(app *a)
 {
-    const char *s = a->o.source ? a->o.source
-                    : a->board.source_device[0] ? a->board.source_device : NULL;
+    const char *s = a->o.source                 ? a->o.source
+                    : a->board.source_device[0] ? a->board.source_device
+                                                : NULL;
     if (!s)
         return open_file_source(a, NULL);
     if (!strncmp(s, "file:", 5) && s[5])
@@ -588,8 +591,7 @@ static void feed_script(app *a, uint64_t now)
 
 static uint64_t next_script_us(const app *a)
 {
-    return a->next_event < a->events.n ? a->start_us + a->events.ev[a->next_event].time_us
-                                       : NONE;
+    return a->next_event < a->events.n ? a->start_us + a->events.ev[a->next_event].time_us : NONE;
 }
 
 /* Whether knob input waits (a full frame then gives way): on the virtual clock, a script
@@ -650,8 +652,10 @@ static void run_virtual(app *a)
             if (n == VL_ERR_NO_DATA) {
                 source_done = 1;
                 atomic_store(&a->source_done, 1);
-                fprintf(stderr, "%s: source: the file has sent its last slice; showing what "
-                        "arrived\n", prog);
+                fprintf(stderr,
+                        "%s: source: the file has sent its last slice; showing what "
+                        "arrived\n",
+                        prog);
             }
         }
         feed_script(a, now);
@@ -745,8 +749,10 @@ static int run_real(app *a)
             vl_kiosk_note_slices(a->kiosk, first);
         if (atomic_load(&a->source_done) && !said_done) {
             said_done = 1;
-            fprintf(stderr, "%s: source: the file has sent its last slice; showing what "
-                    "arrived\n", prog);
+            fprintf(stderr,
+                    "%s: source: the file has sent its last slice; showing what "
+                    "arrived\n",
+                    prog);
         }
         feed_script(a, now);
         source_state(a, now);
@@ -870,8 +876,9 @@ static int start(app *a)
         }
         fprintf(a->csv, "frame,t_ms,kind,render_ms,tiles,latency_ms\n");
     }
-    const char *spec = a->o.display ? a->o.display
-                       : a->board.display_device[0] ? a->board.display_device : "fbdev:/dev/fb0";
+    const char *spec = a->o.display                 ? a->o.display
+                       : a->board.display_device[0] ? a->board.display_device
+                                                    : "fbdev:/dev/fb0";
     char err[512];
     if (vl_display_open(&a->display, spec, a->scene.render.width, a->scene.render.height,
                         a->scene.render.format, err, sizeof err)) {
@@ -922,10 +929,11 @@ static int start(app *a)
          * is on top of it */
         const uint32_t *d = vl_volume_dims(a->volume);
         double mb = ((double)d[0] * d[1] * d[2] * 2 +
-                     (double)a->scene.render.width * a->scene.render.height * 12) / 1048576.0;
+                     (double)a->scene.render.width * a->scene.render.height * 12) /
+                    1048576.0;
         if (mb > a->board.memory_mb)
-            fprintf(stderr, "%s: warning: about %.0f MB needed, the board has %u MB\n", prog,
-                    mb, a->board.memory_mb);
+            fprintf(stderr, "%s: warning: about %.0f MB needed, the board has %u MB\n", prog, mb,
+                    a->board.memory_mb);
     }
     return 0;
 }

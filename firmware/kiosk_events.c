@@ -78,7 +78,8 @@ static int parse_line(char *line, vl_knob_event *e, char *why, size_t why_len)
     double t_ms;
     memset(e, 0, sizeof *e);
     if (n < 3 || n > 4) {
-        snprintf(why, why_len, "expected 'T_MS KNOB DELTA' or 'T_MS button KNOB[.B] press|release'");
+        snprintf(why, why_len,
+                 "expected 'T_MS KNOB DELTA' or 'T_MS button KNOB[.B] press|release'");
         return -1;
     }
     if (parse_time(f[0], &t_ms)) {
@@ -129,8 +130,8 @@ static int parse_line(char *line, vl_knob_event *e, char *why, size_t why_len)
     return 0;
 }
 
-int vl_event_script_parse(vl_event_script *script, const char *text, size_t len,
-                          const char *name, char *err, size_t err_len)
+int vl_event_script_parse(vl_event_script *script, const char *text, size_t len, const char *name,
+                          char *err, size_t err_len)
 {
     script->ev = NULL;
     script->n = 0;

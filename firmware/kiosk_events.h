@@ -20,8 +20,8 @@ typedef struct {
 /* Parses text (len bytes, any bytes); name is for messages. On error err gets
  * "NAME:LINE: problem" and the result is VL_ERR_FORMAT (or VL_ERR_NOMEM); nothing is
  * left allocated. On success free script->ev with vl_event_script_free. */
-int vl_event_script_parse(vl_event_script *script, const char *text, size_t len,
-                          const char *name, char *err, size_t err_len);
+int vl_event_script_parse(vl_event_script *script, const char *text, size_t len, const char *name,
+                          char *err, size_t err_len);
 void vl_event_script_free(vl_event_script *script);
 
 #endif

@@ -10,12 +10,15 @@
 #include "vl_limits.h"
 
 static const char *const param_names[VL_PARAM_COUNT] = {
-    "opacity_scale", "window_centre", "window_width", "threshold", "preset",
-    "azimuth_deg", "elevation_deg",
+    "opacity_scale", "window_centre", "window_width",  "threshold",
+    "preset",        "azimuth_deg",   "elevation_deg",
 };
 
 static const char *const action_names[VL_ACTION_COUNT] = {
-    "none", "preset_next", "preset_prev", "reset",
+    "none",
+    "preset_next",
+    "preset_prev",
+    "reset",
 };
 
 const char *vl_knob_param_name(vl_knob_param p)
@@ -71,8 +74,8 @@ static int fail(cfg_ctx *cx, const char *fmt, ...)
 
 /* Limits on the mapping's numbers, so that no turn, however large or fast, can take a
  * parameter out of double range (src/vl_limits.h for the values a scene may hold). */
-#define KNOB_VALUE_MAX VL_DATA_ABS_MAX   /* min, max, initial, step */
-#define KNOB_ACCEL_MAX 100.0             /* a burst moves at most 101 times as far */
+#define KNOB_VALUE_MAX VL_DATA_ABS_MAX /* min, max, initial, step */
+#define KNOB_ACCEL_MAX 100.0           /* a burst moves at most 101 times as far */
 #define KNOB_ACCEL_MS_MAX 10000.0
 
 static int parse_double(const char *s, double *out)
@@ -171,7 +174,7 @@ static vl_knob_turn_binding *turn_binding(vl_knob_config *c, unsigned knob)
     vl_knob_turn_binding *b = &c->turns[c->n_turns++];
     memset(b, 0, sizeof *b);
     b->knob = (uint16_t)knob;
-    b->param = VL_PARAM_COUNT;  /* unset until "knob.N = param" */
+    b->param = VL_PARAM_COUNT; /* unset until "knob.N = param" */
     b->accel_ms = 40;
     return b;
 }
@@ -208,10 +211,16 @@ static int set_limit(cfg_ctx *cx, vl_knob_limit *l, const char *field, const cha
         return fail(cx, "%s: expected a number, got '%.64s'", field, val);
     if (fabs(v) > KNOB_VALUE_MAX)
         return fail(cx, "%s: %g is outside -%g..%g", field, v, KNOB_VALUE_MAX, KNOB_VALUE_MAX);
-    if (!strcmp(field, "min")) { l->min = v; l->has_min = 1; }
-    else if (!strcmp(field, "max")) { l->max = v; l->has_max = 1; }
-    else if (!strcmp(field, "initial")) { l->initial = v; l->has_initial = 1; }
-    else if (!strcmp(field, "step")) {
+    if (!strcmp(field, "min")) {
+        l->min = v;
+        l->has_min = 1;
+    } else if (!strcmp(field, "max")) {
+        l->max = v;
+        l->has_max = 1;
+    } else if (!strcmp(field, "initial")) {
+        l->initial = v;
+        l->has_initial = 1;
+    } else if (!strcmp(field, "step")) {
         if (v <= 0)
             return fail(cx, "step: must be positive");
         l->step = v;
@@ -231,21 +240,32 @@ static int set_encoder(cfg_ctx *cx, vl_knob_encoder *e, const char *f, const cha
     } else if (!strcmp(f, "a") || !strcmp(f, "b") || !strcmp(f, "button")) {
         if (parse_long(val, !strcmp(f, "button") ? -1 : 0, 4095, &v))
             return fail(cx, "%s: expected a line offset", f);
-        if (*f == 'a') e->line_a = (int)v;
-        else if (*f == 'b' && f[1] == 0) e->line_b = (int)v;
-        else e->line_button = (int)v;
+        if (*f == 'a')
+            e->line_a = (int)v;
+        else if (*f == 'b' && f[1] == 0)
+            e->line_b = (int)v;
+        else
+            e->line_button = (int)v;
     } else if (!strcmp(f, "mode")) {
-        if (!strcmp(val, "full")) e->steps = VL_QUAD_FULL_STEP;
-        else if (!strcmp(val, "half")) e->steps = VL_QUAD_HALF_STEP;
-        else return fail(cx, "mode: full or half");
+        if (!strcmp(val, "full"))
+            e->steps = VL_QUAD_FULL_STEP;
+        else if (!strcmp(val, "half"))
+            e->steps = VL_QUAD_HALF_STEP;
+        else
+            return fail(cx, "mode: full or half");
     } else if (!strcmp(f, "knob")) {
-        if (parse_long(val, 0, 65535, &v)) return fail(cx, "knob: expected 0..65535");
+        if (parse_long(val, 0, 65535, &v))
+            return fail(cx, "knob: expected 0..65535");
         e->knob = (uint16_t)v;
     } else if (!strcmp(f, "button_active_low") && !strcmp(val, "auto")) {
         e->button_active_low = VL_BUTTON_AUTO;
     } else if (!strcmp(f, "invert") || !strcmp(f, "button_active_low")) {
-        if (parse_long(val, 0, 1, &v)) return fail(cx, "%s: expected 0 or 1%s", f, *f == 'b' ? " or auto" : "");
-        if (*f == 'i') e->invert = (uint8_t)v; else e->button_active_low = (uint8_t)v;
+        if (parse_long(val, 0, 1, &v))
+            return fail(cx, "%s: expected 0 or 1%s", f, *f == 'b' ? " or auto" : "");
+        if (*f == 'i')
+            e->invert = (uint8_t)v;
+        else
+            e->button_active_low = (uint8_t)v;
     } else if (!strcmp(f, "debounce_ms")) {
         double ms;
         if (parse_double(val, &ms) || ms < 0 || ms > 1000)
@@ -269,7 +289,8 @@ static int set_turn(cfg_ctx *cx, vl_knob_config *c, unsigned knob, const char *f
             return fail(cx, "unknown parameter '%s'", val);
         b->param = (uint8_t)p;
     } else if (!strcmp(f, "invert")) {
-        if (parse_long(val, 0, 1, &l)) return fail(cx, "invert: expected 0 or 1");
+        if (parse_long(val, 0, 1, &l))
+            return fail(cx, "invert: expected 0 or 1");
         b->invert = (uint8_t)l;
     } else if (parse_double(val, &v) || v < 0) {
         return fail(cx, "%s: expected a number >= 0", f);
@@ -285,8 +306,8 @@ static int set_turn(cfg_ctx *cx, vl_knob_config *c, unsigned knob, const char *f
         if (v > KNOB_ACCEL_MS_MAX)
             return fail(cx, "accel_ms: %g is more than %g", v, KNOB_ACCEL_MS_MAX);
         b->accel_ms = v;
-    }
-    else return fail(cx, "unknown knob key '%s' (step, accel, accel_ms, invert)", f);
+    } else
+        return fail(cx, "unknown knob key '%s' (step, accel, accel_ms, invert)", f);
     return VL_OK;
 }
 
@@ -528,26 +549,47 @@ static double clamp_or_wrap(const vl_knob_limit *l, double v)
 static double param_get(const vl_knob_params *p, int i)
 {
     switch (i) {
-    case VL_PARAM_OPACITY_SCALE: return p->opacity_scale;
-    case VL_PARAM_WINDOW_CENTRE: return p->window_centre;
-    case VL_PARAM_WINDOW_WIDTH: return p->window_width;
-    case VL_PARAM_THRESHOLD: return p->threshold;
-    case VL_PARAM_PRESET: return p->preset;
-    case VL_PARAM_AZIMUTH_DEG: return p->azimuth_deg;
-    default: return p->elevation_deg;
+    case VL_PARAM_OPACITY_SCALE:
+        return p->opacity_scale;
+    case VL_PARAM_WINDOW_CENTRE:
+        return p->window_centre;
+    case VL_PARAM_WINDOW_WIDTH:
+        return p->window_width;
+    case VL_PARAM_THRESHOLD:
+        return p->threshold;
+    case VL_PARAM_PRESET:
+        return p->preset;
+    case VL_PARAM_AZIMUTH_DEG:
+        return p->azimuth_deg;
+    default:
+        return p->elevation_deg;
     }
 }
 
 static void param_set(vl_knob_params *p, int i, double v)
 {
     switch (i) {
-    case VL_PARAM_OPACITY_SCALE: p->opacity_scale = v; break;
-    case VL_PARAM_WINDOW_CENTRE: p->window_centre = v; break;
-    case VL_PARAM_WINDOW_WIDTH: p->window_width = v; break;
-    case VL_PARAM_THRESHOLD: p->threshold = v; break;
-    case VL_PARAM_PRESET: p->preset = (int)v; break;
-    case VL_PARAM_AZIMUTH_DEG: p->azimuth_deg = v; break;
-    default: p->elevation_deg = v; break;
+    case VL_PARAM_OPACITY_SCALE:
+        p->opacity_scale = v;
+        break;
+    case VL_PARAM_WINDOW_CENTRE:
+        p->window_centre = v;
+        break;
+    case VL_PARAM_WINDOW_WIDTH:
+        p->window_width = v;
+        break;
+    case VL_PARAM_THRESHOLD:
+        p->threshold = v;
+        break;
+    case VL_PARAM_PRESET:
+        p->preset = (int)v;
+        break;
+    case VL_PARAM_AZIMUTH_DEG:
+        p->azimuth_deg = v;
+        break;
+    default:
+        p->elevation_deg = v;
+        break;
     }
 }
 
@@ -579,12 +621,17 @@ void vl_knob_map_init(vl_knob_map *m, const vl_knob_config *cfg, const vl_scene 
     for (int i = 0; i < VL_PARAM_COUNT; i++) {
         const vl_knob_limit *c = &cfg->limits[i];
         if (i == VL_PARAM_PRESET)
-            continue;   /* its range is the preset list */
-        if (c->has_min) l[i].min = c->min;
-        if (c->has_max) l[i].max = c->max;
-        if (c->has_step) l[i].step = c->step;
-        if (c->has_initial) l[i].initial = c->initial;
-        else if (i == VL_PARAM_THRESHOLD && c->has_min) l[i].initial = c->min;
+            continue; /* its range is the preset list */
+        if (c->has_min)
+            l[i].min = c->min;
+        if (c->has_max)
+            l[i].max = c->max;
+        if (c->has_step)
+            l[i].step = c->step;
+        if (c->has_initial)
+            l[i].initial = c->initial;
+        else if (i == VL_PARAM_THRESHOLD && c->has_min)
+            l[i].initial = c->min;
         if (c->wrap || c->has_min || c->has_max)
             l[i].wrap = c->wrap;
         double cap = i >= VL_PARAM_AZIMUTH_DEG ? VL_ANGLE_MAX_DEG : 2 * VL_DATA_ABS_MAX;
@@ -603,7 +650,7 @@ void vl_knob_map_init(vl_knob_map *m, const vl_knob_config *cfg, const vl_scene 
         m->initial.preset = (int)clamp_or_wrap(&l[VL_PARAM_PRESET],
                                                floor(cfg->limits[VL_PARAM_PRESET].initial));
     m->p = m->initial;
-    m->changed = VL_KNOB_CHANGED_TF | VL_KNOB_CHANGED_CAMERA;   /* nothing built yet */
+    m->changed = VL_KNOB_CHANGED_TF | VL_KNOB_CHANGED_CAMERA; /* nothing built yet */
 }
 
 static unsigned set_param(vl_knob_map *m, int param, double v)
@@ -622,8 +669,8 @@ static unsigned feed_turn(vl_knob_map *m, int idx, const vl_knob_event *e)
     if (b->param == VL_PARAM_PRESET) {
         int n = m->cfg.n_presets;
         /* delta reduced first: preset + INT32_MAX would overflow a 32-bit long */
-    long step = (long)fmod(delta, (double)n);
-    int p = (int)(((long)m->p.preset + step) % n + n) % n;
+        long step = (long)fmod(delta, (double)n);
+        int p = (int)(((long)m->p.preset + step) % n + n) % n;
         if (p == m->p.preset)
             return 0;
         m->p.preset = p;
@@ -709,8 +756,10 @@ static void lerp_point(const vl_tf_point *a, const vl_tf_point *b, double v, vl_
 
 static double clamp_data(double v)
 {
-    return v > VL_DATA_ABS_MAX ? VL_DATA_ABS_MAX : v < -VL_DATA_ABS_MAX ? -VL_DATA_ABS_MAX
-         : v == v ? v : 0;
+    return v > VL_DATA_ABS_MAX    ? VL_DATA_ABS_MAX
+           : v < -VL_DATA_ABS_MAX ? -VL_DATA_ABS_MAX
+           : v == v               ? v
+                                  : 0;
 }
 
 static void push_point(vl_scene_transfer *out, const vl_tf_point *p)
@@ -723,7 +772,7 @@ void vl_knob_apply_transfer(const vl_scene_transfer *base, double opacity_scale,
                             double window_centre, double window_width, int threshold_on,
                             double threshold, vl_scene_transfer *out)
 {
-    vl_scene_transfer tmp = *base;   /* base and out may be the same */
+    vl_scene_transfer tmp = *base; /* base and out may be the same */
     double lo, hi;
     span(base, &lo, &hi);
     double bc = (lo + hi) / 2, k = hi > lo ? window_width / (hi - lo) : 1;

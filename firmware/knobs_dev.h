@@ -16,14 +16,14 @@ uint64_t vl_knobs_now_us(void);
 typedef struct vl_knobs_hid vl_knobs_hid;
 
 typedef struct {
-    char path[64];              /* /dev/hidrawN */
+    char path[64]; /* /dev/hidrawN */
     uint16_t vid, pid;
     uint16_t usage_page, usage; /* as hidapi reports the first top-level collection */
     char product[96];
     int n_knobs, n_buttons;
     vl_hid_layout_kind layout;
-    int descriptor_ok;          /* the report descriptor was read and parsed */
-    char controls[256];         /* what the decoder uses, e.g. "Dial rel 16b @16 id 17" */
+    int descriptor_ok;  /* the report descriptor was read and parsed */
+    char controls[256]; /* what the decoder uses, e.g. "Dial rel 16b @16 id 17" */
 } vl_knobs_hid_info;
 
 /* Opens every device a match takes (matches in order; the first that takes a device
@@ -56,8 +56,8 @@ typedef void (*vl_knobs_gpio_trace_fn)(void *ctx, int encoder, unsigned a, unsig
 
 /* Requests A, B (and the button) of every encoder for both-edge events. On failure err
  * says which chip or line, and the result is VL_ERR_NO_DEVICE or VL_ERR_IO. */
-int vl_knobs_gpio_create(vl_knobs_gpio **out, const vl_knob_encoder *enc, int n_enc,
-                         char *err, size_t err_len);
+int vl_knobs_gpio_create(vl_knobs_gpio **out, const vl_knob_encoder *enc, int n_enc, char *err,
+                         size_t err_len);
 void vl_knobs_gpio_destroy(vl_knobs_gpio *g);
 void vl_knobs_gpio_set_trace(vl_knobs_gpio *g, vl_knobs_gpio_trace_fn fn, void *ctx);
 /* File descriptors to poll for POLLIN. Returns the count written. */

@@ -9,7 +9,7 @@
 #include "knobs_dev.h"
 #include "vl_error.h"
 
-#define EVENTS_PER_READ 16  /* the kernel's per-line event fifo holds 16 */
+#define EVENTS_PER_READ 16 /* the kernel's per-line event fifo holds 16 */
 
 typedef struct {
     vl_knob_encoder cfg;
@@ -18,8 +18,8 @@ typedef struct {
     struct gpiod_line_bulk bulk;
     vl_quad quad;
     vl_debounce debounce;
-    uint8_t released_level;     /* the button's level when not pressed */
-    uint64_t button_edge_us;    /* kernel time of the button's last edge */
+    uint8_t released_level;  /* the button's level when not pressed */
+    uint64_t button_edge_us; /* kernel time of the button's last edge */
 } encoder;
 
 struct vl_knobs_gpio {
@@ -59,8 +59,8 @@ static int open_encoder(encoder *e, const vl_knob_encoder *cfg, char *err, size_
         goto fail_chip;
     }
     if (gpiod_line_request_bulk_both_edges_events(&e->bulk, "voxlum")) {
-        snprintf(err, err_len, "%s: lines %d,%d: cannot request edge events (in use?)",
-                 cfg->chip, cfg->line_a, cfg->line_b);
+        snprintf(err, err_len, "%s: lines %d,%d: cannot request edge events (in use?)", cfg->chip,
+                 cfg->line_a, cfg->line_b);
         goto fail_chip;
     }
     e->a = gpiod_line_bulk_get_line(&e->bulk, 0);
@@ -76,7 +76,8 @@ static int open_encoder(encoder *e, const vl_knob_encoder *cfg, char *err, size_
         vl_debounce_init(&e->debounce, lv > 0, cfg->debounce_us);
         /* Buttons are released when a program starts: auto takes that level as released. */
         e->released_level = cfg->button_active_low == VL_BUTTON_AUTO ? lv > 0
-                          : cfg->button_active_low ? 1 : 0;
+                            : cfg->button_active_low                 ? 1
+                                                                     : 0;
     }
     return VL_OK;
 fail_lines:
@@ -88,8 +89,8 @@ fail_chip:
     return VL_ERR_IO;
 }
 
-int vl_knobs_gpio_create(vl_knobs_gpio **out, const vl_knob_encoder *enc, int n_enc,
-                         char *err, size_t err_len)
+int vl_knobs_gpio_create(vl_knobs_gpio **out, const vl_knob_encoder *enc, int n_enc, char *err,
+                         size_t err_len)
 {
     *out = NULL;
     if (n_enc < 0 || n_enc > VL_KNOB_MAX_ENCODERS)
@@ -227,7 +228,8 @@ int vl_knobs_gpio_list(vl_knobs_gpio_chip *out, int max)
     int n = 0;
     if (!it)
         return 0;
-    gpiod_foreach_chip(it, chip) {
+    gpiod_foreach_chip(it, chip)
+    {
         if (n >= max)
             break;
         snprintf(out[n].name, sizeof out[n].name, "%s", gpiod_chip_name(chip));

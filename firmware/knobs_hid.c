@@ -14,7 +14,7 @@
 #define MAX_OPEN 16
 #define MAX_NOTICES 16
 #define REPORT_MAX 256
-#define READS_PER_POLL 64   /* bounds the time one poll takes when a device floods */
+#define READS_PER_POLL 64 /* bounds the time one poll takes when a device floods */
 
 typedef struct {
     hid_device *hd;
@@ -45,7 +45,7 @@ static void notice(vl_knobs_hid *h, const char *fmt, ...) __attribute__((format(
 static void notice(vl_knobs_hid *h, const char *fmt, ...)
 {
     if (h->n_notices >= MAX_NOTICES)
-        return;     /* tools drain them every poll; a kiosk need not */
+        return; /* tools drain them every poll; a kiosk need not */
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(h->notices[h->n_notices++], sizeof h->notices[0], fmt, ap);
@@ -70,7 +70,7 @@ static size_t read_descriptor(const char *path, uint8_t *buf, size_t cap)
 /* Parses the device's descriptor into dv; returns its knob count (0: none, or unreadable). */
 static int describe(const struct hid_device_info *info, vl_hid_dev *dv, int *desc_ok)
 {
-    static uint8_t desc[4096];   /* HID_MAX_DESCRIPTOR_SIZE; knobs are polled from one thread */
+    static uint8_t desc[4096]; /* HID_MAX_DESCRIPTOR_SIZE; knobs are polled from one thread */
     size_t n = read_descriptor(info->path, desc, sizeof desc);
     *desc_ok = n > 0;
     return vl_hid_dev_init(dv, info->vendor_id, info->product_id, desc, n);
@@ -112,7 +112,7 @@ static void try_open(vl_knobs_hid *h, const struct hid_device_info *info, vl_hid
         return;
     hid_device *hd = hid_open_path(info->path);
     if (!hd)
-        return;     /* permissions, or it went away again: the next scan retries */
+        return; /* permissions, or it went away again: the next scan retries */
     hid_set_nonblocking(hd, 1);
     open_dev *o = &h->open[h->n_open];
     o->dev = malloc(sizeof *o->dev);
@@ -125,10 +125,10 @@ static void try_open(vl_knobs_hid *h, const struct hid_device_info *info, vl_hid
     o->knob_base = h->matches[m].knob_base;
     snprintf(o->path, sizeof o->path, "%s", info->path);
     h->n_open++;
-    notice(h, "attached %s %04x:%04x \"%ls\" knobs=%d buttons=%u layout=%s knob_base=%u",
-           o->path, info->vendor_id, info->product_id,
-           info->product_string ? info->product_string : L"", dv->n_knobs, dv->n_buttons,
-           vl_hid_layout_name((vl_hid_layout_kind)dv->kind), o->knob_base);
+    notice(h, "attached %s %04x:%04x \"%ls\" knobs=%d buttons=%u layout=%s knob_base=%u", o->path,
+           info->vendor_id, info->product_id, info->product_string ? info->product_string : L"",
+           dv->n_knobs, dv->n_buttons, vl_hid_layout_name((vl_hid_layout_kind)dv->kind),
+           o->knob_base);
 }
 
 static void rescan(vl_knobs_hid *h)
@@ -195,8 +195,8 @@ int vl_knobs_hid_poll(vl_knobs_hid *h, uint64_t now_us, vl_knob_event *ev, int m
                 gone = 1;
                 break;
             }
-            n += vl_hid_dev_decode(o->dev, rep, (size_t)r, vl_knobs_now_us(), o->knob_base,
-                                   ev + n, max - n);
+            n += vl_hid_dev_decode(o->dev, rep, (size_t)r, vl_knobs_now_us(), o->knob_base, ev + n,
+                                   max - n);
         }
         if (gone) {
             notice(h, "detached %s", o->path);

@@ -3,7 +3,7 @@
 #include "knob.h"
 #include "vl_error.h"
 
-#define LOCAL_MAX 1024      /* usages one main item may list (a consumer range is ~900) */
+#define LOCAL_MAX 1024 /* usages one main item may list (a consumer range is ~900) */
 #define PUSH_MAX 8
 
 typedef struct {
@@ -38,9 +38,12 @@ static uint32_t item_unsigned(const uint8_t *p, int n)
 static int64_t item_signed(const uint8_t *p, int n)
 {
     uint32_t v = item_unsigned(p, n);
-    if (n == 1) return (int8_t)v;
-    if (n == 2) return (int16_t)v;
-    if (n == 4) return (int32_t)v;
+    if (n == 1)
+        return (int8_t)v;
+    if (n == 2)
+        return (int16_t)v;
+    if (n == 4)
+        return (int32_t)v;
     return 0;
 }
 
@@ -111,16 +114,16 @@ static int main_input(vl_hid_desc *d, hid_parser *ps, uint32_t flags)
         return VL_ERR_FORMAT;
     d->input_bits[id] += size * count;
     if (size == 0 || count == 0 || (flags & VL_HID_IN_CONSTANT))
-        return VL_OK;   /* padding */
+        return VL_OK; /* padding */
     int64_t lmin, lmax;
     resolve_logical(&ps->g, &lmin, &lmax);
     uint32_t app = current_application(ps);
     if (flags & VL_HID_IN_VARIABLE) {
         for (uint32_t i = 0; i < count; i++) {
             uint32_t u = ps->n_usages == 0 ? 0
-                       : ps->usages[i < ps->n_usages ? i : ps->n_usages - 1];
+                                           : ps->usages[i < ps->n_usages ? i : ps->n_usages - 1];
             if (u == 0 || size > 32)
-                continue;   /* nothing to name it by, or too wide to be a knob */
+                continue; /* nothing to name it by, or too wide to be a knob */
             if (d->n_controls >= VL_HID_MAX_CONTROLS) {
                 d->dropped++;
                 continue;
@@ -162,10 +165,10 @@ static int do_main(vl_hid_desc *d, hid_parser *ps, int tag, uint32_t v)
 {
     int rc = VL_OK;
     switch (tag) {
-    case 0x8:   /* Input */
+    case 0x8: /* Input */
         rc = main_input(d, ps, v);
         break;
-    case 0xa:   /* Collection */
+    case 0xa: /* Collection */
         add_range(ps);
         if (ps->depth >= VL_HID_MAX_COLLECTIONS)
             return VL_ERR_FORMAT;
@@ -175,12 +178,12 @@ static int do_main(vl_hid_desc *d, hid_parser *ps, int tag, uint32_t v)
             d->applications[d->n_applications++] = ps->coll_usage[0];
         ps->depth++;
         break;
-    case 0xc:   /* End Collection */
+    case 0xc: /* End Collection */
         if (ps->depth == 0)
             return VL_ERR_FORMAT;
         ps->depth--;
         break;
-    default:    /* Output, Feature: they lay out other reports */
+    default: /* Output, Feature: they lay out other reports */
         break;
     }
     clear_locals(ps);
@@ -192,21 +195,29 @@ static int do_global(vl_hid_desc *d, hid_parser *ps, int tag, const uint8_t *p, 
     uint32_t u = item_unsigned(p, n);
     hid_globals *g = &ps->g;
     switch (tag) {
-    case 0x0: g->usage_page = u & 0xffffu; break;
-    case 0x1: g->logical_min = item_signed(p, n); break;
+    case 0x0:
+        g->usage_page = u & 0xffffu;
+        break;
+    case 0x1:
+        g->logical_min = item_signed(p, n);
+        break;
     case 0x2:
         g->logical_max = item_signed(p, n);
         g->logical_max_raw = u;
         g->logical_max_raw_size = n;
         break;
-    case 0x7: g->report_size = u; break;
+    case 0x7:
+        g->report_size = u;
+        break;
     case 0x8:
         if (u == 0 || u > 255)
             return VL_ERR_FORMAT;
         g->report_id = u;
         d->uses_report_ids = 1;
         break;
-    case 0x9: g->report_count = u; break;
+    case 0x9:
+        g->report_count = u;
+        break;
     case 0xa:
         if (ps->n_stack >= PUSH_MAX)
             return VL_ERR_FORMAT;
@@ -217,7 +228,8 @@ static int do_global(vl_hid_desc *d, hid_parser *ps, int tag, const uint8_t *p, 
             return VL_ERR_FORMAT;
         *g = ps->stack[--ps->n_stack];
         break;
-    default: break;     /* physical range, units: not needed for knobs */
+    default:
+        break; /* physical range, units: not needed for knobs */
     }
     return VL_OK;
 }
@@ -226,23 +238,34 @@ static void do_local(hid_parser *ps, int tag, const uint8_t *p, int n)
 {
     uint32_t u = item_unsigned(p, n);
     switch (tag) {
-    case 0x0: add_usage(ps, full_usage(ps, u, n)); break;
-    case 0x1: ps->usage_min = full_usage(ps, u, n); ps->has_min = 1; add_range(ps); break;
-    case 0x2: ps->usage_max = full_usage(ps, u, n); ps->has_max = 1; add_range(ps); break;
-    default: break;
+    case 0x0:
+        add_usage(ps, full_usage(ps, u, n));
+        break;
+    case 0x1:
+        ps->usage_min = full_usage(ps, u, n);
+        ps->has_min = 1;
+        add_range(ps);
+        break;
+    case 0x2:
+        ps->usage_max = full_usage(ps, u, n);
+        ps->has_max = 1;
+        add_range(ps);
+        break;
+    default:
+        break;
     }
 }
 
 int vl_hid_desc_parse(vl_hid_desc *d, const uint8_t *bytes, size_t len)
 {
-    hid_parser parser;  /* ~5 KiB of stack */
+    hid_parser parser; /* ~5 KiB of stack */
     hid_parser *ps = &parser;
     memset(d, 0, sizeof *d);
     memset(ps, 0, sizeof *ps);
     size_t i = 0;
     while (i < len) {
         uint8_t prefix = bytes[i++];
-        if (prefix == 0xfe) {   /* long item: skipped, as no device we know uses one */
+        if (prefix == 0xfe) { /* long item: skipped, as no device we know uses one */
             if (i + 2 > len || i + 2 + bytes[i] > len)
                 return VL_ERR_FORMAT;
             i += 2 + bytes[i];
@@ -308,9 +331,12 @@ int vl_hid_desc_has_usage(const vl_hid_desc *d, uint32_t usage)
 const char *vl_hid_layout_name(vl_hid_layout_kind k)
 {
     switch (k) {
-    case VL_HID_LAYOUT_GENERIC: return "descriptor";
-    case VL_HID_LAYOUT_POWERMATE: return "powermate";
-    case VL_HID_LAYOUT_SHUTTLE: return "shuttle";
+    case VL_HID_LAYOUT_GENERIC:
+        return "descriptor";
+    case VL_HID_LAYOUT_POWERMATE:
+        return "powermate";
+    case VL_HID_LAYOUT_SHUTTLE:
+        return "shuttle";
     }
     return "?";
 }
@@ -318,17 +344,28 @@ const char *vl_hid_layout_name(vl_hid_layout_kind k)
 const char *vl_hid_usage_name(uint32_t usage)
 {
     switch (usage) {
-    case VL_HID_GD_DIAL: return "Dial";
-    case VL_HID_GD_WHEEL: return "Wheel";
-    case VL_HID_CC_VOLUME: return "Volume";
-    case VL_HID_CC_VOL_UP: return "Volume Increment";
-    case VL_HID_CC_VOL_DOWN: return "Volume Decrement";
-    case VL_HID_CC_AC_PAN: return "AC Pan";
-    case VL_HID_USAGE(0x01, 0x02): return "Mouse";
-    case VL_HID_USAGE(0x01, 0x06): return "Keyboard";
-    case VL_HID_USAGE(0x01, 0x0e): return "System Multi-Axis Controller";
-    case VL_HID_USAGE(0x0c, 0x01): return "Consumer Control";
-    case VL_HID_USAGE(0x0d, 0x02): return "Pen";
+    case VL_HID_GD_DIAL:
+        return "Dial";
+    case VL_HID_GD_WHEEL:
+        return "Wheel";
+    case VL_HID_CC_VOLUME:
+        return "Volume";
+    case VL_HID_CC_VOL_UP:
+        return "Volume Increment";
+    case VL_HID_CC_VOL_DOWN:
+        return "Volume Decrement";
+    case VL_HID_CC_AC_PAN:
+        return "AC Pan";
+    case VL_HID_USAGE(0x01, 0x02):
+        return "Mouse";
+    case VL_HID_USAGE(0x01, 0x06):
+        return "Keyboard";
+    case VL_HID_USAGE(0x01, 0x0e):
+        return "System Multi-Axis Controller";
+    case VL_HID_USAGE(0x0c, 0x01):
+        return "Consumer Control";
+    case VL_HID_USAGE(0x0d, 0x02):
+        return "Pen";
     }
     return NULL;
 }
@@ -346,8 +383,8 @@ static const chord_rule chord_rules[] = {
     /* XP-Pen ACK05: its wheel arrives as LeftCtrl + Keypad Plus / Minus. */
     {0x28bd, 0x0202, {0xe0, 0x57}, 2, +1, 0},
     {0x28bd, 0x0202, {0xe0, 0x56}, 2, -1, 0},
-    {0x28bd, 0x0202, {0xe0, 0x12}, 2, 0, 1},    /* button 1: LeftCtrl + o */
-    {0x28bd, 0x0202, {0x3e}, 1, 0, 3},          /* button 3: F5 */
+    {0x28bd, 0x0202, {0xe0, 0x12}, 2, 0, 1}, /* button 1: LeftCtrl + o */
+    {0x28bd, 0x0202, {0x3e}, 1, 0, 3},       /* button 3: F5 */
     /* Huion Inspiroy Dial 2: the pad buttons arrive as keys on report 3. */
     {0x256c, 0x0060, {0x05}, 1, 0, 1},
     {0x256c, 0x0060, {0x08}, 1, 0, 2},
@@ -493,7 +530,7 @@ static int usage_tracked(uint32_t u)
     if (page == VL_HID_PAGE_BUTTON)
         return id != 0;
     if (page == VL_HID_PAGE_KEYBOARD)
-        return id > 3;      /* 0 none, 1-3 error codes (roll-over) */
+        return id > 3; /* 0 none, 1-3 error codes (roll-over) */
     return u == VL_HID_CC_VOL_UP || u == VL_HID_CC_VOL_DOWN;
 }
 
@@ -567,7 +604,8 @@ static int decode_chords(vl_hid_dev *dv, vl_knob_event *ev, int n, int max, uint
         const vl_hid_chord *c = &dv->chords[i];
         int held = 1;
         for (uint32_t k = 0; k < c->n_keys; k++)
-            held &= contains(dv->active, dv->n_active, VL_HID_USAGE(VL_HID_PAGE_KEYBOARD, c->keys[k]));
+            held &= contains(dv->active, dv->n_active,
+                             VL_HID_USAGE(VL_HID_PAGE_KEYBOARD, c->keys[k]));
         int was = (dv->chord_held >> i) & 1;
         if (held == was)
             continue;
@@ -597,25 +635,27 @@ static int decode_rotaries(vl_hid_dev *dv, uint8_t id, const uint8_t *rep, size_
             int64_t range = (int64_t)c->logical_max - c->logical_min + 1;
             delta = ro->valid ? (int64_t)v - ro->last : 0;
             if (range > 1) {
-                if (delta > range / 2) delta -= range;
-                if (delta < -range / 2) delta += range;
+                if (delta > range / 2)
+                    delta -= range;
+                if (delta < -range / 2)
+                    delta += range;
             }
             ro->last = v;
             ro->valid = 1;
         }
         if (delta)
-            n = push_event(ev, n, max, t, (uint16_t)(base + ro->knob), VL_KNOB_TURN,
-                           (int32_t)delta, 0);
+            n = push_event(ev, n, max, t, (uint16_t)(base + ro->knob), VL_KNOB_TURN, (int32_t)delta,
+                           0);
     }
     return n;
 }
 
-static int decode_generic(vl_hid_dev *dv, const uint8_t *rep, size_t len, uint64_t t,
-                          uint16_t base, vl_knob_event *ev, int max)
+static int decode_generic(vl_hid_dev *dv, const uint8_t *rep, size_t len, uint64_t t, uint16_t base,
+                          vl_knob_event *ev, int max)
 {
     const vl_hid_desc *d = &dv->desc;
     if (len == 0 || (d->uses_report_ids && d->input_bits[rep[0]] == 0))
-        return 0;   /* a report the descriptor does not declare */
+        return 0; /* a report the descriptor does not declare */
     uint8_t id = d->uses_report_ids ? rep[0] : 0;
     int n = decode_rotaries(dv, id, rep, len, ev, 0, max, t, base);
 
@@ -693,9 +733,12 @@ int vl_hid_dev_decode(vl_hid_dev *dv, const uint8_t *rep, size_t len, uint64_t t
 const char *vl_knob_kind_name(vl_knob_kind k)
 {
     switch (k) {
-    case VL_KNOB_TURN: return "turn";
-    case VL_KNOB_PRESS: return "press";
-    case VL_KNOB_RELEASE: return "release";
+    case VL_KNOB_TURN:
+        return "turn";
+    case VL_KNOB_PRESS:
+        return "press";
+    case VL_KNOB_RELEASE:
+        return "release";
     }
     return "?";
 }

@@ -8,7 +8,7 @@ static const uint8_t gray_index[4] = {0, 1, 3, 2};
 int vl_quad_init(vl_quad *q, int steps_per_detent, unsigned a, unsigned b)
 {
     if (steps_per_detent != VL_QUAD_FULL_STEP && steps_per_detent != VL_QUAD_HALF_STEP)
-        return VL_ERR_ARG;     /* one step per detent cannot tell bounce from a turn */
+        return VL_ERR_ARG; /* one step per detent cannot tell bounce from a turn */
     q->pos = 0;
     q->detent_pos = 0;
     q->skipped = 0;
@@ -24,7 +24,7 @@ int vl_quad_feed(vl_quad *q, unsigned a, unsigned b)
 {
     uint8_t next = (uint8_t)((a ? 2 : 0) | (b ? 1 : 0));
     if (next == q->state)
-        return 0;   /* an edge whose line is back where it was: bounce, or a lost pair */
+        return 0; /* an edge whose line is back where it was: bounce, or a lost pair */
     int diff = (gray_index[next] - gray_index[q->state]) & 3;
     int back = next == q->prev_state;
     q->prev_state = q->state;

@@ -14,8 +14,12 @@ uint32_t vl_overlay_scale(uint32_t width, uint32_t height)
 static void grey_pixel(vl_format f, uint8_t v, uint8_t *out)
 {
     switch (f) {
-    case VL_GREY8: out[0] = v; break;
-    case VL_RGB888: out[0] = out[1] = out[2] = v; break;
+    case VL_GREY8:
+        out[0] = v;
+        break;
+    case VL_RGB888:
+        out[0] = out[1] = out[2] = v;
+        break;
     case VL_RGB565: {
         uint16_t p = (uint16_t)((v >> 3) << 11 | (v >> 2) << 5 | (v >> 3));
         memcpy(out, &p, 2);
@@ -35,7 +39,7 @@ static int lit(unsigned char c, uint32_t gx, uint32_t gy)
     if (c < VL_FONT_FIRST || c >= VL_FONT_FIRST + VL_FONT_GLYPHS)
         c = '?';
     if (gx >= VL_FONT_WIDTH || gy >= VL_FONT_HEIGHT)
-        return 0;   /* the space between cells */
+        return 0; /* the space between cells */
     return vl_font5x7[c - VL_FONT_FIRST][gy][gx] == '#';
 }
 

@@ -16,13 +16,13 @@ typedef struct {
 struct vl_slice_inbox {
     vl_slice_inbox_config cfg;
     size_t slice_bytes;
-    uint8_t *pixels;            /* capacity slots of slice_bytes */
+    uint8_t *pixels; /* capacity slots of slice_bytes */
     slot_info *info;
 
-    pthread_mutex_t lock;       /* guards everything below */
-    uint32_t *free_slots;       /* stack of free slot indices */
+    pthread_mutex_t lock; /* guards everything below */
+    uint32_t *free_slots; /* stack of free slot indices */
     uint32_t n_free;
-    uint32_t *ready;            /* FIFO of published slots, in arrival order */
+    uint32_t *ready; /* FIFO of published slots, in arrival order */
     uint32_t ready_head, n_ready;
     int have_seq;
     uint64_t last_seq;
@@ -242,7 +242,6 @@ void vl_slice_inbox_format_counters(const vl_slice_inbox_counters *c, char *buf,
              (unsigned long long)c->dropped_by[VL_DROP_SIZE],
              (unsigned long long)c->dropped_by[VL_DROP_Z],
              (unsigned long long)c->dropped_by[VL_DROP_OVERFLOW],
-             (unsigned long long)c->dropped_by[VL_DROP_CORRUPT],
-             (unsigned long long)c->resyncs, c->latency_min_us / 1000.0, mean / 1000.0,
-             c->latency_max_us / 1000.0);
+             (unsigned long long)c->dropped_by[VL_DROP_CORRUPT], (unsigned long long)c->resyncs,
+             c->latency_min_us / 1000.0, mean / 1000.0, c->latency_max_us / 1000.0);
 }

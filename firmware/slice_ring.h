@@ -27,29 +27,29 @@
  */
 
 typedef struct {
-    uint32_t width, height, depth;  /* slice size and number of slices of the volume */
-    vl_sample_type type;            /* sample type of the slices the source delivers */
-    uint32_t capacity;              /* slots; 0 = default (depth + 8) */
+    uint32_t width, height, depth; /* slice size and number of slices of the volume */
+    vl_sample_type type;           /* sample type of the slices the source delivers */
+    uint32_t capacity;             /* slots; 0 = default (depth + 8) */
 } vl_slice_inbox_config;
 
 /* Why a slice did not reach the volume. */
 typedef enum {
-    VL_DROP_GAP,        /* sequence numbers skipped: slices the source never delivered */
-    VL_DROP_SIZE,       /* wrong number of bytes */
-    VL_DROP_Z,          /* z index outside the volume */
-    VL_DROP_OVERFLOW,   /* every slot full: the render loop fell behind */
-    VL_DROP_CORRUPT,    /* the source found the frame damaged (bad marker, bad checksum) */
+    VL_DROP_GAP,      /* sequence numbers skipped: slices the source never delivered */
+    VL_DROP_SIZE,     /* wrong number of bytes */
+    VL_DROP_Z,        /* z index outside the volume */
+    VL_DROP_OVERFLOW, /* every slot full: the render loop fell behind */
+    VL_DROP_CORRUPT,  /* the source found the frame damaged (bad marker, bad checksum) */
     VL_DROP_REASONS
 } vl_drop_reason;
 
 typedef struct {
-    uint64_t received;              /* slices offered by the source (including dropped) */
-    uint64_t committed;             /* stored into the volume */
-    uint64_t dropped;               /* sum of dropped_by[] */
+    uint64_t received;  /* slices offered by the source (including dropped) */
+    uint64_t committed; /* stored into the volume */
+    uint64_t dropped;   /* sum of dropped_by[] */
     uint64_t dropped_by[VL_DROP_REASONS];
-    uint64_t resyncs;               /* sequence went backwards: the source restarted */
-    uint64_t frames;                /* frames that committed at least one slice */
-    uint64_t latency_count;         /* slices whose latency was measured */
+    uint64_t resyncs;       /* sequence went backwards: the source restarted */
+    uint64_t frames;        /* frames that committed at least one slice */
+    uint64_t latency_count; /* slices whose latency was measured */
     uint64_t latency_min_us, latency_max_us, latency_sum_us;
 } vl_slice_inbox_counters;
 

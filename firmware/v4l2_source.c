@@ -33,7 +33,7 @@ struct vl_v4l2_source {
     uint32_t fourcc, bpp, bytesperline, frame_h;
     mapped_buf bufs[MAX_BUFFERS];
     uint32_t n_bufs;
-    uint8_t *slice;             /* one slice without row padding */
+    uint8_t *slice; /* one slice without row padding */
 
     /* sequence-mode numbering */
     int have_dseq;
@@ -154,10 +154,9 @@ static int negotiate(vl_v4l2_source *s, char *err, size_t errlen)
     }
     char offers[4096] = "";
     vl_v4l2_summarise_formats(s->fd, V4L2_BUF_TYPE_VIDEO_CAPTURE, offers, sizeof offers);
-    errf(err, errlen,
-         "%s: cannot deliver %s at %ux%u%s%s; it offers:\n%s", s->device,
-         s->cfg.fourcc ? vl_fourcc_str(s->cfg.fourcc, a) : "GREY, Y10, Y12 or Y16",
-         s->cfg.width, s->frame_h,
+    errf(err, errlen, "%s: cannot deliver %s at %ux%u%s%s; it offers:\n%s", s->device,
+         s->cfg.fourcc ? vl_fourcc_str(s->cfg.fourcc, a) : "GREY, Y10, Y12 or Y16", s->cfg.width,
+         s->frame_h,
          s->cfg.index_mode == VL_V4L2_INDEX_MARKER ? " (slice height + 1 marker row)" : "",
          tried[0] ? tried : "; none of them is offered", offers);
     return VL_ERR_UNSUPPORTED;
@@ -166,8 +165,8 @@ static int negotiate(vl_v4l2_source *s, char *err, size_t errlen)
 static int start_streaming(vl_v4l2_source *s, char *err, size_t errlen)
 {
     uint32_t type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-    struct v4l2_requestbuffers rb = {.count = s->cfg.n_buffers, .type = type,
-                                     .memory = V4L2_MEMORY_MMAP};
+    struct v4l2_requestbuffers rb = {
+        .count = s->cfg.n_buffers, .type = type, .memory = V4L2_MEMORY_MMAP};
     if (vl_v4l2_ioctl(s->fd, VIDIOC_REQBUFS, &rb) || rb.count < 2) {
         errf(err, errlen, "%s: cannot get %u mmap buffers: %s", s->device, s->cfg.n_buffers,
              rb.count < 2 ? "too few" : strerror(errno));
@@ -220,7 +219,8 @@ static int open_device(vl_v4l2_source *s, char *err, size_t errlen)
         vl_v4l2_summarise_formats(s->fd, 0, offers, sizeof offers);
         errf(err, errlen,
              "%s (%s): not a single-planar streaming video capture device (caps 0x%08x); "
-             "it offers:\n%s", s->device, (const char *)cap.card, caps, offers);
+             "it offers:\n%s",
+             s->device, (const char *)cap.card, caps, offers);
         goto fail_close;
     }
     if (s->input[0] && vl_v4l2_select_io(s->fd, 0, s->input, err, errlen)) {
@@ -246,8 +246,8 @@ fail_close:
     return rc;
 }
 
-int vl_v4l2_source_create(vl_v4l2_source **out, const vl_v4l2_config *cfg,
-                          vl_slice_inbox *inbox, char *err, size_t errlen)
+int vl_v4l2_source_create(vl_v4l2_source **out, const vl_v4l2_config *cfg, vl_slice_inbox *inbox,
+                          char *err, size_t errlen)
 {
     *out = NULL;
     if (!cfg->width || !cfg->height || !cfg->depth || !cfg->device || !inbox ||
@@ -307,10 +307,22 @@ void vl_v4l2_source_destroy(vl_v4l2_source *s)
     free(s);
 }
 
-int vl_v4l2_source_fd(const vl_v4l2_source *s) { return s->fd; }
-int vl_v4l2_source_is_open(const vl_v4l2_source *s) { return s->fd >= 0; }
-uint32_t vl_v4l2_source_fourcc(const vl_v4l2_source *s) { return s->fourcc; }
-vl_v4l2_stats vl_v4l2_source_get_stats(const vl_v4l2_source *s) { return s->st; }
+int vl_v4l2_source_fd(const vl_v4l2_source *s)
+{
+    return s->fd;
+}
+int vl_v4l2_source_is_open(const vl_v4l2_source *s)
+{
+    return s->fd >= 0;
+}
+uint32_t vl_v4l2_source_fourcc(const vl_v4l2_source *s)
+{
+    return s->fourcc;
+}
+vl_v4l2_stats vl_v4l2_source_get_stats(const vl_v4l2_source *s)
+{
+    return s->st;
+}
 
 static void device_lost(vl_v4l2_source *s, const char *why)
 {
@@ -321,8 +333,10 @@ static void device_lost(vl_v4l2_source *s, const char *why)
     s->next_try_us = s->lost_at_us + (uint64_t)s->backoff_ms * 1000u;
     s->attempts_this_loss = 0;
     /* Logged once per loss; the attempts that follow are counted, not logged. */
-    logf_(s, "capture: %s lost (%s); keeping the volume as it is, reopening with back-off "
-          "%u..%u ms", s->device, why, s->cfg.backoff_min_ms, s->cfg.backoff_max_ms);
+    logf_(s,
+          "capture: %s lost (%s); keeping the volume as it is, reopening with back-off "
+          "%u..%u ms",
+          s->device, why, s->cfg.backoff_min_ms, s->cfg.backoff_max_ms);
 }
 
 static void try_reopen(vl_v4l2_source *s, uint64_t now_us)
@@ -333,10 +347,12 @@ static void try_reopen(vl_v4l2_source *s, uint64_t now_us)
     if (open_device(s, err, sizeof err) == VL_OK) {
         char f[16];
         s->st.reopens++;
-        logf_(s, "capture: %s reopened after %.1f s (%llu attempts), streaming %s %ux%u; "
-              "capturing again", s->device, (double)(now_us - s->lost_at_us) / 1e6,
-              (unsigned long long)s->attempts_this_loss, vl_fourcc_str(s->fourcc, f),
-              s->cfg.width, s->frame_h);
+        logf_(s,
+              "capture: %s reopened after %.1f s (%llu attempts), streaming %s %ux%u; "
+              "capturing again",
+              s->device, (double)(now_us - s->lost_at_us) / 1e6,
+              (unsigned long long)s->attempts_this_loss, vl_fourcc_str(s->fourcc, f), s->cfg.width,
+              s->frame_h);
         vl_slice_inbox_resync(s->inbox);
         return;
     }
@@ -353,8 +369,8 @@ static void compact(vl_v4l2_source *s, const uint8_t *frame, uint32_t first_row)
         memcpy(s->slice + y * row, frame + (size_t)(y + first_row) * s->bytesperline, row);
 }
 
-static int handle_sequence_frame(vl_v4l2_source *s, const uint8_t *frame, uint32_t dseq,
-                                 int first, uint64_t now_us)
+static int handle_sequence_frame(vl_v4l2_source *s, const uint8_t *frame, uint32_t dseq, int first,
+                                 uint64_t now_us)
 {
     if (first) {
         s->first_dseq = dseq;
@@ -398,7 +414,7 @@ static int handle_marker_frame(vl_v4l2_source *s, const uint8_t *frame, uint64_t
     s->have_mseq = 1;
     s->last_mseq = m.seq;
     s->last_stream_seq = (uint64_t)((int64_t)m.seq + s->seq_base);
-    uint32_t z = m.depth == s->cfg.depth ? m.z : UINT32_MAX;   /* wrong depth: a z drop */
+    uint32_t z = m.depth == s->cfg.depth ? m.z : UINT32_MAX; /* wrong depth: a z drop */
     vl_slice_inbox_put(s->inbox, z, s->last_stream_seq, s->slice, bytes, now_us);
     return 1;
 }
@@ -415,8 +431,8 @@ static int handle_frame(vl_v4l2_source *s, const struct v4l2_buffer *vb, uint64_
     size_t need = (size_t)s->bytesperline * (s->frame_h - 1) + (size_t)s->cfg.width * s->bpp;
     if (vb->bytesused < need || vb->index >= s->n_bufs || (vb->flags & V4L2_BUF_FLAG_ERROR)) {
         s->st.bad_size++;
-        vl_slice_inbox_note_drop(s->inbox, (vb->flags & V4L2_BUF_FLAG_ERROR) ? VL_DROP_CORRUPT
-                                                                             : VL_DROP_SIZE, 1);
+        vl_slice_inbox_note_drop(
+            s->inbox, (vb->flags & V4L2_BUF_FLAG_ERROR) ? VL_DROP_CORRUPT : VL_DROP_SIZE, 1);
         return 0;
     }
     const uint8_t *frame = s->bufs[vb->index].p;

@@ -33,30 +33,30 @@ typedef enum { VL_V4L2_INDEX_SEQUENCE, VL_V4L2_INDEX_MARKER } vl_v4l2_index_mode
 typedef void (*vl_log_fn)(void *user, const char *line);
 
 typedef struct {
-    const char *device;             /* default "/dev/video0" */
-    uint32_t width, height, depth;  /* the slice size and the volume depth */
-    uint32_t fourcc;                /* 0 (default): the first of GREY, Y16, Y12, Y10 offered */
-    uint32_t n_buffers;             /* default 4 */
-    vl_v4l2_index_mode index_mode;  /* default sequence */
-    const char *input;              /* NULL (default): keep the device's input */
+    const char *device;            /* default "/dev/video0" */
+    uint32_t width, height, depth; /* the slice size and the volume depth */
+    uint32_t fourcc;               /* 0 (default): the first of GREY, Y16, Y12, Y10 offered */
+    uint32_t n_buffers;            /* default 4 */
+    vl_v4l2_index_mode index_mode; /* default sequence */
+    const char *input;             /* NULL (default): keep the device's input */
     const char *ctrls[VL_V4L2_MAX_CTRLS]; /* "NAME=VALUE", set on every open */
     uint32_t n_ctrls;
-    uint32_t backoff_min_ms;        /* default 100 */
-    uint32_t backoff_max_ms;        /* default 2000 */
-    vl_log_fn log;                  /* default: lines to stderr */
+    uint32_t backoff_min_ms; /* default 100 */
+    uint32_t backoff_max_ms; /* default 2000 */
+    vl_log_fn log;           /* default: lines to stderr */
     void *log_user;
 } vl_v4l2_config;
 
 typedef struct {
-    uint64_t frames;                /* dequeued */
-    uint64_t repeats;               /* marker mode: same seq again */
-    uint64_t unmarked;              /* marker mode: no valid marker */
-    uint64_t seq_gaps;              /* driver sequence numbers skipped */
-    uint64_t bad_size;              /* bytesused not the negotiated frame size */
-    uint64_t losses;                /* times the device went away */
-    uint64_t reopens;               /* successful reopens after a loss */
-    uint64_t open_attempts;         /* reopen attempts, successful or not */
-    uint64_t slices_since_reopen;   /* slices offered since the last (re)open */
+    uint64_t frames;              /* dequeued */
+    uint64_t repeats;             /* marker mode: same seq again */
+    uint64_t unmarked;            /* marker mode: no valid marker */
+    uint64_t seq_gaps;            /* driver sequence numbers skipped */
+    uint64_t bad_size;            /* bytesused not the negotiated frame size */
+    uint64_t losses;              /* times the device went away */
+    uint64_t reopens;             /* successful reopens after a loss */
+    uint64_t open_attempts;       /* reopen attempts, successful or not */
+    uint64_t slices_since_reopen; /* slices offered since the last (re)open */
 } vl_v4l2_stats;
 
 typedef struct vl_v4l2_source vl_v4l2_source;
@@ -67,8 +67,8 @@ void vl_v4l2_config_defaults(vl_v4l2_config *c);
  * VL_ERR_UNSUPPORTED (no usable format at the slice size: err lists what the device
  * offers), VL_ERR_IO (a streaming ioctl failed). The inbox is the caller's and must
  * outlive the source; its slice size is the config's. */
-int vl_v4l2_source_create(vl_v4l2_source **out, const vl_v4l2_config *cfg,
-                          vl_slice_inbox *inbox, char *err, size_t errlen);
+int vl_v4l2_source_create(vl_v4l2_source **out, const vl_v4l2_config *cfg, vl_slice_inbox *inbox,
+                          char *err, size_t errlen);
 void vl_v4l2_source_destroy(vl_v4l2_source *s);
 
 /* Dequeues what is ready and offers it to the inbox, or tries a due reopen. Returns the

@@ -51,11 +51,14 @@ uint32_t vl_fourcc_parse(const char *name)
 unsigned vl_v4l2_usable_bpp(uint32_t fourcc)
 {
     switch (fourcc) {
-    case V4L2_PIX_FMT_GREY: return 1;
+    case V4L2_PIX_FMT_GREY:
+        return 1;
     case V4L2_PIX_FMT_Y10:
     case V4L2_PIX_FMT_Y12:
-    case V4L2_PIX_FMT_Y16: return 2;
-    default: return 0;
+    case V4L2_PIX_FMT_Y16:
+        return 2;
+    default:
+        return 0;
     }
 }
 
@@ -94,8 +97,8 @@ int vl_v4l2_select_io(int fd, int output, const char *name, char *err, size_t er
         if (by_index ? (long)i == want : !strncasecmp(nm, name, strlen(name))) {
             int idx = (int)i;
             if (vl_v4l2_ioctl(fd, output ? VIDIOC_S_OUTPUT : VIDIOC_S_INPUT, &idx)) {
-                msg(err, errlen, "cannot select %s %u '%s': %s", output ? "output" : "input", i,
-                    nm, strerror(errno));
+                msg(err, errlen, "cannot select %s %u '%s': %s", output ? "output" : "input", i, nm,
+                    strerror(errno));
                 return -1;
             }
             return 0;
@@ -166,7 +169,8 @@ int vl_v4l2_set_ctrl_str(int fd, const char *assignment, char *err, size_t errle
     return vl_v4l2_set_ctrl(fd, name, (int32_t)v, err, errlen);
 }
 
-static void append(char *buf, size_t len, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static void append(char *buf, size_t len, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
 static void append(char *buf, size_t len, const char *fmt, ...)
 {
     size_t l = strlen(buf);
@@ -226,8 +230,8 @@ void vl_v4l2_describe_formats(int fd, uint32_t buf_type, char *buf, size_t len)
         char sizes[1024];
         describe_sizes(fd, d.pixelformat, sizes, sizeof sizes);
         append(buf, len, "    [%u] %-6s '%s'%s%s\n", d.index, vl_fourcc_str(d.pixelformat, s),
-               (const char *)d.description,
-               vl_v4l2_usable_bpp(d.pixelformat) ? " (usable)" : "", sizes);
+               (const char *)d.description, vl_v4l2_usable_bpp(d.pixelformat) ? " (usable)" : "",
+               sizes);
     }
     if (d.index == 0)
         append(buf, len, "    (no formats)\n");
@@ -277,8 +281,8 @@ int vl_v4l2_describe_device(const char *path, char *buf, size_t len)
            (const char *)cap.card, (const char *)cap.driver, (const char *)cap.bus_info, caps,
            caps & V4L2_CAP_VIDEO_CAPTURE ? " capture" : "",
            caps & V4L2_CAP_VIDEO_CAPTURE_MPLANE ? " capture-mplane" : "",
-           caps & V4L2_CAP_VIDEO_OUTPUT ? " output" : "",
-           caps & V4L2_CAP_TOUCH ? " touch" : "", caps & V4L2_CAP_STREAMING ? " streaming" : "");
+           caps & V4L2_CAP_VIDEO_OUTPUT ? " output" : "", caps & V4L2_CAP_TOUCH ? " touch" : "",
+           caps & V4L2_CAP_STREAMING ? " streaming" : "");
     if (caps & (V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_VIDEO_OUTPUT)) {
         struct v4l2_input in = {.index = 0};
         int cur = -1;

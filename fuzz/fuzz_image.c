@@ -18,8 +18,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         return 0;
     }
     if (img.width == 0 || img.height == 0 || img.width > VL_IMAGE_MAX_SIDE ||
-        img.height > VL_IMAGE_MAX_SIDE ||
-        (uint64_t)img.width * img.height > VL_IMAGE_MAX_PIXELS ||
+        img.height > VL_IMAGE_MAX_SIDE || (uint64_t)img.width * img.height > VL_IMAGE_MAX_PIXELS ||
         (img.channels != 1 && img.channels != 3))
         abort();
     /* Reads every sample, so ASan sees a short allocation; no decoder may produce a

@@ -18,11 +18,11 @@ static vl_knob_map map;
 static void check(const vl_knob_map *m)
 {
     const vl_knob_params *p = &m->p;
-    double v[VL_PARAM_COUNT] = {p->opacity_scale, p->window_centre, p->window_width,
-                                p->threshold, p->preset, p->azimuth_deg, p->elevation_deg};
+    double v[VL_PARAM_COUNT] = {p->opacity_scale, p->window_centre, p->window_width, p->threshold,
+                                p->preset,        p->azimuth_deg,   p->elevation_deg};
     for (int i = 0; i < VL_PARAM_COUNT; i++)
-        if (i != VL_PARAM_PRESET && (!isfinite(v[i]) || v[i] < m->lim[i].min ||
-                                     v[i] > m->lim[i].max))
+        if (i != VL_PARAM_PRESET &&
+            (!isfinite(v[i]) || v[i] < m->lim[i].min || v[i] > m->lim[i].max))
             abort();
     if (p->preset < 0 || (m->cfg.n_presets > 0 && p->preset >= m->cfg.n_presets))
         abort();
@@ -50,8 +50,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     for (const uint8_t *e = nul ? nul + 1 : data + size; e + 8 <= data + size; e += 8) {
         int32_t delta;
         memcpy(&delta, e + 2, sizeof delta);
-        vl_knob_event ev = {t_us, delta, e[0], (uint8_t)(e[1] >> 2),
-                            (vl_knob_kind)(e[1] % 3)};
+        vl_knob_event ev = {t_us, delta, e[0], (uint8_t)(e[1] >> 2), (vl_knob_kind)(e[1] % 3)};
         if (ev.kind != VL_KNOB_TURN)
             ev.delta = 0;
         t_us += (uint64_t)(e[6] | e[7] << 8) * 1000;

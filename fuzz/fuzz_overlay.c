@@ -11,7 +11,7 @@
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 #define MAX_LINES 16
-#define GUARD 64        /* bytes past the last row that must stay untouched */
+#define GUARD 64 /* bytes past the last row that must stay untouched */
 
 static void check_parsers(const uint8_t *data, size_t size)
 {

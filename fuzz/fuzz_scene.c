@@ -24,7 +24,7 @@ static void check_round_trip(const vl_scene *s)
     vl_err err;
     int n = vl_scene_format(s, text, sizeof text);
     if (n == VL_ERR_UNSUPPORTED)
-        return;  /* a volume path no scene file can spell */
+        return; /* a volume path no scene file can spell */
     if (n < 0 || vl_scene_parse(text, (size_t)n, "back", &back, &err) != 0 ||
         memcmp(s, &back, sizeof back) != 0)
         abort();

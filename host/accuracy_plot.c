@@ -10,16 +10,16 @@
 #define H VL_ACC_PLOT_HEIGHT
 #define MAX_TICKS 48
 
-static const uint32_t palette[VL_ACC_PLOT_MAX_GROUPS] = {
-    0x000000, 0x1f77b4, 0xff7f0e, 0x2ca02c, 0x9467bd, 0x8c564b, 0xe377c2, 0x7f7f7f};
+static const uint32_t palette[VL_ACC_PLOT_MAX_GROUPS] = {0x000000, 0x1f77b4, 0xff7f0e, 0x2ca02c,
+                                                         0x9467bd, 0x8c564b, 0xe377c2, 0x7f7f7f};
 #define FRONT_RGB 0xd62728u
 #define GRID_RGB 0xe4e4e4u
 #define TEXT_RGB 0x222222u
 
 typedef struct {
-    double x0, x1, y0, y1;          /* axis ranges, log10 */
+    double x0, x1, y0, y1;           /* axis ranges, log10 */
     double left, right, top, bottom; /* plot area, pixels */
-    double err_floor;               /* errors of 0 are drawn here (on a log axis) */
+    double err_floor;                /* errors of 0 are drawn here (on a log axis) */
     double xt[MAX_TICKS], yt[MAX_TICKS];
     int nxt, nyt;
 } layout;
@@ -135,7 +135,8 @@ static void place_labels(const vl_acc_plot *p, const layout *L, const size_t *id
             double x0 = dx[c] > 0 ? x + dx[c] : x + dx[c] - w, y0 = y + dy[c];
             int clash = x0 < 0 || x0 + w > W;
             for (size_t j = 0; j < k && !clash; j++) {
-                double wj = char_w * (double)strlen(p->pts[idx[j]].label ? p->pts[idx[j]].label : "");
+                double wj = char_w *
+                            (double)strlen(p->pts[idx[j]].label ? p->pts[idx[j]].label : "");
                 clash = x0 < lx[j] + wj && lx[j] < x0 + w && fabs(y0 - ly[j]) < 11;
             }
             if (!clash) {
@@ -158,11 +159,20 @@ static void xml_text(FILE *f, const char *s)
 {
     for (; s && *s; s++) {
         switch (*s) {
-        case '&': fputs("&amp;", f); break;
-        case '<': fputs("&lt;", f); break;
-        case '>': fputs("&gt;", f); break;
-        case '"': fputs("&quot;", f); break;
-        default: fputc(*s, f);
+        case '&':
+            fputs("&amp;", f);
+            break;
+        case '<':
+            fputs("&lt;", f);
+            break;
+        case '>':
+            fputs("&gt;", f);
+            break;
+        case '"':
+            fputs("&quot;", f);
+            break;
+        default:
+            fputc(*s, f);
         }
     }
 }
@@ -172,32 +182,40 @@ static void svg_axes(FILE *f, const layout *L)
     fprintf(f, "<g stroke=\"#%06x\" stroke-width=\"1\">\n", GRID_RGB);
     for (int i = 0; i < L->nxt; i++) {
         double x = px_x(L, L->xt[i]);
-        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>\n", x, L->top, x, L->bottom);
+        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>\n", x, L->top, x,
+                L->bottom);
     }
     for (int i = 0; i < L->nyt; i++) {
         double y = px_y(L, L->yt[i]);
-        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>\n", L->left, y, L->right, y);
+        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>\n", L->left, y,
+                L->right, y);
     }
-    fprintf(f, "</g>\n<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"none\" "
-               "stroke=\"#%06x\"/>\n",
+    fprintf(f,
+            "</g>\n<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"none\" "
+            "stroke=\"#%06x\"/>\n",
             L->left, L->top, L->right - L->left, L->bottom - L->top, TEXT_RGB);
     fprintf(f, "<g font-size=\"12\" fill=\"#%06x\" stroke=\"#%06x\">\n", TEXT_RGB, TEXT_RGB);
     for (int i = 0; i < L->nxt; i++) {
         double x = px_x(L, L->xt[i]);
-        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>"
-                   "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\" stroke=\"none\">%g</text>\n",
+        fprintf(f,
+                "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>"
+                "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\" stroke=\"none\">%g</text>\n",
                 x, L->bottom, x, L->bottom + 5, x, L->bottom + 19, L->xt[i]);
     }
     for (int i = 0; i < L->nyt; i++) {
         double y = px_y(L, L->yt[i]);
-        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>"
-                   "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\" stroke=\"none\">%g</text>\n",
+        fprintf(f,
+                "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\"/>"
+                "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\" stroke=\"none\">%g</text>\n",
                 L->left - 5, y, L->left, y, L->left - 8, y + 4, L->yt[i]);
     }
-    fprintf(f, "</g>\n<text x=\"%.1f\" y=\"%d\" font-size=\"14\" text-anchor=\"middle\">%s</text>\n",
+    fprintf(f,
+            "</g>\n<text x=\"%.1f\" y=\"%d\" font-size=\"14\" text-anchor=\"middle\">%s</text>\n",
             0.5 * (L->left + L->right), H - 28, x_title);
-    fprintf(f, "<text transform=\"translate(24 %.1f) rotate(-90)\" font-size=\"14\" "
-               "text-anchor=\"middle\">%s</text>\n", 0.5 * (L->top + L->bottom), y_title);
+    fprintf(f,
+            "<text transform=\"translate(24 %.1f) rotate(-90)\" font-size=\"14\" "
+            "text-anchor=\"middle\">%s</text>\n",
+            0.5 * (L->top + L->bottom), y_title);
 }
 
 static void svg_legend(FILE *f, const vl_acc_plot *p, const layout *L)
@@ -205,35 +223,44 @@ static void svg_legend(FILE *f, const vl_acc_plot *p, const layout *L)
     double x = L->right + 24, y = L->top + 10;
     fprintf(f, "<g font-size=\"13\">\n");
     for (int g = 0; g < p->n_groups && g < VL_ACC_PLOT_MAX_GROUPS; g++, y += 22) {
-        fprintf(f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"10\" height=\"10\" fill=\"#%06x\"/>"
-                   "<text x=\"%.1f\" y=\"%.1f\">", x, y - 9, palette[g], x + 18, y);
+        fprintf(f,
+                "<rect x=\"%.1f\" y=\"%.1f\" width=\"10\" height=\"10\" fill=\"#%06x\"/>"
+                "<text x=\"%.1f\" y=\"%.1f\">",
+                x, y - 9, palette[g], x + 18, y);
         xml_text(f, p->group_names[g]);
         fprintf(f, "</text>\n");
     }
-    fprintf(f, "<path d=\"M %.1f %.1f h 22\" stroke=\"#%06x\" stroke-width=\"2\"/>"
-               "<rect x=\"%.1f\" y=\"%.1f\" width=\"10\" height=\"10\" fill=\"white\" "
-               "stroke=\"#%06x\" stroke-width=\"2.5\"/><text x=\"%.1f\" y=\"%.1f\">%s</text>\n",
+    fprintf(f,
+            "<path d=\"M %.1f %.1f h 22\" stroke=\"#%06x\" stroke-width=\"2\"/>"
+            "<rect x=\"%.1f\" y=\"%.1f\" width=\"10\" height=\"10\" fill=\"white\" "
+            "stroke=\"#%06x\" stroke-width=\"2.5\"/><text x=\"%.1f\" y=\"%.1f\">%s</text>\n",
             x - 6, y - 4, FRONT_RGB, x, y - 9, FRONT_RGB, x + 24, y, front_title);
     y += 22;
-    fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"11\" fill=\"#555\">no other setting is "
-               "at least as</text>\n<text x=\"%.1f\" y=\"%.1f\" font-size=\"11\" fill=\"#555\">fast "
-               "and as accurate,</text>\n<text x=\"%.1f\" y=\"%.1f\" font-size=\"11\" "
-               "fill=\"#555\">and better in one</text>\n</g>\n", x, y, x, y + 14, x, y + 28);
+    fprintf(f,
+            "<text x=\"%.1f\" y=\"%.1f\" font-size=\"11\" fill=\"#555\">no other setting is "
+            "at least as</text>\n<text x=\"%.1f\" y=\"%.1f\" font-size=\"11\" fill=\"#555\">fast "
+            "and as accurate,</text>\n<text x=\"%.1f\" y=\"%.1f\" font-size=\"11\" "
+            "fill=\"#555\">and better in one</text>\n</g>\n",
+            x, y, x, y + 14, x, y + 28);
 }
 
 int vl_acc_plot_svg(FILE *f, const vl_acc_plot *p)
 {
     layout L;
     make_layout(p, &L);
-    fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" "
-               "viewBox=\"0 0 %d %d\" font-family=\"sans-serif\">\n", W, H, W, H);
+    fprintf(f,
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" "
+            "viewBox=\"0 0 %d %d\" font-family=\"sans-serif\">\n",
+            W, H, W, H);
     fprintf(f, "<rect width=\"%d\" height=\"%d\" fill=\"white\"/>\n", W, H);
-    fprintf(f, "<text x=\"%d\" y=\"30\" font-size=\"18\" font-weight=\"bold\" text-anchor=\"middle\">",
+    fprintf(f,
+            "<text x=\"%d\" y=\"30\" font-size=\"18\" font-weight=\"bold\" text-anchor=\"middle\">",
             W / 2);
     xml_text(f, p->title);
     fprintf(f, "</text>\n");
     if (p->subtitle) {
-        fprintf(f, "<text x=\"%d\" y=\"52\" font-size=\"12\" fill=\"#555\" text-anchor=\"middle\">", W / 2);
+        fprintf(f, "<text x=\"%d\" y=\"52\" font-size=\"12\" fill=\"#555\" text-anchor=\"middle\">",
+                W / 2);
         xml_text(f, p->subtitle);
         fprintf(f, "</text>\n");
     }
@@ -254,8 +281,9 @@ int vl_acc_plot_svg(FILE *f, const vl_acc_plot *p)
             if (!drawable(q) || !!q->on_front != pass)
                 continue;
             uint32_t fill = palette[(unsigned)q->group % VL_ACC_PLOT_MAX_GROUPS];
-            fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%s\" fill=\"#%06x\" stroke=\"#%06x\" "
-                       "stroke-width=\"%s\"><title>",
+            fprintf(f,
+                    "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"%s\" fill=\"#%06x\" stroke=\"#%06x\" "
+                    "stroke-width=\"%s\"><title>",
                     px_x(&L, q->time_ms), px_y(&L, q->rmse), pass ? "6" : "4.5", fill,
                     pass ? FRONT_RGB : 0xffffffu, pass ? "2.5" : "1");
             xml_text(f, q->label);
@@ -284,7 +312,7 @@ int vl_acc_plot_svg(FILE *f, const vl_acc_plot *p)
 /* ---- PNG: a small rasteriser with a 5x7 bitmap font (upper case) ------------------- */
 
 typedef struct {
-    uint8_t *px;                /* W*H*3 */
+    uint8_t *px; /* W*H*3 */
 } canvas;
 
 static void put(canvas *c, int x, int y, uint32_t rgb)

@@ -7,20 +7,20 @@
 #include "vl_io.h"
 
 typedef struct {
-    double time_ms;             /* median time per frame */
-    double rmse;                /* against the reference, 0..1 linear RGB */
-    int on_front;               /* on the Pareto front: drawn highlighted and connected */
-    int group;                  /* colour: index into vl_acc_plot.group_names */
-    const char *label;          /* shown next to front points and as the SVG tooltip */
+    double time_ms;    /* median time per frame */
+    double rmse;       /* against the reference, 0..1 linear RGB */
+    int on_front;      /* on the Pareto front: drawn highlighted and connected */
+    int group;         /* colour: index into vl_acc_plot.group_names */
+    const char *label; /* shown next to front points and as the SVG tooltip */
 } vl_acc_point;
 
 #define VL_ACC_PLOT_MAX_GROUPS 8
 
 typedef struct {
     const char *title;
-    const char *subtitle;       /* may be NULL */
+    const char *subtitle; /* may be NULL */
     const char *const *group_names;
-    int n_groups;               /* at most VL_ACC_PLOT_MAX_GROUPS */
+    int n_groups; /* at most VL_ACC_PLOT_MAX_GROUPS */
     const vl_acc_point *pts;
     size_t n;
 } vl_acc_plot;

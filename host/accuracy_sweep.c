@@ -60,8 +60,7 @@ static void append(char *buf, size_t len, size_t *n, const char *fmt, ...)
 }
 
 /* "key=value" for every swept key in which r differs from the base, or "base". */
-static void make_label(const vl_scene_render *base, const vl_scene_render *r, char *buf,
-                       size_t len)
+static void make_label(const vl_scene_render *base, const vl_scene_render *r, char *buf, size_t len)
 {
     size_t n = 0;
     buf[0] = 0;
@@ -154,19 +153,11 @@ static void add_combos(sweep *sw)
     static const struct {
         double step_vox;
         int jitter, preintegrated, shells, fast;
-        double termination;     /* < 0: the base's */
+        double termination; /* < 0: the base's */
     } combos[] = {
-        {2, 0, 1, 0, 0, -1},
-        {2, 1, 0, 0, 0, -1},
-        {2, 1, 1, 0, 0, -1},
-        {1, 0, 1, 0, 0, -1},
-        {1, 1, 0, 0, 0, -1},
-        {1, 1, 1, 0, 0, -1},
-        {-1, 0, 0, 1, 1, -1},
-        {1, 0, 1, 1, 0, -1},
-        {1, 0, 0, 0, 1, 0.01},
-        {0.25, 0, 0, 0, 0, 0},
-        {0.125, 0, 0, 0, 0, 0},
+        {2, 0, 1, 0, 0, -1},   {2, 1, 0, 0, 0, -1},   {2, 1, 1, 0, 0, -1},    {1, 0, 1, 0, 0, -1},
+        {1, 1, 0, 0, 0, -1},   {1, 1, 1, 0, 0, -1},   {-1, 0, 0, 1, 1, -1},   {1, 0, 1, 1, 0, -1},
+        {1, 0, 0, 0, 1, 0.01}, {0.25, 0, 0, 0, 0, 0}, {0.125, 0, 0, 0, 0, 0},
     };
     for (size_t i = 0; i < sizeof combos / sizeof combos[0]; i++) {
         vl_scene_render r = *sw->base;

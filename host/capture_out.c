@@ -36,9 +36,8 @@ static int host_is_big_endian(void)
     return *(const uint8_t *)&probe == 0;
 }
 
-int vl_capture_write_nrrd(const char *nhdr_path, const uint32_t dims[3],
-                          const double spacing[3], vl_sample_type type, const void *data,
-                          vl_err *err)
+int vl_capture_write_nrrd(const char *nhdr_path, const uint32_t dims[3], const double spacing[3],
+                          vl_sample_type type, const void *data, vl_err *err)
 {
     char raw_path[VL_PATH_MAX];
     size_t n = strlen(nhdr_path);
@@ -54,11 +53,12 @@ int vl_capture_write_nrrd(const char *nhdr_path, const uint32_t dims[3],
     FILE *h = fopen(nhdr_path, "w");
     if (!h)
         return vl_fail(err, VL_ERR_IO, "%s: cannot create: %s", nhdr_path, strerror(errno));
-    fprintf(h, "NRRD0004\n# assembled by voxlum capture\ntype: %s\ndimension: 3\n"
-               "sizes: %u %u %u\nspacings: %.17g %.17g %.17g\nendian: %s\nencoding: raw\n"
-               "data file: %s\n",
-            type == VL_U8 ? "uint8" : "uint16", dims[0], dims[1], dims[2], spacing[0],
-            spacing[1], spacing[2], host_is_big_endian() ? "big" : "little", raw_name);
+    fprintf(h,
+            "NRRD0004\n# assembled by voxlum capture\ntype: %s\ndimension: 3\n"
+            "sizes: %u %u %u\nspacings: %.17g %.17g %.17g\nendian: %s\nencoding: raw\n"
+            "data file: %s\n",
+            type == VL_U8 ? "uint8" : "uint16", dims[0], dims[1], dims[2], spacing[0], spacing[1],
+            spacing[2], host_is_big_endian() ? "big" : "little", raw_name);
     if (fclose(h))
         return vl_fail(err, VL_ERR_IO, "%s: write failed", nhdr_path);
 

@@ -12,8 +12,7 @@ int vl_capture_read_back(const vl_volume *v, vl_sample_type type, void *out);
 
 /* Writes a detached NRRD header at nhdr_path and the raw samples (host byte order) next
  * to it, named like the header with ".raw" for its extension. */
-int vl_capture_write_nrrd(const char *nhdr_path, const uint32_t dims[3],
-                          const double spacing[3], vl_sample_type type, const void *data,
-                          vl_err *err);
+int vl_capture_write_nrrd(const char *nhdr_path, const uint32_t dims[3], const double spacing[3],
+                          vl_sample_type type, const void *data, vl_err *err);
 
 #endif

@@ -60,9 +60,10 @@ int vl_cli_renderer_open(vl_renderer **r, const vl_cli_scene *cs, const char *cm
     *r = NULL;
     int rc = vl_renderer_create(r, cs->volume, rs->width, rs->height);
     if (rc == VL_ERR_NOMEM) {
-        fprintf(stderr, "voxlum %s: %s: out of memory for the frame buffers of a %u x %u image "
-                "([render] width, height; make the image smaller)\n", cmd, cs->path, rs->width,
-                rs->height);
+        fprintf(stderr,
+                "voxlum %s: %s: out of memory for the frame buffers of a %u x %u image "
+                "([render] width, height; make the image smaller)\n",
+                cmd, cs->path, rs->width, rs->height);
         return 1;
     }
     if (rc == VL_OK)
@@ -71,9 +72,10 @@ int vl_cli_renderer_open(vl_renderer **r, const vl_cli_scene *cs, const char *cm
         return 0;
     /* vl_scene_check_volume has refused what it knows the core refuses; what is left is
      * said with the core's code, so the line still names a reason. */
-    fprintf(stderr, "voxlum %s: %s: the renderer refuses the scene: %s (voxlum info shows "
-            "the volume; docs/scene-format.md lists every key's limits)\n", cmd, cs->path,
-            vl_strerror(rc));
+    fprintf(stderr,
+            "voxlum %s: %s: the renderer refuses the scene: %s (voxlum info shows "
+            "the volume; docs/scene-format.md lists every key's limits)\n",
+            cmd, cs->path, vl_strerror(rc));
     vl_renderer_destroy(*r);
     *r = NULL;
     return 1;
@@ -90,13 +92,16 @@ void vl_cli_warn_if_empty(const char *cmd, const vl_cli_scene *cs, const float *
     double lo = cs->scene.volume.slope * cs->raw.data_min + cs->scene.volume.intercept;
     double hi = cs->scene.volume.slope * cs->raw.data_max + cs->scene.volume.intercept;
     if (t->n_points == 0)
-        fprintf(stderr, "voxlum %s: warning: %s: every pixel is the background: [transfer] has "
-                "no points, so everything is transparent\n", cmd, cs->path);
+        fprintf(stderr,
+                "voxlum %s: warning: %s: every pixel is the background: [transfer] has "
+                "no points, so everything is transparent\n",
+                cmd, cs->path);
     else
-        fprintf(stderr, "voxlum %s: warning: %s: every pixel is the background: nothing in view "
+        fprintf(stderr,
+                "voxlum %s: warning: %s: every pixel is the background: nothing in view "
                 "is visible (the data span %g..%g data units, the transfer points %g..%g; check "
-                "their opacities and the camera)\n", cmd, cs->path, lo, hi, t->points[0].value,
-                t->points[t->n_points - 1].value);
+                "their opacities and the camera)\n",
+                cmd, cs->path, lo, hi, t->points[0].value, t->points[t->n_points - 1].value);
 }
 
 void vl_cli_scene_close(vl_cli_scene *cs)

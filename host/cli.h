@@ -10,7 +10,7 @@
 /* A loaded scene, ready to render: the scene, its raw volume and the core volume. */
 typedef struct {
     char path[VL_PATH_MAX];
-    char dir[VL_PATH_MAX];      /* directory of the scene file */
+    char dir[VL_PATH_MAX]; /* directory of the scene file */
     vl_scene scene;
     vl_raw_volume raw;
     vl_volume *volume;

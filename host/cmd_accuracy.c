@@ -15,8 +15,8 @@
 
 typedef struct {
     const char *scene_path, *csv_path, *plot_path;
-    long frames;                /* timed frames per setting */
-    long threads;               /* -1: the scene's */
+    long frames;  /* timed frames per setting */
+    long threads; /* -1: the scene's */
     int quick;
     char *sets[MAX_SETS];
     int n_sets;
@@ -24,10 +24,10 @@ typedef struct {
 
 typedef struct {
     vl_acc_setting set;
-    vl_scene scene;             /* the scene with this setting's render section */
-    vl_renderer *r;             /* kept from setup to the last timing round */
-    double *ms;                 /* the timed frames */
-    double first_ms;            /* the setup frame (untimed in the results) */
+    vl_scene scene;  /* the scene with this setting's render section */
+    vl_renderer *r;  /* kept from setup to the last timing round */
+    double *ms;      /* the timed frames */
+    double first_ms; /* the setup frame (untimed in the results) */
     int ok;
     double median_ms, min_ms, msamples_per_s;
     uint64_t samples;
@@ -145,8 +145,8 @@ static int open_scene(vl_cli_scene *cs, const options *o)
     if (!slash)
         snprintf(cs->dir, sizeof cs->dir, ".");
     else
-        snprintf(cs->dir, sizeof cs->dir, "%.*s", slash == o->scene_path ? 1 : (int)(slash - o->scene_path),
-                 o->scene_path);
+        snprintf(cs->dir, sizeof cs->dir, "%.*s",
+                 slash == o->scene_path ? 1 : (int)(slash - o->scene_path), o->scene_path);
     if (vl_scene_load(o->scene_path, &cs->scene, &err))
         return fail("%s", err.msg);
     for (int i = 0; i < o->n_sets; i++)
@@ -178,8 +178,7 @@ static int cmp_double(const void *a, const void *b)
 
 /* Creates the setting's renderer, renders one frame and compares it with the reference.
  * 0, or a VL_ERR_ code. */
-static int setup(const vl_cli_scene *cs, const vl_image *ref, uint32_t threads, float *rgb,
-                 row *rw)
+static int setup(const vl_cli_scene *cs, const vl_image *ref, uint32_t threads, float *rgb, row *rw)
 {
     rw->scene = cs->scene;
     rw->scene.render = rw->set.render;
@@ -223,7 +222,8 @@ static void summarise(row *w, long frames)
 {
     qsort(w->ms, (size_t)frames, sizeof *w->ms, cmp_double);
     w->min_ms = w->ms[0];
-    w->median_ms = frames % 2 ? w->ms[frames / 2] : 0.5 * (w->ms[frames / 2 - 1] + w->ms[frames / 2]);
+    w->median_ms = frames % 2 ? w->ms[frames / 2]
+                              : 0.5 * (w->ms[frames / 2 - 1] + w->ms[frames / 2]);
     w->msamples_per_s = w->samples / (w->median_ms * 1e3);
 }
 
@@ -235,7 +235,8 @@ static const char *term_str(double t, char *buf, size_t len)
 
 static void print_table(FILE *f, const row *rows, int n)
 {
-    fprintf(f, "%3s  %-5s %6s %-9s %-9s %7s %-4s %-4s %-8s %-4s %10s %9s %8s %10s %8s %8s %7s  %s\n",
+    fprintf(f,
+            "%3s  %-5s %6s %-9s %-9s %7s %-4s %-4s %-8s %-4s %10s %9s %8s %10s %8s %8s %7s  %s\n",
             "#", "kind", "step", "precision", "interp", "term", "jit", "pre", "algo", "skip",
             "median_ms", "min_ms", "Msamp/s", "rmse", "psnr_db", "max*255", ">1/255", "front");
     for (int i = 0; i < n; i++) {
@@ -244,9 +245,10 @@ static void print_table(FILE *f, const row *rows, int n)
         char tb[32];
         fprintf(f, "%3d  %-5s %6g %-9s %-9s %7s %-4s %-4s %-8s %-4s ", i + 1,
                 vl_acc_kind_name(w->set.kind), r->step_vox, vl_acc_precision_name(r->precision),
-                vl_acc_interpolation_name(r->interpolation), term_str(r->termination, tb, sizeof tb),
-                vl_acc_switch_name(r->jitter), vl_acc_switch_name(r->preintegrated),
-                vl_acc_algorithm_name(r->algorithm), vl_acc_switch_name(r->skip_empty));
+                vl_acc_interpolation_name(r->interpolation),
+                term_str(r->termination, tb, sizeof tb), vl_acc_switch_name(r->jitter),
+                vl_acc_switch_name(r->preintegrated), vl_acc_algorithm_name(r->algorithm),
+                vl_acc_switch_name(r->skip_empty));
         if (!w->ok) {
             fprintf(f, "%10s  (could not be rendered)\n", "-");
             continue;
@@ -271,8 +273,8 @@ static int write_csv(const char *path, const row *rows, int n)
         fprintf(f, "%d,%s,\"%s\",%.17g,%s,%s,%.17g,%d,%d,%s,%d,", i + 1,
                 vl_acc_kind_name(w->set.kind), w->set.label, r->step_vox,
                 vl_acc_precision_name(r->precision), vl_acc_interpolation_name(r->interpolation),
-                r->termination, !!r->jitter, !!r->preintegrated, vl_acc_algorithm_name(r->algorithm),
-                !!r->skip_empty);
+                r->termination, !!r->jitter, !!r->preintegrated,
+                vl_acc_algorithm_name(r->algorithm), !!r->skip_empty);
         if (w->ok)
             fprintf(f, "%.4f,%.4f,%llu,%.3f,%.9g,%.6f,%.6f,%.9g,%d\n", w->median_ms, w->min_ms,
                     (unsigned long long)w->samples, w->msamples_per_s, w->diff.rmse,
@@ -286,8 +288,8 @@ static int write_csv(const char *path, const row *rows, int n)
     return 0;
 }
 
-static int write_plot(const char *path, const char *scene_path, const vl_scene *s,
-                      uint32_t threads, long frames, const row *rows, int n)
+static int write_plot(const char *path, const char *scene_path, const vl_scene *s, uint32_t threads,
+                      long frames, const row *rows, int n)
 {
     static const char *const groups[] = {"base (the scene's own settings)", "step x precision grid",
                                          "one factor changed", "combination"};
@@ -302,9 +304,10 @@ static int write_plot(const char *path, const char *scene_path, const vl_scene *
     const char *name = strrchr(scene_path, '/');
     char title[VL_PATH_MAX + 64], subtitle[160];
     snprintf(title, sizeof title, "voxlum accuracy: %s", name ? name + 1 : scene_path);
-    snprintf(subtitle, sizeof subtitle, "%ux%u pixels, %u threads, median of %ld frames; "
-             "error against the double-precision reference", s->render.width, s->render.height,
-             threads, frames);
+    snprintf(subtitle, sizeof subtitle,
+             "%ux%u pixels, %u threads, median of %ld frames; "
+             "error against the double-precision reference",
+             s->render.width, s->render.height, threads, frames);
     vl_acc_plot p = {title, subtitle, groups, 4, pts, (size_t)n};
     if (ends_with(path, ".png")) {
         vl_err err = {{0}};
@@ -355,8 +358,8 @@ int vl_cmd_accuracy(int argc, char **argv)
     double ref_ms = vl_cli_now_ms() - t0;
     if (err) {
         fputc('\n', stderr);
-        fprintf(stderr, FAIL_PREFIX "%s: the reference cannot render the scene: %s\n",
-                o.scene_path, vl_strerror(err));
+        fprintf(stderr, FAIL_PREFIX "%s: the reference cannot render the scene: %s\n", o.scene_path,
+                vl_strerror(err));
         goto done;
     }
     fprintf(stderr, "%.0f ms\n", ref_ms);
@@ -372,7 +375,8 @@ int vl_cmd_accuracy(int argc, char **argv)
             fprintf(stderr, "cannot be rendered: %s\n", vl_strerror(e));
             failed++;
         } else {
-            fprintf(stderr, "first frame %.1f ms, rmse %.3g\n", rows[i].first_ms, rows[i].diff.rmse);
+            fprintf(stderr, "first frame %.1f ms, rmse %.3g\n", rows[i].first_ms,
+                    rows[i].diff.rmse);
         }
     }
     for (long f = 0; f < o.frames; f++) {
@@ -399,12 +403,13 @@ int vl_cmd_accuracy(int argc, char **argv)
         rows[i].front = front[i];
 
     printf("scene %s  %ux%u  threads %u  frames %ld (median and min over interleaved "
-           "rounds, each frame after a warm-up frame)\n", o.scene_path, s->render.width, s->render.height, threads,
-           o.frames);
+           "rounds, each frame after a warm-up frame)\n",
+           o.scene_path, s->render.width, s->render.height, threads, o.frames);
     printf("reference: double precision, substep %g voxel, %.0f ms\n", ropts.substep_vox, ref_ms);
     print_table(stdout, rows, n);
     printf("* = Pareto front by RMSE (%zu of %d settings): no other setting is at least as fast "
-           "and at least as accurate, and better in one.\n", n_front, n);
+           "and at least as accurate, and better in one.\n",
+           n_front, n);
     if (failed)
         printf("%d setting(s) could not be rendered\n", failed);
     fflush(stdout);

@@ -7,7 +7,8 @@
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: voxlum bench SCENE [--frames N] [--threads T] [--json] [--set section.key=value ...]\n"
+    fprintf(f, "usage: voxlum bench SCENE [--frames N] [--threads T] [--json] [--set "
+               "section.key=value ...]\n"
                "  one untimed warm-up frame, then N timed frames (default 15)\n");
 }
 
@@ -95,12 +96,14 @@ int vl_cmd_bench(int argc, char **argv)
     double med = median(ms, (int)frames);
     double lo = ms[0], hi = ms[frames - 1];
     if (json)
-        printf("{\"scene\": \"%s\", \"width\": %u, \"height\": %u, \"threads\": %u, \"frames\": %ld, "
-               "\"median_ms\": %.3f, \"min_ms\": %.3f, \"max_ms\": %.3f, \"samples\": %llu, "
-               "\"nominal_samples\": %llu, \"samples_per_s\": %.0f, \"nominal_samples_per_s\": %.0f}\n",
-               scene_path, s->render.width, s->render.height, t, frames, med, lo, hi,
-               (unsigned long long)samples, (unsigned long long)nominal, samples / (med * 1e-3),
-               nominal / (med * 1e-3));
+        printf(
+            "{\"scene\": \"%s\", \"width\": %u, \"height\": %u, \"threads\": %u, \"frames\": %ld, "
+            "\"median_ms\": %.3f, \"min_ms\": %.3f, \"max_ms\": %.3f, \"samples\": %llu, "
+            "\"nominal_samples\": %llu, \"samples_per_s\": %.0f, \"nominal_samples_per_s\": "
+            "%.0f}\n",
+            scene_path, s->render.width, s->render.height, t, frames, med, lo, hi,
+            (unsigned long long)samples, (unsigned long long)nominal, samples / (med * 1e-3),
+            nominal / (med * 1e-3));
     else
         printf("scene %s  %ux%u  threads %u  frames %ld\n"
                "frame_ms median %.3f min %.3f max %.3f\n"

@@ -18,30 +18,30 @@
 static void usage(FILE *f)
 {
     fprintf(f,
-        "usage: voxlum capture --list [--device PATH]\n"
-        "       voxlum capture --device /dev/videoN --dims X,Y,Z [options] -o OUT.nhdr\n"
-        "\n"
-        "Captures slices from a V4L2 device into a volume (each frame a slice) and writes\n"
-        "the assembled volume as NRRD (OUT.nhdr + OUT.raw), then prints the counters.\n"
-        "  --format F        GREY, Y10, Y12 or Y16 (default: the first of GREY, Y16, Y12, Y10\n"
-        "                    the device offers at the slice size)\n"
-        "  --index MODE      sequence (default): frame k fills z = k mod Z;\n"
-        "                    marker: each frame's first row carries z and seq (frames are\n"
-        "                    X x (Y+1)), as voxlum-produce writes them\n"
-        "  --input NAME|N    select the device input first (name prefix or index)\n"
-        "  --ctrl NAME=VAL   set a control on every open (repeatable, at most %d)\n"
-        "  --buffers N       mmap buffers (default 4)\n"
-        "  --spacing X,Y,Z   voxel spacing written to the header (default 1,1,1)\n"
-        "  --fps F           frames per second of the commit loop (default 60)\n"
-        "stop when (default --complete):\n"
-        "  --frames N        N slices are in the volume\n"
-        "  --complete        every slice has been written at least once\n"
-        "  --complete-after-reopen   the device was lost and reopened, and every slice\n"
-        "                    has been written again since\n"
-        "  --timeout-s S     give up after S seconds (default 60): exit status 3\n"
-        "SIGINT or SIGTERM stops early (exit status 4); both write what there is.\n"
-        "The last line is machine-readable: VL-CAPTURE key=value ...\n",
-        VL_V4L2_MAX_CTRLS);
+            "usage: voxlum capture --list [--device PATH]\n"
+            "       voxlum capture --device /dev/videoN --dims X,Y,Z [options] -o OUT.nhdr\n"
+            "\n"
+            "Captures slices from a V4L2 device into a volume (each frame a slice) and writes\n"
+            "the assembled volume as NRRD (OUT.nhdr + OUT.raw), then prints the counters.\n"
+            "  --format F        GREY, Y10, Y12 or Y16 (default: the first of GREY, Y16, Y12, Y10\n"
+            "                    the device offers at the slice size)\n"
+            "  --index MODE      sequence (default): frame k fills z = k mod Z;\n"
+            "                    marker: each frame's first row carries z and seq (frames are\n"
+            "                    X x (Y+1)), as voxlum-produce writes them\n"
+            "  --input NAME|N    select the device input first (name prefix or index)\n"
+            "  --ctrl NAME=VAL   set a control on every open (repeatable, at most %d)\n"
+            "  --buffers N       mmap buffers (default 4)\n"
+            "  --spacing X,Y,Z   voxel spacing written to the header (default 1,1,1)\n"
+            "  --fps F           frames per second of the commit loop (default 60)\n"
+            "stop when (default --complete):\n"
+            "  --frames N        N slices are in the volume\n"
+            "  --complete        every slice has been written at least once\n"
+            "  --complete-after-reopen   the device was lost and reopened, and every slice\n"
+            "                    has been written again since\n"
+            "  --timeout-s S     give up after S seconds (default 60): exit status 3\n"
+            "SIGINT or SIGTERM stops early (exit status 4); both write what there is.\n"
+            "The last line is machine-readable: VL-CAPTURE key=value ...\n",
+            VL_V4L2_MAX_CTRLS);
 }
 
 static int parse_u32_list(const char *s, uint32_t *out, int n)
@@ -119,7 +119,7 @@ typedef struct {
     vl_v4l2_source *src;
     volatile sig_atomic_t stop;
     pthread_mutex_t lock;
-    vl_v4l2_stats stats;        /* a copy, under lock, for the render loop */
+    vl_v4l2_stats stats; /* a copy, under lock, for the render loop */
 } source_thread;
 
 static void *source_main(void *arg)
@@ -201,7 +201,8 @@ static int parse_args(int argc, char **argv, capture_opts *o, int *list)
         } else if (!strcmp(a, "--format")) {
             o->vc.fourcc = vl_fourcc_parse(v);
             if (!vl_v4l2_usable_bpp(o->vc.fourcc)) {
-                fprintf(stderr, "voxlum capture: --format %s: voxlum takes GREY, Y10, Y12 or Y16\n", v);
+                fprintf(stderr, "voxlum capture: --format %s: voxlum takes GREY, Y10, Y12 or Y16\n",
+                        v);
                 return -1;
             }
         } else if (!strcmp(a, "--index")) {
@@ -266,8 +267,8 @@ static int all_newer(const vl_volume *v, const uint64_t *gen, uint32_t depth)
 }
 
 /* The render loop stand-in: commit at each frame start, then "show" the frame. */
-static int run_loop(const capture_opts *o, vl_slice_inbox *ib, vl_volume *vol,
-                    source_thread *t, int *timed_out)
+static int run_loop(const capture_opts *o, vl_slice_inbox *ib, vl_volume *vol, source_thread *t,
+                    int *timed_out)
 {
     uint64_t t0 = vl_fw_now_us(), period = (uint64_t)(1e6 / o->fps);
     uint64_t seen_reopens = 0, *gen = calloc(o->dims[2], sizeof *gen);
@@ -319,21 +320,20 @@ static void report(const capture_opts *o, vl_slice_inbox *ib, const vl_volume *v
            (unsigned long long)st->bad_size, (unsigned long long)st->losses,
            (unsigned long long)st->reopens, secs);
     double mean = c.latency_count ? (double)c.latency_sum_us / c.latency_count / 1000.0 : 0;
-    printf("VL-CAPTURE format=%s received=%llu committed=%llu dropped=%llu gap=%llu size=%llu "
-           "z=%llu overflow=%llu corrupt=%llu frames=%llu repeats=%llu unmarked=%llu "
-           "seq_gaps=%llu losses=%llu reopens=%llu since_reopen=%llu filled=%u/%u "
-           "latency_mean_ms=%.2f latency_max_ms=%.2f seconds=%.1f timed_out=%d\n",
-           vl_fourcc_str(fourcc, f), (unsigned long long)c.received,
-           (unsigned long long)c.committed, (unsigned long long)c.dropped,
-           (unsigned long long)c.dropped_by[VL_DROP_GAP],
-           (unsigned long long)c.dropped_by[VL_DROP_SIZE],
-           (unsigned long long)c.dropped_by[VL_DROP_Z],
-           (unsigned long long)c.dropped_by[VL_DROP_OVERFLOW],
-           (unsigned long long)c.dropped_by[VL_DROP_CORRUPT], (unsigned long long)st->frames,
-           (unsigned long long)st->repeats, (unsigned long long)st->unmarked,
-           (unsigned long long)st->seq_gaps, (unsigned long long)st->losses,
-           (unsigned long long)st->reopens, (unsigned long long)st->slices_since_reopen, filled,
-           o->dims[2], mean, c.latency_max_us / 1000.0, secs, timed_out);
+    printf(
+        "VL-CAPTURE format=%s received=%llu committed=%llu dropped=%llu gap=%llu size=%llu "
+        "z=%llu overflow=%llu corrupt=%llu frames=%llu repeats=%llu unmarked=%llu "
+        "seq_gaps=%llu losses=%llu reopens=%llu since_reopen=%llu filled=%u/%u "
+        "latency_mean_ms=%.2f latency_max_ms=%.2f seconds=%.1f timed_out=%d\n",
+        vl_fourcc_str(fourcc, f), (unsigned long long)c.received, (unsigned long long)c.committed,
+        (unsigned long long)c.dropped, (unsigned long long)c.dropped_by[VL_DROP_GAP],
+        (unsigned long long)c.dropped_by[VL_DROP_SIZE], (unsigned long long)c.dropped_by[VL_DROP_Z],
+        (unsigned long long)c.dropped_by[VL_DROP_OVERFLOW],
+        (unsigned long long)c.dropped_by[VL_DROP_CORRUPT], (unsigned long long)st->frames,
+        (unsigned long long)st->repeats, (unsigned long long)st->unmarked,
+        (unsigned long long)st->seq_gaps, (unsigned long long)st->losses,
+        (unsigned long long)st->reopens, (unsigned long long)st->slices_since_reopen, filled,
+        o->dims[2], mean, c.latency_max_us / 1000.0, secs, timed_out);
     fflush(stdout);
 }
 
@@ -341,7 +341,8 @@ static int capture(const capture_opts *o)
 {
     int status = 1;
     char err[8192];
-    vl_sample_type type = (o->vc.fourcc == 0 || vl_v4l2_usable_bpp(o->vc.fourcc) == 1) ? VL_U8 : VL_U16;
+    vl_sample_type type = (o->vc.fourcc == 0 || vl_v4l2_usable_bpp(o->vc.fourcc) == 1) ? VL_U8
+                                                                                       : VL_U16;
     /* An automatic format is only known after negotiation; the inbox is made for U8 and
      * remade below if the device settled on a 16-bit format. */
     vl_slice_inbox_config ic = {o->dims[0], o->dims[1], o->dims[2], type, 0};
@@ -374,8 +375,8 @@ static int capture(const capture_opts *o)
         }
     }
     if (vl_volume_create(&vol, o->dims, o->spacing, vl_value_map_for_type(type))) {
-        fprintf(stderr, "voxlum capture: cannot make a %ux%ux%u volume\n", o->dims[0],
-                o->dims[1], o->dims[2]);
+        fprintf(stderr, "voxlum capture: cannot make a %ux%ux%u volume\n", o->dims[0], o->dims[1],
+                o->dims[2]);
         goto out_source;
     }
     char f[16];
@@ -399,7 +400,7 @@ static int capture(const capture_opts *o)
     rc = run_loop(o, ib, vol, &t, &timed_out);
     t.stop = 1;
     pthread_join(th, NULL);
-    vl_slice_inbox_commit(ib, vol);          /* what arrived while stopping */
+    vl_slice_inbox_commit(ib, vol); /* what arrived while stopping */
     vl_slice_inbox_frame_shown(ib, vl_fw_now_us());
     vl_v4l2_stats st = vl_v4l2_source_get_stats(src);
     report(o, ib, vol, &st, fourcc, (double)(vl_fw_now_us() - t0) / 1e6, timed_out);

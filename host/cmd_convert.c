@@ -9,16 +9,15 @@
 
 static void vl_convert_usage(FILE *f)
 {
-    fprintf(f,
-            "usage: voxlum convert IN OUT.nrrd [--dims X,Y,Z --type T --endian little|big "
-            "--skip N --spacing A,B,C]\n"
-            "\n"
-            "Writes IN (NRRD, NIfTI, MetaImage, a DICOM series, or raw with the options of\n"
-            "voxlum info) as a NRRD file with attached raw data, as voxlum renders it: the\n"
-            "samples in data units (the file's rescale applied), the spacing, and for files\n"
-            "that give a patient frame the axes reordered to +x left, +y superior,\n"
-            "+z anterior, written as space left-posterior-superior with space directions and\n"
-            "space origin.\n");
+    fprintf(f, "usage: voxlum convert IN OUT.nrrd [--dims X,Y,Z --type T --endian little|big "
+               "--skip N --spacing A,B,C]\n"
+               "\n"
+               "Writes IN (NRRD, NIfTI, MetaImage, a DICOM series, or raw with the options of\n"
+               "voxlum info) as a NRRD file with attached raw data, as voxlum renders it: the\n"
+               "samples in data units (the file's rescale applied), the spacing, and for files\n"
+               "that give a patient frame the axes reordered to +x left, +y superior,\n"
+               "+z anterior, written as space left-posterior-superior with space directions and\n"
+               "space origin.\n");
 }
 
 static int vl_ends_with_nrrd(const char *s)
@@ -27,8 +26,7 @@ static int vl_ends_with_nrrd(const char *s)
     return n > 5 && !strcasecmp(s + n - 5, ".nrrd");
 }
 
-static int vl_convert_args(int argc, char **argv, vl_scene_volume *sv, const char **out,
-                           int *help)
+static int vl_convert_args(int argc, char **argv, vl_scene_volume *sv, const char **out, int *help)
 {
     const char *files[2] = {NULL, NULL};
     int n = 0;

@@ -9,19 +9,18 @@
 
 static void vl_info_usage(FILE *f)
 {
-    fprintf(f,
-            "usage: voxlum info FILE [--dims X,Y,Z --type T --endian little|big --skip N "
-            "--spacing A,B,C] [--data-files beside|anywhere]\n"
-            "\n"
-            "Prints dims, sample type, value range, spacing and box size of a volume file.\n"
-            "NRRD (.nrrd, .nhdr), NIfTI (.nii, .nii.gz, .hdr/.img), MetaImage (.mha, .mhd)\n"
-            "and DICOM series (a folder, or one of its files) describe themselves, with\n"
-            "their orientation; a headerless raw file needs\n"
-            "--dims and --type (uint8 int8 uint16 int16 uint32 int32 float32 float64, or\n"
-            "the NRRD spellings), optionally --endian (default little), --skip (bytes\n"
-            "before the data, default 0) and --spacing (default 1,1,1).\n"
-            "A detached NRRD header's data files must lie in its folder or below it;\n"
-            "--data-files anywhere allows absolute paths and paths that leave it.\n");
+    fprintf(f, "usage: voxlum info FILE [--dims X,Y,Z --type T --endian little|big --skip N "
+               "--spacing A,B,C] [--data-files beside|anywhere]\n"
+               "\n"
+               "Prints dims, sample type, value range, spacing and box size of a volume file.\n"
+               "NRRD (.nrrd, .nhdr), NIfTI (.nii, .nii.gz, .hdr/.img), MetaImage (.mha, .mhd)\n"
+               "and DICOM series (a folder, or one of its files) describe themselves, with\n"
+               "their orientation; a headerless raw file needs\n"
+               "--dims and --type (uint8 int8 uint16 int16 uint32 int32 float32 float64, or\n"
+               "the NRRD spellings), optionally --endian (default little), --skip (bytes\n"
+               "before the data, default 0) and --spacing (default 1,1,1).\n"
+               "A detached NRRD header's data files must lie in its folder or below it;\n"
+               "--data-files anywhere allows absolute paths and paths that leave it.\n");
 }
 
 /* "--key value" or "--key=value"; returns the value and advances *i, or NULL. */
@@ -79,8 +78,7 @@ static int vl_info_skip(const char *s, uint64_t *out)
 
 static int vl_info_bad(const char *cmd, const char *what, const char *value)
 {
-    fprintf(stderr, "voxlum %s: %s: '%s' is not valid (voxlum %s --help)\n", cmd, what, value,
-            cmd);
+    fprintf(stderr, "voxlum %s: %s: '%s' is not valid (voxlum %s --help)\n", cmd, what, value, cmd);
     return 1;
 }
 
@@ -155,11 +153,11 @@ static void vl_info_print_orientation(const vl_orientation *o)
     }
     printf("orientation: stored %s (the file's +i +j +k towards %c %c %c, from the %s); "
            "reordered to LSA: +x left, +y superior, +z anterior, so azimuth 0, elevation 0 "
-           "shows the front, head up\n", o->stored, o->stored[0], o->stored[1], o->stored[2],
-           o->source);
+           "shows the front, head up\n",
+           o->stored, o->stored[0], o->stored[1], o->stored[2], o->source);
     if (o->has_origin)
-        printf("origin: %.10g %.10g %.10g (LPS mm, centre of voxel 0 0 0)\n",
-               o->origin_lps_mm[0], o->origin_lps_mm[1], o->origin_lps_mm[2]);
+        printf("origin: %.10g %.10g %.10g (LPS mm, centre of voxel 0 0 0)\n", o->origin_lps_mm[0],
+               o->origin_lps_mm[1], o->origin_lps_mm[2]);
 }
 
 static void vl_info_print(const char *path, vl_file_format format, const vl_raw_volume *v)

@@ -13,7 +13,7 @@
 #include "vl_error.h"
 
 #define MAX_SETS 64
-#define HID_POLL_MS 5   /* hidapi gives no descriptor to poll on */
+#define HID_POLL_MS 5 /* hidapi gives no descriptor to poll on */
 
 /* host/cmd_render.c */
 int vl_cli_write_frame(const vl_renderer *r, const vl_scene *s, const char *path);
@@ -27,9 +27,11 @@ static void on_signal(int sig)
 
 static void usage(FILE *f)
 {
-    fprintf(f,
+    fprintf(
+        f,
         "usage: voxlum knobs --list [--config FILE]\n"
-        "       voxlum knobs --monitor [--hid any|VID:PID|usage:PAGE:ID]... [--gpio CHIP:A,B[,BUTTON]]...\n"
+        "       voxlum knobs --monitor [--hid any|VID:PID|usage:PAGE:ID]... [--gpio "
+        "CHIP:A,B[,BUTTON]]...\n"
         "                    [--half-step] [--debounce-ms MS] [--active-high|--active-low]\n"
         "                    [--config FILE]\n"
         "                    [--knob KEY=VALUE]... [--count N] [--timeout-ms T] [--trace]\n"
@@ -83,7 +85,8 @@ static int cmd_list(const vl_knob_config *cfg)
         printf("hid %s %04x:%04x usage %04x:%04x \"%s\" knobs=%d buttons=%d layout=%s%s%s%s\n",
                h->path, h->vid, h->pid, h->usage_page, h->usage, h->product, h->n_knobs,
                h->n_buttons, vl_hid_layout_name(h->layout),
-               h->descriptor_ok || h->layout != VL_HID_LAYOUT_GENERIC ? "" : " (descriptor unreadable)",
+               h->descriptor_ok || h->layout != VL_HID_LAYOUT_GENERIC ? ""
+                                                                      : " (descriptor unreadable)",
                h->controls[0] ? ": " : "", h->controls);
         with_knobs += h->n_knobs > 0;
     }
@@ -308,7 +311,9 @@ int vl_cmd_knobs(int argc, char **argv)
             i++;
         } else if (!strcmp(a, "--hid")) {
             if (cfg.n_hid >= VL_KNOB_MAX_HID || vl_knob_hid_match_parse(v, &cfg.hid[cfg.n_hid])) {
-                fprintf(stderr, "voxlum knobs: --hid: expected any, VID:PID or usage:PAGE:ID, got '%s'\n", v);
+                fprintf(stderr,
+                        "voxlum knobs: --hid: expected any, VID:PID or usage:PAGE:ID, got '%s'\n",
+                        v);
                 return 1;
             }
             cfg.n_hid++;

@@ -76,7 +76,8 @@ int vl_cmd_reference(int argc, char **argv)
         }
     }
     if (!scene_path || !out_path) {
-        fprintf(stderr, "voxlum reference: %s\n", !scene_path ? "no scene given" : "no -o FILE.pfm given");
+        fprintf(stderr, "voxlum reference: %s\n",
+                !scene_path ? "no scene given" : "no -o FILE.pfm given");
         usage(stderr);
         return 1;
     }
@@ -102,8 +103,7 @@ int vl_cmd_reference(int argc, char **argv)
     vl_reference_stats st;
     int err = vl_reference_render_stats(s, &cs.raw, &opts, img.pixels, &st);
     if (err) {
-        fprintf(stderr, "voxlum reference: %s: cannot render: %s\n", scene_path,
-                vl_strerror(err));
+        fprintf(stderr, "voxlum reference: %s: cannot render: %s\n", scene_path, vl_strerror(err));
         goto free_image;
     }
     double ms = vl_cli_now_ms() - t0;
@@ -114,9 +114,8 @@ int vl_cmd_reference(int argc, char **argv)
         goto free_image;
     }
     printf("%s: %ux%u, substep %g voxel, %.0f ms, %llu pieces (%llu empty), %llu substeps\n",
-           out_path, img.width, img.height, opts.substep_vox, ms,
-           (unsigned long long)st.pieces, (unsigned long long)st.skipped,
-           (unsigned long long)st.substeps);
+           out_path, img.width, img.height, opts.substep_vox, ms, (unsigned long long)st.pieces,
+           (unsigned long long)st.skipped, (unsigned long long)st.substeps);
     rc = 0;
 free_image:
     free(img.pixels);

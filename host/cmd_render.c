@@ -60,8 +60,8 @@ int vl_cli_write_frame(const vl_renderer *r, const vl_scene *s, const char *path
         free(px);
         free(out);
     } else {
-        snprintf(err.msg, sizeof err.msg, "%s: unknown image type '.%s' (use .png, .pgm, .ppm or .pfm)",
-                 path, ext);
+        snprintf(err.msg, sizeof err.msg,
+                 "%s: unknown image type '.%s' (use .png, .pgm, .ppm or .pfm)", path, ext);
     }
     if (rc)
         fprintf(stderr, "voxlum: %s\n", err.msg);
@@ -110,7 +110,8 @@ int vl_cmd_render(int argc, char **argv)
         const char *base = strrchr(scene_path, '/');
         base = base ? base + 1 : scene_path;
         const char *dot = strrchr(base, '.');
-        snprintf(default_out, sizeof default_out, "%.*s.png", dot ? (int)(dot - base) : (int)strlen(base), base);
+        snprintf(default_out, sizeof default_out, "%.*s.png",
+                 dot ? (int)(dot - base) : (int)strlen(base), base);
         out_path = default_out;
     }
 

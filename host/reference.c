@@ -69,14 +69,14 @@ struct vl_reference {
     vl_scene_transfer tf;
     vl_interpolation interpolation;
     double background[3];
-    double slope, intercept;            /* data units = slope * stored + intercept */
+    double slope, intercept; /* data units = slope * stored + intercept */
     vl_camera cam;
     double substep_vox;
     uint32_t threads;
     int n_breaks;
-    double breaks[VL_TF_MAX_POINTS];    /* distinct transfer-function point values */
-    double gx[GAUSS_N], gw[GAUSS_N];    /* Gauss-Legendre on [0, 1] */
-    double ga[GAUSS_N][GAUSS_N];        /* integral over [0, x_i] of Lagrange basis j */
+    double breaks[VL_TF_MAX_POINTS]; /* distinct transfer-function point values */
+    double gx[GAUSS_N], gw[GAUSS_N]; /* Gauss-Legendre on [0, 1] */
+    double ga[GAUSS_N][GAUSS_N];     /* integral over [0, x_i] of Lagrange basis j */
 };
 
 /* Colour and opacity as one linear function of the value. */
@@ -258,8 +258,7 @@ static void constant_stretch(ray_state *rs, const double c[3], double rho, doubl
     rs->T *= exp(-tau);
 }
 
-static void gauss_substep(ray_state *rs, const cubic *cu, const tf_segment *seg, double a,
-                          double b)
+static void gauss_substep(ray_state *rs, const cubic *cu, const tf_segment *seg, double a, double b)
 {
     const vl_reference *r = rs->r;
     double h = b - a, rho[GAUSS_N], col[GAUSS_N][3];
@@ -327,8 +326,7 @@ static void graded(ray_state *rs, const cubic *cu, const tf_segment *seg, double
     if (n > 1e6)
         n = 1e6;
     for (double i = 0; i < n && rs->T >= T_NEGLIGIBLE; i++)
-        graded(rs, cu, seg, a + len * (i / n), i + 1 == n ? b : a + len * ((i + 1) / n),
-               depth + 1);
+        graded(rs, cu, seg, a + len * (i / n), i + 1 == n ? b : a + len * ((i + 1) / n), depth + 1);
 }
 
 /* A sub-interval [a, b] of a piece: v monotone, no transfer-function point inside. */
@@ -375,7 +373,7 @@ static void sort_cuts(double *c, int n)
 /* Voxel index along one axis at voxel coordinate u (centres at integers), clamped. */
 typedef struct {
     uint32_t i0, i1;
-    double f0, g;       /* weight of i1: f0 + g s */
+    double f0, g; /* weight of i1: f0 + g s */
 } axis_weights;
 
 static void trilinear_piece(ray_state *rs, const double u0[3], const double du[3], double t0,
@@ -442,8 +440,7 @@ static void trilinear_piece(ray_state *rs, const double u0[3], const double du[3
     double xyz[4] = {xy[0] * z0, xy[0] * z1 + xy[1] * z0, xy[1] * z1 + xy[2] * z0, xy[2] * z1};
     cubic cu;
     cu.len = len;
-    cu.p[0] = cA + cB * x0 + cC * y0 + cD * z0 + cE * xy[0] + cF * xz[0] + cG * yz[0] +
-              cH * xyz[0];
+    cu.p[0] = cA + cB * x0 + cC * y0 + cD * z0 + cE * xy[0] + cF * xz[0] + cG * yz[0] + cH * xyz[0];
     cu.p[1] = cB * x1 + cC * y1 + cD * z1 + cE * xy[1] + cF * xz[1] + cG * yz[1] + cH * xyz[1];
     cu.p[2] = cE * xy[2] + cF * xz[2] + cG * yz[2] + cH * xyz[2];
     cu.p[3] = cH * xyz[3];
@@ -507,13 +504,11 @@ typedef struct {
 
 static void walk_set(axis_walk *w, double u0, double du)
 {
-    w->t = w->step == 0 || w->k < w->kmin || w->k > w->kmax ? HUGE_VAL
-                                                            : ((double)w->k - u0) / du;
+    w->t = w->step == 0 || w->k < w->kmin || w->k > w->kmax ? HUGE_VAL : ((double)w->k - u0) / du;
 }
 
 void vl_reference_ray(const vl_reference *r, const double origin[3], const double dir[3],
-                      double t_min, double rgb[3], double *transmittance,
-                      vl_reference_stats *stats)
+                      double t_min, double rgb[3], double *transmittance, vl_reference_stats *stats)
 {
     vl_reference_stats dummy = {0, 0, 0};
     ray_state rs = {r, 1.0, {0, 0, 0}, 0, stats ? stats : &dummy};
@@ -618,8 +613,8 @@ int vl_reference_create(vl_reference **out, const vl_scene *s, const vl_raw_volu
      * accepted here integrates to finite numbers */
     if (!vol || !vol->data || vl_scene_check_volume(s, vol, "reference", NULL) != VL_OK)
         return VL_ERR_ARG;
-    if (!(substep > 0) || !(tf->unit_vox > 0) ||
-        !(s->volume.slope > 0) || !isfinite(s->volume.intercept))
+    if (!(substep > 0) || !(tf->unit_vox > 0) || !(s->volume.slope > 0) ||
+        !isfinite(s->volume.intercept))
         return VL_ERR_ARG;
     for (int i = 0; i < tf->n_points; i++)
         if (!isfinite(tf->points[i].value) ||
@@ -685,8 +680,7 @@ static void render_row(void *ctx, uint32_t y, uint32_t worker)
 }
 
 int vl_reference_render_stats(const vl_scene *s, const vl_raw_volume *vol,
-                              const vl_reference_opts *opts, float *rgb,
-                              vl_reference_stats *stats)
+                              const vl_reference_opts *opts, float *rgb, vl_reference_stats *stats)
 {
     vl_reference *r;
     int err = vl_reference_create(&r, s, vol, opts);
@@ -720,8 +714,8 @@ int vl_reference_render_stats(const vl_scene *s, const vl_raw_volume *vol,
     return VL_OK;
 }
 
-int vl_reference_render(const vl_scene *s, const vl_raw_volume *vol,
-                        const vl_reference_opts *opts, float *rgb)
+int vl_reference_render(const vl_scene *s, const vl_raw_volume *vol, const vl_reference_opts *opts,
+                        float *rgb)
 {
     return vl_reference_render_stats(s, vol, opts, rgb, NULL);
 }

@@ -18,8 +18,8 @@
 #define VL_REFERENCE_SUBSTEP_VOX 0.25
 
 typedef struct {
-    double substep_vox;     /* largest substep in voxels; 0 = VL_REFERENCE_SUBSTEP_VOX */
-    uint32_t threads;       /* 0 = one per core */
+    double substep_vox; /* largest substep in voxels; 0 = VL_REFERENCE_SUBSTEP_VOX */
+    uint32_t threads;   /* 0 = one per core */
 } vl_reference_opts;
 
 /* Fills the defaults above. */
@@ -27,9 +27,9 @@ void vl_reference_opts_defaults(vl_reference_opts *o);
 
 /* What a ray's integration cost (summed over the image by vl_reference_render_stats). */
 typedef struct {
-    uint64_t pieces;        /* stretches between voxel-centre (or cell-face) planes */
-    uint64_t skipped;       /* pieces proven empty (opacity 0 over the 8 voxels' range) */
-    uint64_t substeps;      /* Gauss substeps, 4 classifications each */
+    uint64_t pieces;   /* stretches between voxel-centre (or cell-face) planes */
+    uint64_t skipped;  /* pieces proven empty (opacity 0 over the 8 voxels' range) */
+    uint64_t substeps; /* Gauss substeps, 4 classifications each */
 } vl_reference_stats;
 
 typedef struct vl_reference vl_reference;
@@ -53,11 +53,10 @@ void vl_reference_pixel(const vl_reference *r, uint32_t px, uint32_t py, double 
 
 /* The whole image, width*height*3 floats, rows top to bottom, rows shared among threads
  * (the result does not depend on the thread count). 0 or a negative VL_ERR_ code. */
-int vl_reference_render(const vl_scene *s, const vl_raw_volume *vol,
-                        const vl_reference_opts *opts, float *rgb);
+int vl_reference_render(const vl_scene *s, const vl_raw_volume *vol, const vl_reference_opts *opts,
+                        float *rgb);
 /* The same, also returning the integration cost. */
 int vl_reference_render_stats(const vl_scene *s, const vl_raw_volume *vol,
-                              const vl_reference_opts *opts, float *rgb,
-                              vl_reference_stats *stats);
+                              const vl_reference_opts *opts, float *rgb, vl_reference_stats *stats);
 
 #endif

@@ -30,7 +30,7 @@ typedef struct {
     const char *device, *output, *volume;
     uint32_t fourcc;
     double rate_hz;
-    unsigned loops;             /* 0 = until stopped */
+    unsigned loops; /* 0 = until stopped */
     unsigned n_buffers;
     int has_raw;
     uint32_t raw_dims[3];
@@ -46,7 +46,8 @@ static void on_signal(int sig)
 
 static void usage(FILE *f)
 {
-    fprintf(f,
+    fprintf(
+        f,
         "usage: voxlum-produce --device /dev/videoN [options] VOLUME\n"
         "Writes VOLUME (NRRD, or raw with --raw) slice by slice to a V4L2 output device,\n"
         "each frame X x (Y+1): a marker row with z and seq, then the slice.\n"
@@ -101,7 +102,8 @@ static int parse(int argc, char **argv, produce_opts *o)
             o->n_buffers = (unsigned)atoi(v);
         } else if (!strcmp(a, "--raw")) {
             char t[16];
-            if (sscanf(v, "%u,%u,%u,%15s", &o->raw_dims[0], &o->raw_dims[1], &o->raw_dims[2], t) != 4 ||
+            if (sscanf(v, "%u,%u,%u,%15s", &o->raw_dims[0], &o->raw_dims[1], &o->raw_dims[2], t) !=
+                    4 ||
                 vl_type_parse(t, &o->raw_type)) {
                 fprintf(stderr, "voxlum-produce: --raw %s: expected X,Y,Z,uint8|uint16\n", v);
                 return -1;
@@ -182,16 +184,16 @@ static int open_output(const produce_opts *o, uint32_t fourcc, uint32_t w, uint3
     }
     d->bpl = f.fmt.pix.bytesperline;
     d->sizeimage = f.fmt.pix.sizeimage;
-    struct v4l2_requestbuffers rb = {.count = o->n_buffers, .type = V4L2_BUF_TYPE_VIDEO_OUTPUT,
-                                     .memory = V4L2_MEMORY_MMAP};
+    struct v4l2_requestbuffers rb = {
+        .count = o->n_buffers, .type = V4L2_BUF_TYPE_VIDEO_OUTPUT, .memory = V4L2_MEMORY_MMAP};
     if (vl_v4l2_ioctl(d->fd, VIDIOC_REQBUFS, &rb) || rb.count < 2) {
         fprintf(stderr, "voxlum-produce: %s: REQBUFS: %s\n", o->device, strerror(errno));
         return -1;
     }
     d->n = rb.count > MAX_BUFS ? MAX_BUFS : rb.count;
     for (unsigned i = 0; i < d->n; i++) {
-        struct v4l2_buffer vb = {.type = V4L2_BUF_TYPE_VIDEO_OUTPUT, .memory = V4L2_MEMORY_MMAP,
-                                 .index = i};
+        struct v4l2_buffer vb = {
+            .type = V4L2_BUF_TYPE_VIDEO_OUTPUT, .memory = V4L2_MEMORY_MMAP, .index = i};
         if (vl_v4l2_ioctl(d->fd, VIDIOC_QUERYBUF, &vb)) {
             fprintf(stderr, "voxlum-produce: QUERYBUF: %s\n", strerror(errno));
             return -1;
@@ -207,8 +209,7 @@ static int open_output(const produce_opts *o, uint32_t fourcc, uint32_t w, uint3
 }
 
 /* Frame = marker row + slice z, rows bytesperline apart. */
-static void fill(const out_dev *d, unsigned idx, const vl_raw_volume *vol, unsigned bpp,
-                 uint64_t k)
+static void fill(const out_dev *d, unsigned idx, const vl_raw_volume *vol, unsigned bpp, uint64_t k)
 {
     uint32_t w = vol->dims[0], h = vol->dims[1], depth = vol->dims[2];
     uint32_t z = (uint32_t)(k % depth);
@@ -224,8 +225,11 @@ static void fill(const out_dev *d, unsigned idx, const vl_raw_volume *vol, unsig
 
 static int queue(const out_dev *d, unsigned idx)
 {
-    struct v4l2_buffer vb = {.type = V4L2_BUF_TYPE_VIDEO_OUTPUT, .memory = V4L2_MEMORY_MMAP,
-                             .index = idx, .bytesused = d->sizeimage, .field = V4L2_FIELD_NONE};
+    struct v4l2_buffer vb = {.type = V4L2_BUF_TYPE_VIDEO_OUTPUT,
+                             .memory = V4L2_MEMORY_MMAP,
+                             .index = idx,
+                             .bytesused = d->sizeimage,
+                             .field = V4L2_FIELD_NONE};
     return vl_v4l2_ioctl(d->fd, VIDIOC_QBUF, &vb);
 }
 
@@ -237,7 +241,9 @@ int main(int argc, char **argv)
     vl_raw_volume vol;
     if (load(&o, &vol))
         return 1;
-    uint32_t fourcc = o.fourcc ? o.fourcc : vol.type == VL_U8 ? V4L2_PIX_FMT_GREY : V4L2_PIX_FMT_Y16;
+    uint32_t fourcc = o.fourcc            ? o.fourcc
+                      : vol.type == VL_U8 ? V4L2_PIX_FMT_GREY
+                                          : V4L2_PIX_FMT_Y16;
     unsigned bpp = vl_v4l2_usable_bpp(fourcc);
     if (bpp != vl_type_size(vol.type)) {
         char s[16];
@@ -275,7 +281,8 @@ int main(int argc, char **argv)
     }
     t0 = k_since = vl_fw_now_us();
     char s[16];
-    fprintf(stderr, "voxlum-produce: streaming %s %ux%u to %s at %.1f slices/s, %u slices x %u loops\n",
+    fprintf(stderr,
+            "voxlum-produce: streaming %s %ux%u to %s at %.1f slices/s, %u slices x %u loops\n",
             vl_fourcc_str(fourcc, s), vol.dims[0], vol.dims[1] + 1, o.device, o.rate_hz,
             vol.dims[2], o.loops);
     int status = 0;
@@ -285,7 +292,8 @@ int main(int argc, char **argv)
         if (r < 0 && errno == EINTR)
             continue;
         if (r <= 0 || (p.revents & (POLLERR | POLLHUP | POLLNVAL) && !(p.revents & POLLOUT))) {
-            fprintf(stderr, "voxlum-produce: %s: %s\n", o.device, r == 0 ? "output stalled" : "device gone");
+            fprintf(stderr, "voxlum-produce: %s: %s\n", o.device,
+                    r == 0 ? "output stalled" : "device gone");
             status = 1;
             break;
         }
@@ -316,7 +324,8 @@ int main(int argc, char **argv)
         }
     }
     double secs = (double)(vl_fw_now_us() - t0) / 1e6;
-    fprintf(stderr, "voxlum-produce: sent %llu slices in %.1f s (%.1f slices/s), %llu output frames\n",
+    fprintf(stderr,
+            "voxlum-produce: sent %llu slices in %.1f s (%.1f slices/s), %llu output frames\n",
             (unsigned long long)k, secs, secs > 0 ? k / secs : 0, (unsigned long long)frames);
     vl_v4l2_ioctl(d.fd, VIDIOC_STREAMOFF, &type);
     close(d.fd);

@@ -10,11 +10,16 @@
 const char *vl_file_format_name(vl_file_format f)
 {
     switch (f) {
-    case VL_FILE_NRRD: return "nrrd";
-    case VL_FILE_NIFTI: return "nifti";
-    case VL_FILE_METAIMAGE: return "metaimage";
-    case VL_FILE_DICOM: return "dicom";
-    default: return "raw";
+    case VL_FILE_NRRD:
+        return "nrrd";
+    case VL_FILE_NIFTI:
+        return "nifti";
+    case VL_FILE_METAIMAGE:
+        return "metaimage";
+    case VL_FILE_DICOM:
+        return "dicom";
+    default:
+        return "raw";
     }
 }
 
@@ -80,9 +85,8 @@ static vl_file_format vl_format_of(const char *path, const uint8_t *b, size_t n)
         return VL_FILE_DICOM;
     if (vl_is_metaimage_text(b, n) || vl_ends_with(path, ".mha") || vl_ends_with(path, ".mhd"))
         return VL_FILE_METAIMAGE;
-    if (vl_ends_with(path, ".nii") || vl_ends_with(path, ".nii.gz") ||
-        vl_ends_with(path, ".hdr") || vl_ends_with(path, ".hdr.gz") ||
-        (vl_ends_with(path, ".img") && vl_has_hdr_partner(path)))
+    if (vl_ends_with(path, ".nii") || vl_ends_with(path, ".nii.gz") || vl_ends_with(path, ".hdr") ||
+        vl_ends_with(path, ".hdr.gz") || (vl_ends_with(path, ".img") && vl_has_hdr_partner(path)))
         return VL_FILE_NIFTI;
     return VL_FILE_RAW;
 }
@@ -115,8 +119,10 @@ int vl_volume_file_format(const char *path, vl_file_format *out, vl_err *err)
 int vl_dicom_load(const char *path, vl_raw_volume *out, vl_err *err)
 {
     memset(out, 0, sizeof *out);
-    return vl_fail(err, VL_ERR_UNSUPPORTED, "%s: DICOM: this voxlum was built without the "
+    return vl_fail(err, VL_ERR_UNSUPPORTED,
+                   "%s: DICOM: this voxlum was built without the "
                    "DICOM reader (cmake -DVL_DICOM=ON); convert the series on a desktop with "
-                   "voxlum convert", path);
+                   "voxlum convert",
+                   path);
 }
 #endif

@@ -29,18 +29,18 @@ typedef unsigned long long ull;
 static int check_dims(const char *name, uint64_t w, uint64_t h, vl_err *err)
 {
     if (w == 0 || h == 0)
-        return vl_fail(err, VL_ERR_FORMAT, "%s: bad header: image is %llux%llu", name,
-                       (ull)w, (ull)h);
+        return vl_fail(err, VL_ERR_FORMAT, "%s: bad header: image is %llux%llu", name, (ull)w,
+                       (ull)h);
     if (w > VL_IMAGE_MAX_SIDE || h > VL_IMAGE_MAX_SIDE || w * h > VL_IMAGE_MAX_PIXELS)
         return vl_fail(err, VL_ERR_RANGE,
-                       "%s: absurd dimensions %llux%llu (limit %u per side, %llu pixels)",
-                       name, (ull)w, (ull)h, VL_IMAGE_MAX_SIDE, (ull)VL_IMAGE_MAX_PIXELS);
+                       "%s: absurd dimensions %llux%llu (limit %u per side, %llu pixels)", name,
+                       (ull)w, (ull)h, VL_IMAGE_MAX_SIDE, (ull)VL_IMAGE_MAX_PIXELS);
     return 0;
 }
 
 /* Dimensions must have passed check_dims. */
-static int image_alloc(vl_image *img, uint32_t w, uint32_t h, uint32_t channels,
-                       const char *name, vl_err *err)
+static int image_alloc(vl_image *img, uint32_t w, uint32_t h, uint32_t channels, const char *name,
+                       vl_err *err)
 {
     size_t n = (size_t)w * h * channels;
     img->pixels = malloc(n * sizeof *img->pixels);
@@ -66,7 +66,7 @@ typedef struct {
     const uint8_t *p;
     size_t len, pos;
     const char *name;
-    int comments;  /* Netpbm allows '#' comments between header fields; PFM does not */
+    int comments; /* Netpbm allows '#' comments between header fields; PFM does not */
 } vl_hdr;
 
 static int is_space(int c)
@@ -118,7 +118,7 @@ static int hdr_uint(vl_hdr *h, const char *what, uint64_t *v, vl_err *err)
         if (*c < '0' || *c > '9')
             return vl_fail(err, VL_ERR_FORMAT, "%s: bad header: %s '%.64s' is not a number",
                            h->name, what, tok);
-        if (x <= UINT32_MAX)  /* saturate: anything this big is rejected later */
+        if (x <= UINT32_MAX) /* saturate: anything this big is rejected later */
             x = x * 10 + (uint64_t)(*c - '0');
     }
     *v = x;
@@ -147,9 +147,9 @@ static int decode_pnm(const uint8_t *buf, size_t len, const char *name, uint32_t
         (rc = hdr_uint(&h, "maxval", &maxval, err)) || (rc = check_dims(name, w, ht, err)))
         return rc;
     if (maxval < 1 || maxval > 65535)
-        return vl_fail(err, VL_ERR_FORMAT, "%s: bad header: maxval %llu (must be 1..65535)",
-                       name, (ull)maxval);
-    unsigned bytes = maxval > 255 ? 2 : 1;  /* 16-bit samples are big-endian, per Netpbm */
+        return vl_fail(err, VL_ERR_FORMAT, "%s: bad header: maxval %llu (must be 1..65535)", name,
+                       (ull)maxval);
+    unsigned bytes = maxval > 255 ? 2 : 1; /* 16-bit samples are big-endian, per Netpbm */
     uint64_t n = w * ht * channels;
     if ((rc = hdr_raster(&h, n * bytes, err)) ||
         (rc = image_alloc(out, (uint32_t)w, (uint32_t)ht, channels, name, err)))
@@ -192,19 +192,19 @@ static int decode_pfm(const uint8_t *buf, size_t len, const char *name, uint32_t
         (rc = image_alloc(out, (uint32_t)w, (uint32_t)ht, channels, name, err)))
         return rc;
     const uint8_t *p = buf + h.pos;
-    for (uint64_t fy = 0; fy < ht; fy++) {  /* file rows run bottom to top */
+    for (uint64_t fy = 0; fy < ht; fy++) { /* file rows run bottom to top */
         float *dst = out->pixels + (ht - 1 - fy) * row_n;
         for (uint64_t i = 0; i < row_n; i++, p += 4) {
-            uint32_t bits = little ? (uint32_t)p[0] | (uint32_t)p[1] << 8 |
-                                         (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24
-                                   : (uint32_t)p[3] | (uint32_t)p[2] << 8 |
-                                         (uint32_t)p[1] << 16 | (uint32_t)p[0] << 24;
+            uint32_t bits = little ? (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 |
+                                         (uint32_t)p[3] << 24
+                                   : (uint32_t)p[3] | (uint32_t)p[2] << 8 | (uint32_t)p[1] << 16 |
+                                         (uint32_t)p[0] << 24;
             float v;
             memcpy(&v, &bits, sizeof v);
             if (!isfinite(v)) {
                 vl_image_free(out);
-                return vl_fail(err, VL_ERR_FORMAT, "%s: non-finite sample at x=%llu y=%llu",
-                               name, (ull)(i / channels), (ull)(ht - 1 - fy));
+                return vl_fail(err, VL_ERR_FORMAT, "%s: non-finite sample at x=%llu y=%llu", name,
+                               (ull)(i / channels), (ull)(ht - 1 - fy));
             }
             dst[i] = v;
         }
@@ -223,7 +223,7 @@ typedef struct {
     const uint8_t *buf;
     size_t len, pos;
     int truncated;
-    uint8_t *raw;       /* decoded rows; freed by decode_png, also after a longjmp */
+    uint8_t *raw; /* decoded rows; freed by decode_png, also after a longjmp */
     png_bytep *rows;
 } vl_png_src;
 
@@ -253,7 +253,7 @@ static void vl_png_read_mem(png_structp png, png_bytep dst, size_t n)
 
 /* Everything that must survive a longjmp lives in *s or *out, not in locals. */
 static int vl_png_decode_rows(png_structp png, png_infop info, vl_png_src *s, const char *name,
-                           vl_image *out, vl_err *err)
+                              vl_image *out, vl_err *err)
 {
     if (setjmp(png_jmpbuf(png))) {
         if (s->truncated)
@@ -269,8 +269,9 @@ static int vl_png_decode_rows(png_structp png, png_infop info, vl_png_src *s, co
     uint64_t file_bits = (uint64_t)w * h * png_get_channels(png, info) *
                          png_get_bit_depth(png, info);
     if (file_bits / 8 > (uint64_t)s->len * VL_DEFLATE_MAX_RATIO)
-        return vl_fail(err, VL_ERR_FORMAT, "%s: truncated PNG: %ux%u pixels cannot fit in %llu bytes",
-                       name, w, h, (ull)s->len);
+        return vl_fail(err, VL_ERR_FORMAT,
+                       "%s: truncated PNG: %ux%u pixels cannot fit in %llu bytes", name, w, h,
+                       (ull)s->len);
 
     /* Alpha (including tRNS that expansion turns into alpha) is skipped below, not
      * composited; no gamma transform: samples are taken as stored, like PGM/PPM. */
@@ -286,8 +287,8 @@ static int vl_png_decode_rows(png_structp png, png_infop info, vl_png_src *s, co
     uint32_t out_c = (png_get_color_type(png, info) & PNG_COLOR_MASK_COLOR) ? 3 : 1;
     size_t rowbytes = png_get_rowbytes(png, info);
     if ((depth != 8 && depth != 16) || in_c < out_c || rowbytes != (size_t)w * in_c * depth / 8)
-        return vl_fail(err, VL_ERR_UNSUPPORTED, "%s: unsupported PNG (%u-bit, %u channels)",
-                       name, depth, in_c);
+        return vl_fail(err, VL_ERR_UNSUPPORTED, "%s: unsupported PNG (%u-bit, %u channels)", name,
+                       depth, in_c);
     s->raw = malloc(rowbytes * h);
     s->rows = malloc(h * sizeof *s->rows);
     if (!s->raw || !s->rows)
@@ -309,8 +310,7 @@ static int vl_png_decode_rows(png_structp png, png_infop info, vl_png_src *s, co
     return 0;
 }
 
-static int decode_png(const uint8_t *buf, size_t len, const char *name, vl_image *out,
-                      vl_err *err)
+static int decode_png(const uint8_t *buf, size_t len, const char *name, vl_image *out, vl_err *err)
 {
     vl_png_src s = {.buf = buf, .len = len};
     png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &s.box, vl_png_on_error,
@@ -347,14 +347,18 @@ int vl_image_decode(const void *buf, size_t len, const char *name, vl_image *out
     }
     if (len >= 3 && p[0] == 'P' && (is_space(p[2]) || p[2] == '#')) {
         switch (p[1]) {
-        case '5': return decode_pnm(p, len, name, 1, out, err);
-        case '6': return decode_pnm(p, len, name, 3, out, err);
+        case '5':
+            return decode_pnm(p, len, name, 1, out, err);
+        case '6':
+            return decode_pnm(p, len, name, 3, out, err);
         }
     }
     if (len >= 3 && p[0] == 'P' && is_space(p[2])) {
         switch (p[1]) {
-        case 'f': return decode_pfm(p, len, name, 1, out, err);
-        case 'F': return decode_pfm(p, len, name, 3, out, err);
+        case 'f':
+            return decode_pfm(p, len, name, 1, out, err);
+        case 'F':
+            return decode_pfm(p, len, name, 3, out, err);
         }
     }
     if (len < 3 && p[0] == 'P')
@@ -365,7 +369,7 @@ int vl_image_decode(const void *buf, size_t len, const char *name, vl_image *out
 /* Reads a whole regular file (a FIFO is refused: it could block for ever). */
 static int read_file(const char *path, uint8_t **buf, size_t *len, vl_err *err)
 {
-    const uint64_t limit = VL_IMAGE_MAX_FILE_BYTES + 1;  /* one more byte shows "too large" */
+    const uint64_t limit = VL_IMAGE_MAX_FILE_BYTES + 1; /* one more byte shows "too large" */
     FILE *f;
     int open_rc = vl_io_open_regular(path, "image", &f, NULL, err);
     if (open_rc < 0)
@@ -479,8 +483,8 @@ int vl_image_save_pfm(const char *path, const vl_image *img, vl_err *err)
 }
 
 static int vl_png_encode_rows(png_structp png, png_infop info, FILE *f, const vl_png_errbox *box,
-                          const char *path, const uint8_t *px, uint32_t w, uint32_t h,
-                          uint32_t channels, vl_err *err)
+                              const char *path, const uint8_t *px, uint32_t w, uint32_t h,
+                              uint32_t channels, vl_err *err)
 {
     if (setjmp(png_jmpbuf(png)))
         return vl_fail(err, VL_ERR_IO, "%s: PNG write failed: %s", path, box->msg);
@@ -517,8 +521,8 @@ int vl_image_save_u8(const char *path, const uint8_t *px, uint32_t width, uint32
                      uint32_t channels, vl_err *err)
 {
     if (!px || (channels != 1 && channels != 3) || check_dims(path, width, height, NULL))
-        return vl_fail(err, VL_ERR_ARG, "%s: cannot write a %ux%u image with %u channels",
-                       path, width, height, channels);
+        return vl_fail(err, VL_ERR_ARG, "%s: cannot write a %ux%u image with %u channels", path,
+                       width, height, channels);
     FILE *f = fopen(path, "wb");
     if (!f)
         return vl_fail(err, VL_ERR_IO, "%s: %s", path, strerror(errno));

@@ -27,7 +27,7 @@
 #define MHA_HEADER_MAX ((size_t)1 << 20)
 
 typedef struct {
-    const char *name;           /* for messages */
+    const char *name; /* for messages */
     vl_err *err;
     int line;
     int ndims;
@@ -37,8 +37,8 @@ typedef struct {
     vl_sample_type type;
     double matrix[3][3];
     double offset[3];
-    long long header_size;      /* HeaderSize; 0 by default */
-    long long compressed_size;  /* CompressedDataSize; -1 when not given */
+    long long header_size;     /* HeaderSize; 0 by default */
+    long long compressed_size; /* CompressedDataSize; -1 when not given */
     char data_file[VL_PATH_MAX];
 } mha_header;
 
@@ -94,18 +94,23 @@ static int mha_need_ndims(mha_header *h, const char *key)
 
 static int mha_element_type(mha_header *h, const char *v)
 {
-    static const struct { const char *name; vl_sample_type t; } types[] = {
-        {"MET_UCHAR", VL_U8}, {"MET_CHAR", VL_S8}, {"MET_USHORT", VL_U16}, {"MET_SHORT", VL_S16},
-        {"MET_UINT", VL_U32}, {"MET_INT", VL_S32}, {"MET_FLOAT", VL_F32}, {"MET_DOUBLE", VL_F64}};
+    static const struct {
+        const char *name;
+        vl_sample_type t;
+    } types[] = {{"MET_UCHAR", VL_U8},  {"MET_CHAR", VL_S8},   {"MET_USHORT", VL_U16},
+                 {"MET_SHORT", VL_S16}, {"MET_UINT", VL_U32},  {"MET_INT", VL_S32},
+                 {"MET_FLOAT", VL_F32}, {"MET_DOUBLE", VL_F64}};
     for (size_t i = 0; i < sizeof types / sizeof types[0]; i++)
         if (!strcmp(v, types[i].name)) {
             h->type = types[i].t;
             h->have_type = 1;
             return VL_OK;
         }
-    return mha_fail(h, VL_ERR_UNSUPPORTED, "ElementType: '%s' is not one voxlum renders "
+    return mha_fail(h, VL_ERR_UNSUPPORTED,
+                    "ElementType: '%s' is not one voxlum renders "
                     "(MET_UCHAR, MET_CHAR, MET_USHORT, MET_SHORT, MET_UINT, MET_INT, "
-                    "MET_FLOAT, MET_DOUBLE)", v);
+                    "MET_FLOAT, MET_DOUBLE)",
+                    v);
 }
 
 static int mha_ndims(mha_header *h, const char *v)
@@ -124,8 +129,10 @@ static int mha_dim_size(mha_header *h, const char *v)
         rc = mha_numbers(h, "DimSize", v, h->ndims, d);
     for (int a = 0; rc >= 0 && a < h->ndims; a++) {
         if (d[a] != floor(d[a]) || d[a] < 1 || d[a] > VL_MAX_DIM)
-            return mha_fail(h, VL_ERR_RANGE, "DimSize: %g on axis %d is not a whole number in "
-                            "1..%u", d[a], a, VL_MAX_DIM);
+            return mha_fail(h, VL_ERR_RANGE,
+                            "DimSize: %g on axis %d is not a whole number in "
+                            "1..%u",
+                            d[a], a, VL_MAX_DIM);
         h->dims[a] = (uint32_t)d[a];
     }
     h->have_dims = rc >= 0;
@@ -189,8 +196,10 @@ static int mha_long(mha_header *h, const char *key, const char *v, long long min
 static int mha_data_file(mha_header *h, const char *v)
 {
     if (!strncmp(v, "LIST", 4) || strchr(v, '%'))
-        return mha_fail(h, VL_ERR_UNSUPPORTED, "ElementDataFile: '%s': lists and numbered "
-                        "data files are not read; use LOCAL or one file", v);
+        return mha_fail(h, VL_ERR_UNSUPPORTED,
+                        "ElementDataFile: '%s': lists and numbered "
+                        "data files are not read; use LOCAL or one file",
+                        v);
     if (!*v || strlen(v) >= sizeof h->data_file)
         return mha_fail(h, VL_ERR_FORMAT, "ElementDataFile: missing or too long");
     strcpy(h->data_file, v);
@@ -202,8 +211,11 @@ static int mha_key(mha_header *h, const char *key, const char *v)
     long long x = 0;
     int rc;
     if (!strcmp(key, "ObjectType"))
-        return strcmp(v, "Image") ? mha_fail(h, VL_ERR_UNSUPPORTED, "ObjectType: '%s'; voxlum "
-                                             "reads images only", v) : VL_OK;
+        return strcmp(v, "Image") ? mha_fail(h, VL_ERR_UNSUPPORTED,
+                                             "ObjectType: '%s'; voxlum "
+                                             "reads images only",
+                                             v)
+                                  : VL_OK;
     if (!strcmp(key, "NDims"))
         return mha_ndims(h, v);
     if (!strcmp(key, "DimSize"))
@@ -229,8 +241,10 @@ static int mha_key(mha_header *h, const char *key, const char *v)
     if (!strcmp(key, "ElementNumberOfChannels")) {
         rc = mha_long(h, key, v, 1, &x);
         if (rc >= 0 && x != 1)
-            rc = mha_fail(h, VL_ERR_UNSUPPORTED, "ElementNumberOfChannels: %lld; voxlum renders "
-                          "one channel", x);
+            rc = mha_fail(h, VL_ERR_UNSUPPORTED,
+                          "ElementNumberOfChannels: %lld; voxlum renders "
+                          "one channel",
+                          x);
         return rc;
     }
     if (!strcmp(key, "HeaderSize"))
@@ -311,8 +325,10 @@ static int mha_read_header(mha_header *h, FILE *f)
 static int mha_check(mha_header *h)
 {
     h->line = 0;
-    const char *missing = !h->ndims ? "NDims" : !h->have_dims ? "DimSize"
-                        : !h->have_type ? "ElementType" : NULL;
+    const char *missing = !h->ndims       ? "NDims"
+                          : !h->have_dims ? "DimSize"
+                          : !h->have_type ? "ElementType"
+                                          : NULL;
     if (missing)
         return mha_fail(h, VL_ERR_FORMAT, "missing required key '%s'", missing);
     if (h->compressed && h->header_size != 0)
@@ -327,8 +343,10 @@ static int mha_read_raw(mha_header *h, FILE *f, uint64_t avail, void *buf, size_
         return mha_fail(h, VL_ERR_FORMAT, "truncated: expected %zu bytes of data, found %llu",
                         bytes, (unsigned long long)avail);
     if (avail > bytes)
-        return mha_fail(h, VL_ERR_FORMAT, "expected %zu bytes of data, found %llu (check "
-                        "DimSize and ElementType)", bytes, (unsigned long long)avail);
+        return mha_fail(h, VL_ERR_FORMAT,
+                        "expected %zu bytes of data, found %llu (check "
+                        "DimSize and ElementType)",
+                        bytes, (unsigned long long)avail);
     if (fread(buf, 1, bytes, f) != bytes)
         return mha_fail(h, VL_ERR_IO, "read failed");
     return VL_OK;
@@ -386,8 +404,7 @@ static int mha_read_zlib(mha_header *h, FILE *f, uint64_t avail, uint8_t *buf, s
     return rc;
 }
 
-static int mha_read_data(mha_header *h, FILE *f, uint64_t avail, vl_raw_volume *out,
-                         size_t bytes)
+static int mha_read_data(mha_header *h, FILE *f, uint64_t avail, vl_raw_volume *out, size_t bytes)
 {
     out->data = malloc(bytes);
     if (!out->data)
@@ -404,8 +421,8 @@ static int mha_read_detached(mha_header *h, const char *header_path, vl_raw_volu
     const char *slash = strrchr(header_path, '/');
     int n = h->data_file[0] == '/' || !slash
                 ? snprintf(path, sizeof path, "%s", h->data_file)
-                : snprintf(path, sizeof path, "%.*s/%s", (int)(slash - header_path),
-                           header_path, h->data_file);
+                : snprintf(path, sizeof path, "%.*s/%s", (int)(slash - header_path), header_path,
+                           h->data_file);
     if (n < 0 || (size_t)n >= sizeof path)
         return mha_fail(h, VL_ERR_RANGE, "ElementDataFile: path too long");
     int rc;
@@ -481,8 +498,10 @@ static int mha_load_stream(const char *name, const char *header_path, FILE *f, u
         uint64_t avail = pos >= 0 && (uint64_t)pos <= size ? size - (uint64_t)pos : 0;
         rc = mha_read_data(&h, f, avail, out, (size_t)bytes);
     } else if (!header_path) {
-        rc = mha_fail(&h, VL_ERR_UNSUPPORTED, "ElementDataFile: '%s': only LOCAL data are read "
-                      "from memory", h.data_file);
+        rc = mha_fail(&h, VL_ERR_UNSUPPORTED,
+                      "ElementDataFile: '%s': only LOCAL data are read "
+                      "from memory",
+                      h.data_file);
     } else {
         rc = mha_read_detached(&h, header_path, out, (size_t)bytes);
     }
@@ -511,8 +530,8 @@ int vl_metaimage_load(const char *path, vl_raw_volume *out, vl_err *err)
     return rc;
 }
 
-int vl_metaimage_parse_buffer(const void *buf, size_t len, const char *name,
-                              vl_raw_volume *out, vl_err *err)
+int vl_metaimage_parse_buffer(const void *buf, size_t len, const char *name, vl_raw_volume *out,
+                              vl_err *err)
 {
     memset(out, 0, sizeof *out);
     if (len == 0)

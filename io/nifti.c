@@ -16,24 +16,28 @@
 
 static int vl_nifti_type(const char *path, int datatype, vl_sample_type *out, vl_err *err)
 {
-    static const struct { int dt; vl_sample_type t; } map[] = {
-        {DT_UINT8, VL_U8}, {DT_INT8, VL_S8}, {DT_UINT16, VL_U16}, {DT_INT16, VL_S16},
-        {DT_UINT32, VL_U32}, {DT_INT32, VL_S32}, {DT_FLOAT32, VL_F32}, {DT_FLOAT64, VL_F64}};
+    static const struct {
+        int dt;
+        vl_sample_type t;
+    } map[] = {{DT_UINT8, VL_U8},   {DT_INT8, VL_S8},   {DT_UINT16, VL_U16},  {DT_INT16, VL_S16},
+               {DT_UINT32, VL_U32}, {DT_INT32, VL_S32}, {DT_FLOAT32, VL_F32}, {DT_FLOAT64, VL_F64}};
     for (size_t i = 0; i < sizeof map / sizeof map[0]; i++)
         if (map[i].dt == datatype) {
             *out = map[i].t;
             return VL_OK;
         }
-    return vl_fail(err, VL_ERR_UNSUPPORTED, "%s: NIfTI datatype %d (%s) is not one voxlum "
-                   "renders (8, 16 and 32-bit integers, float32, float64)", path, datatype,
-                   nifti_datatype_string(datatype));
+    return vl_fail(err, VL_ERR_UNSUPPORTED,
+                   "%s: NIfTI datatype %d (%s) is not one voxlum "
+                   "renders (8, 16 and 32-bit integers, float32, float64)",
+                   path, datatype, nifti_datatype_string(datatype));
 }
 
 static int vl_nifti_dims(const char *path, const nifti_image *nim, uint32_t dims[3], vl_err *err)
 {
     for (int a = 4; a <= 7; a++)
         if (a <= nim->ndim && nim->dim[a] > 1)
-            return vl_fail(err, VL_ERR_UNSUPPORTED, "%s: %lld-D image (dim[%d] = %lld); voxlum "
+            return vl_fail(err, VL_ERR_UNSUPPORTED,
+                           "%s: %lld-D image (dim[%d] = %lld); voxlum "
                            "renders one 3-D volume (extract it first, e.g. nifti_tool -cbl)",
                            path, (long long)nim->ndim, a, (long long)nim->dim[a]);
     int64_t n[3] = {nim->nx, nim->ny, nim->nz};
@@ -100,9 +104,10 @@ static int vl_nifti_read(const char *path, nifti_image *nim, vl_raw_volume *out,
     if (rc < 0)
         return rc;
     if (nifti_image_load(nim) != 0 || !nim->data)
-        return vl_fail(err, VL_ERR_IO, "%s: cannot read the NIfTI data (%s missing or shorter "
-                       "than %llu bytes)", path, nim->iname ? nim->iname : "data file",
-                       (unsigned long long)bytes);
+        return vl_fail(err, VL_ERR_IO,
+                       "%s: cannot read the NIfTI data (%s missing or shorter "
+                       "than %llu bytes)",
+                       path, nim->iname ? nim->iname : "data file", (unsigned long long)bytes);
     out->data = nim->data;
     nim->data = NULL;
     /* nifti_clib has swapped the samples to host order already. */
@@ -129,8 +134,10 @@ int vl_nifti_load(const char *path, vl_raw_volume *out, vl_err *err)
     nifti_set_debug_level(0); /* the library's own messages go to stderr; ours say it in one line */
     nifti_image *nim = nifti_image_read(path, 0);
     if (!nim)
-        return vl_fail(err, VL_ERR_FORMAT, "%s: not a readable NIfTI-1 or NIfTI-2 header (or "
-                       "its .hdr/.img partner is missing)", path);
+        return vl_fail(err, VL_ERR_FORMAT,
+                       "%s: not a readable NIfTI-1 or NIfTI-2 header (or "
+                       "its .hdr/.img partner is missing)",
+                       path);
     rc = vl_nifti_read(path, nim, out, err);
     nifti_image_free(nim);
     if (rc < 0)

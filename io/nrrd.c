@@ -38,30 +38,30 @@ typedef enum { NRRD_RAW, NRRD_GZIP, NRRD_ASCII } nrrd_encoding;
 typedef enum { NRRD_ATTACHED, NRRD_SINGLE, NRRD_LIST, NRRD_PATTERN } nrrd_data_mode;
 
 typedef struct {
-    const char *name;           /* the header's path as given, for messages */
+    const char *name; /* the header's path as given, for messages */
     vl_err *err;
-    int line;                   /* header line being read, for messages */
-    int allow_files;            /* 0 when reading from memory */
-    int data_anywhere;          /* 1: data files may be absolute or outside dir */
-    char dir[VL_PATH_MAX];      /* where relative data file names start */
-    unsigned seen;              /* one bit per field of nrrd_fields, to catch repeats */
-    unsigned dim;               /* 0 until the dimension field */
+    int line;              /* header line being read, for messages */
+    int allow_files;       /* 0 when reading from memory */
+    int data_anywhere;     /* 1: data files may be absolute or outside dir */
+    char dir[VL_PATH_MAX]; /* where relative data file names start */
+    unsigned seen;         /* one bit per field of nrrd_fields, to catch repeats */
+    unsigned dim;          /* 0 until the dimension field */
     int have_type, have_sizes, have_endian, have_encoding;
     vl_sample_type type;
     uint32_t sizes[3];
     double spacing[3];
     vl_endian endian;
     nrrd_encoding encoding;
-    unsigned space_dim;         /* 0 until space or space dimension */
-    double to_lps[3];           /* anatomical spaces: signs taking them to LPS; else 0 */
+    unsigned space_dim; /* 0 until space or space dimension */
+    double to_lps[3];   /* anatomical spaces: signs taking them to LPS; else 0 */
     int have_directions, have_origin;
     double directions[3][3], origin[3]; /* for io/orient.c */
-    long long byte_skip;        /* -1: raw data is at the end of each data file */
+    long long byte_skip;                /* -1: raw data is at the end of each data file */
     long long line_skip;
     nrrd_data_mode mode;
     char data_file[VL_PATH_MAX]; /* the single file, or the pattern's format */
     long pat_min, pat_max, pat_step;
-    unsigned subdim;            /* dimensions of the data in each file */
+    unsigned subdim; /* dimensions of the data in each file */
     char **list;
     size_t n_list, list_cap;
 } nrrd_header;
@@ -173,9 +173,9 @@ static void nrrd_lower(char *s)
 static int f_type(nrrd_header *h, char *value)
 {
     static const char *const wide[] = {
-        "long long", "longlong", "long long int", "signed long long", "signed long long int",
-        "int64", "int64_t", "unsigned long long", "ulonglong", "unsigned long long int",
-        "uint64", "uint64_t"};
+        "long long", "longlong", "long long int",      "signed long long", "signed long long int",
+        "int64",     "int64_t",  "unsigned long long", "ulonglong",        "unsigned long long int",
+        "uint64",    "uint64_t"};
     nrrd_lower(value);
     if (vl_type_parse(value, &h->type) == 0) {
         h->have_type = 1;
@@ -183,8 +183,10 @@ static int f_type(nrrd_header *h, char *value)
     }
     for (size_t i = 0; i < sizeof wide / sizeof wide[0]; i++)
         if (!strcmp(value, wide[i]))
-            return nrrd_fail(h, VL_ERR_UNSUPPORTED, "type: 64-bit integer type '%.64s' is not "
-                             "supported", value);
+            return nrrd_fail(h, VL_ERR_UNSUPPORTED,
+                             "type: 64-bit integer type '%.64s' is not "
+                             "supported",
+                             value);
     if (!strcmp(value, "block"))
         return nrrd_fail(h, VL_ERR_UNSUPPORTED, "type: 'block' is not supported");
     return nrrd_fail(h, VL_ERR_FORMAT, "type: unknown type '%.64s'", value);
@@ -237,7 +239,8 @@ static int f_spacings(nrrd_header *h, char *value)
         if (!isfinite(s) || s == 0)
             return nrrd_fail(h, VL_ERR_FORMAT,
                              "spacings: %s on axis %u is not a usable spacing (voxlum needs a "
-                             "finite, non-zero spacing on every axis)", tok, a);
+                             "finite, non-zero spacing on every axis)",
+                             tok, a);
         h->spacing[a] = fabs(s);
     }
     return VL_OK;
@@ -250,23 +253,29 @@ static int nrrd_parse_vector(nrrd_header *h, char **p, unsigned axis, double *v)
     while (*s == ' ' || *s == '\t')
         s++;
     if (!strncmp(s, "none", 4))
-        return nrrd_fail(h, VL_ERR_UNSUPPORTED, "space directions: axis %u is 'none'; voxlum "
-                         "needs every axis to be spatial", axis);
+        return nrrd_fail(h, VL_ERR_UNSUPPORTED,
+                         "space directions: axis %u is 'none'; voxlum "
+                         "needs every axis to be spatial",
+                         axis);
     if (*s++ != '(')
         return nrrd_fail(h, VL_ERR_FORMAT, "space directions: axis %u: expected '('", axis);
     for (unsigned c = 0; c < h->space_dim; c++) {
         char *end;
         v[c] = strtod(s, &end);
         if (end == s || !isfinite(v[c]))
-            return nrrd_fail(h, VL_ERR_FORMAT, "space directions: axis %u: component %u is not "
-                             "a finite number", axis, c);
+            return nrrd_fail(h, VL_ERR_FORMAT,
+                             "space directions: axis %u: component %u is not "
+                             "a finite number",
+                             axis, c);
         s = end;
         while (*s == ' ' || *s == '\t')
             s++;
         char want = c + 1 < h->space_dim ? ',' : ')';
         if (*s++ != want)
-            return nrrd_fail(h, VL_ERR_FORMAT, "space directions: axis %u: expected %u "
-                             "components in (...)", axis, h->space_dim);
+            return nrrd_fail(h, VL_ERR_FORMAT,
+                             "space directions: axis %u: expected %u "
+                             "components in (...)",
+                             axis, h->space_dim);
     }
     *p = s;
     return VL_OK;
@@ -291,8 +300,10 @@ static int nrrd_direction_spacing(nrrd_header *h, unsigned axis, const double *v
         if (c != main_c && fabs(v[c]) > 1e-6 * len)
             off_axis = 1;
     if (off_axis)
-        return nrrd_fail(h, VL_ERR_UNSUPPORTED, "space directions: axis %u is not axis-aligned; "
-                         "voxlum reads axis-aligned volumes only (resample first)", axis);
+        return nrrd_fail(h, VL_ERR_UNSUPPORTED,
+                         "space directions: axis %u is not axis-aligned; "
+                         "voxlum reads axis-aligned volumes only (resample first)",
+                         axis);
     *out = len;
     return VL_OK;
 }
@@ -326,12 +337,24 @@ static int f_space_directions(nrrd_header *h, char *value)
 
 static int f_space(nrrd_header *h, char *value)
 {
-    static const char *const names[] = {
-        "right-anterior-superior", "RAS", "left-anterior-superior", "LAS",
-        "left-posterior-superior", "LPS", "scanner-xyz", "3D-right-handed", "3D-left-handed",
-        "right-anterior-superior-time", "RAST", "left-anterior-superior-time", "LAST",
-        "left-posterior-superior-time", "LPST", "scanner-xyz-time", "3D-right-handed-time",
-        "3D-left-handed-time"};
+    static const char *const names[] = {"right-anterior-superior",
+                                        "RAS",
+                                        "left-anterior-superior",
+                                        "LAS",
+                                        "left-posterior-superior",
+                                        "LPS",
+                                        "scanner-xyz",
+                                        "3D-right-handed",
+                                        "3D-left-handed",
+                                        "right-anterior-superior-time",
+                                        "RAST",
+                                        "left-anterior-superior-time",
+                                        "LAST",
+                                        "left-posterior-superior-time",
+                                        "LPST",
+                                        "scanner-xyz-time",
+                                        "3D-right-handed-time",
+                                        "3D-left-handed-time"};
     if (h->space_dim)
         return nrrd_fail(h, VL_ERR_FORMAT, "space: cannot be combined with space dimension");
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
@@ -353,7 +376,8 @@ static int f_space_origin(nrrd_header *h, char *value)
 {
     int end = 0;
     double *o = h->origin;
-    if (h->space_dim == 3 && sscanf(value, " ( %lf , %lf , %lf ) %n", &o[0], &o[1], &o[2], &end) == 3 &&
+    if (h->space_dim == 3 &&
+        sscanf(value, " ( %lf , %lf , %lf ) %n", &o[0], &o[1], &o[2], &end) == 3 &&
         value[end] == '\0' && isfinite(o[0]) && isfinite(o[1]) && isfinite(o[2]))
         h->have_origin = 1;
     return VL_OK; /* descriptive only: a form voxlum does not use is ignored, as before */
@@ -396,7 +420,8 @@ static int f_encoding(nrrd_header *h, char *value)
     } else {
         for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
             if (!strcmp(value, known[i]))
-                return nrrd_fail(h, VL_ERR_UNSUPPORTED, "encoding: unsupported encoding '%.64s' "
+                return nrrd_fail(h, VL_ERR_UNSUPPORTED,
+                                 "encoding: unsupported encoding '%.64s' "
                                  "(voxlum reads raw, gzip and ascii; convert with unu save -e raw)",
                                  value);
         return nrrd_fail(h, VL_ERR_FORMAT, "encoding: unknown encoding '%.64s'", value);
@@ -494,7 +519,7 @@ typedef int (*nrrd_field_fn)(nrrd_header *h, char *value);
 static const struct {
     const char *name;
     nrrd_field_fn fn;
-    int per_axis;               /* needs the dimension first */
+    int per_axis; /* needs the dimension first */
 } nrrd_fields[] = {
     {"type", f_type, 0},
     {"dimension", f_dimension, 0},
@@ -532,9 +557,9 @@ static const struct {
 static const char *nrrd_canonical(const char *field)
 {
     static const char *const alias[][2] = {
-        {"byteskip", "byte skip"}, {"lineskip", "line skip"}, {"datafile", "data file"},
-        {"centerings", "centers"}, {"axismins", "axis mins"}, {"axismaxs", "axis maxs"},
-        {"oldmin", "old min"}, {"oldmax", "old max"}, {"sampleunits", "sample units"},
+        {"byteskip", "byte skip"},  {"lineskip", "line skip"}, {"datafile", "data file"},
+        {"centerings", "centers"},  {"axismins", "axis mins"}, {"axismaxs", "axis maxs"},
+        {"oldmin", "old min"},      {"oldmax", "old max"},     {"sampleunits", "sample units"},
         {"blocksize", "block size"}};
     for (size_t i = 0; i < sizeof alias / sizeof alias[0]; i++)
         if (!strcmp(field, alias[i][0]))
@@ -589,8 +614,10 @@ static int nrrd_check_magic(nrrd_header *h, const char *line)
     if (strncmp(line, "NRRD", 4) != 0)
         return nrrd_fail(h, VL_ERR_FORMAT, "not a NRRD file (no NRRD000x magic)");
     if (strlen(line) != 8 || strncmp(line + 4, "000", 3) != 0 || line[7] < '1' || line[7] > '5')
-        return nrrd_fail(h, VL_ERR_UNSUPPORTED, "unsupported NRRD version '%.16s' (voxlum "
-                         "reads NRRD0001 to NRRD0005)", line);
+        return nrrd_fail(h, VL_ERR_UNSUPPORTED,
+                         "unsupported NRRD version '%.16s' (voxlum "
+                         "reads NRRD0001 to NRRD0005)",
+                         line);
     return VL_OK;
 }
 
@@ -668,13 +695,18 @@ free_line:
 static int nrrd_check_required(nrrd_header *h)
 {
     h->line = 0;
-    const char *missing = !h->have_type ? "type" : !h->dim ? "dimension"
-                        : !h->have_sizes ? "sizes" : !h->have_encoding ? "encoding" : NULL;
+    const char *missing = !h->have_type       ? "type"
+                          : !h->dim           ? "dimension"
+                          : !h->have_sizes    ? "sizes"
+                          : !h->have_encoding ? "encoding"
+                                              : NULL;
     if (missing)
         return nrrd_fail(h, VL_ERR_FORMAT, "missing required field '%s'", missing);
     if (vl_type_size(h->type) > 1 && !h->have_endian && h->encoding != NRRD_ASCII)
-        return nrrd_fail(h, VL_ERR_FORMAT, "missing field 'endian' (required for %zu-byte type "
-                         "%s)", vl_type_size(h->type), vl_type_name(h->type));
+        return nrrd_fail(h, VL_ERR_FORMAT,
+                         "missing field 'endian' (required for %zu-byte type "
+                         "%s)",
+                         vl_type_size(h->type), vl_type_name(h->type));
     if (h->byte_skip == -1 && h->encoding != NRRD_RAW)
         return nrrd_fail(h, VL_ERR_FORMAT, "byte skip: -1 is only valid with raw encoding");
     return VL_OK;
@@ -698,8 +730,10 @@ static int nrrd_check_files(nrrd_header *h, size_t *n_files)
         want *= h->sizes[a];
     int ok = h->subdim < h->dim ? n == want : n > 0 && h->sizes[h->dim - 1] % n == 0;
     if (!ok)
-        return nrrd_fail(h, VL_ERR_FORMAT, "data file: %zu files, but sizes and subdimension %u "
-                         "need %llu", n, h->subdim, (unsigned long long)want);
+        return nrrd_fail(h, VL_ERR_FORMAT,
+                         "data file: %zu files, but sizes and subdimension %u "
+                         "need %llu",
+                         n, h->subdim, (unsigned long long)want);
     *n_files = n;
     return VL_OK;
 }
@@ -729,8 +763,8 @@ static int nrrd_sink_reserve(nrrd_sink *s, size_t more)
 
 typedef struct {
     FILE *f;
-    const char *name;           /* for messages */
-    uint64_t size;              /* bytes in the file or buffer */
+    const char *name; /* for messages */
+    uint64_t size;    /* bytes in the file or buffer */
 } nrrd_source;
 
 static int nrrd_skip_lines(nrrd_header *h, const nrrd_source *src)
@@ -740,8 +774,10 @@ static int nrrd_skip_lines(nrrd_header *h, const nrrd_source *src)
         while ((c = getc(src->f)) != EOF && c != '\n')
             ;
         if (c == EOF)
-            return vl_fail(h->err, VL_ERR_FORMAT, "%s: truncated: line skip %lld but the data "
-                           "has only %lld lines", src->name, h->line_skip, i);
+            return vl_fail(h->err, VL_ERR_FORMAT,
+                           "%s: truncated: line skip %lld but the data "
+                           "has only %lld lines",
+                           src->name, h->line_skip, i);
     }
     return VL_OK;
 }
@@ -754,15 +790,20 @@ static int nrrd_read_raw(nrrd_header *h, const nrrd_source *src, size_t want, nr
     uint64_t avail = src->size - (uint64_t)pos;
     uint64_t skip = h->byte_skip >= 0 ? (uint64_t)h->byte_skip : avail >= want ? avail - want : 0;
     if (skip > avail)
-        return vl_fail(h->err, VL_ERR_FORMAT, "%s: truncated: byte skip %llu is past the end of "
-                       "the data", src->name, (unsigned long long)skip);
+        return vl_fail(h->err, VL_ERR_FORMAT,
+                       "%s: truncated: byte skip %llu is past the end of "
+                       "the data",
+                       src->name, (unsigned long long)skip);
     if (avail - skip < want)
-        return vl_fail(h->err, VL_ERR_FORMAT, "%s: truncated: expected %zu bytes of data, found "
-                       "%llu", src->name, want, (unsigned long long)(avail - skip));
+        return vl_fail(h->err, VL_ERR_FORMAT,
+                       "%s: truncated: expected %zu bytes of data, found "
+                       "%llu",
+                       src->name, want, (unsigned long long)(avail - skip));
     if (avail - skip > want)
-        return vl_fail(h->err, VL_ERR_FORMAT, "%s: expected %zu bytes of data, found %llu (check "
-                       "sizes, type and byte skip)", src->name, want,
-                       (unsigned long long)(avail - skip));
+        return vl_fail(h->err, VL_ERR_FORMAT,
+                       "%s: expected %zu bytes of data, found %llu (check "
+                       "sizes, type and byte skip)",
+                       src->name, want, (unsigned long long)(avail - skip));
     if (fseeko(src->f, pos + (off_t)skip, SEEK_SET) != 0)
         return vl_fail(h->err, VL_ERR_IO, "%s: cannot seek: %s", src->name, strerror(errno));
     if (nrrd_sink_reserve(s, want) < 0)
@@ -799,8 +840,7 @@ static int nrrd_gz_fill(nrrd_gunzip *g, const nrrd_source *src, vl_err *err)
 }
 
 /* One inflate call into wherever the next bytes belong; zlib's result goes to *zrc. */
-static int nrrd_gz_step(nrrd_gunzip *g, nrrd_sink *s, const nrrd_source *src, vl_err *err,
-                        int *zrc)
+static int nrrd_gz_step(nrrd_gunzip *g, nrrd_sink *s, const nrrd_source *src, vl_err *err, int *zrc)
 {
     uint8_t *dst = g->scratch;
     size_t room = sizeof g->scratch;
@@ -825,8 +865,10 @@ static int nrrd_gz_step(nrrd_gunzip *g, nrrd_sink *s, const nrrd_source *src, vl
     } else if (g->skip > 0) {
         g->skip -= made;
     } else if (made > 0) {
-        return vl_fail(err, VL_ERR_FORMAT, "%s: gzip data is longer than the %zu bytes the "
-                       "header implies (check sizes and type)", src->name, g->want);
+        return vl_fail(err, VL_ERR_FORMAT,
+                       "%s: gzip data is longer than the %zu bytes the "
+                       "header implies (check sizes and type)",
+                       src->name, g->want);
     }
     return VL_OK;
 }
@@ -846,11 +888,13 @@ static int nrrd_gz_loop(nrrd_gunzip *g, nrrd_sink *s, const nrrd_source *src, vl
             if (g->zs.avail_in == 0 && g->in_eof)
                 break;
             inflateReset(&g->zs); /* another gzip member follows */
-        } else if (zrc == Z_BUF_ERROR || (zrc == Z_OK && g->in_eof && g->zs.avail_in == 0
-                                          && g->zs.avail_out > 0)) {
+        } else if (zrc == Z_BUF_ERROR ||
+                   (zrc == Z_OK && g->in_eof && g->zs.avail_in == 0 && g->zs.avail_out > 0)) {
             if (g->in_eof && g->zs.avail_in == 0)
-                return vl_fail(err, VL_ERR_FORMAT, "%s: truncated: gzip data ends after %zu of "
-                               "%zu bytes", src->name, g->got, g->want);
+                return vl_fail(err, VL_ERR_FORMAT,
+                               "%s: truncated: gzip data ends after %zu of "
+                               "%zu bytes",
+                               src->name, g->got, g->want);
         } else if (zrc != Z_OK) {
             return vl_fail(err, VL_ERR_FORMAT, "%s: gzip data is corrupt (%s)", src->name,
                            g->zs.msg ? g->zs.msg : "zlib error");
@@ -905,7 +949,8 @@ static int nrrd_ascii_token(FILE *f, char *tok, size_t cap)
 static int nrrd_ascii_store(vl_sample_type t, const char *tok, uint8_t *dst)
 {
     static const long long lo[] = {0, INT8_MIN, 0, INT16_MIN, 0, INT32_MIN};
-    static const long long hi[] = {UINT8_MAX, INT8_MAX, UINT16_MAX, INT16_MAX, UINT32_MAX, INT32_MAX};
+    static const long long hi[] = {UINT8_MAX, INT8_MAX,   UINT16_MAX,
+                                   INT16_MAX, UINT32_MAX, INT32_MAX};
     char *end;
     if (t == VL_F32 || t == VL_F64) {
         double d = t == VL_F32 ? (double)strtof(tok, &end) : strtod(tok, &end);
@@ -941,11 +986,15 @@ static int nrrd_read_ascii(nrrd_header *h, const nrrd_source *src, size_t want, 
         if (got < 0)
             return vl_fail(h->err, VL_ERR_FORMAT, "%s: ascii value %zu is too long", src->name, i);
         if (!got && i < count)
-            return vl_fail(h->err, VL_ERR_FORMAT, "%s: truncated: expected %zu ascii values, "
-                           "found %zu", src->name, count, i);
+            return vl_fail(h->err, VL_ERR_FORMAT,
+                           "%s: truncated: expected %zu ascii values, "
+                           "found %zu",
+                           src->name, count, i);
         if (got && i == count)
-            return vl_fail(h->err, VL_ERR_FORMAT, "%s: more than the %zu ascii values the sizes "
-                           "imply", src->name, count);
+            return vl_fail(h->err, VL_ERR_FORMAT,
+                           "%s: more than the %zu ascii values the sizes "
+                           "imply",
+                           src->name, count);
         if (!got)
             break;
         if (nrrd_sink_reserve(s, tsize) < 0)
@@ -964,14 +1013,18 @@ static int nrrd_read_source(nrrd_header *h, const nrrd_source *src, size_t want,
     if (rc < 0)
         return rc;
     switch (h->encoding) {
-    case NRRD_RAW: return nrrd_read_raw(h, src, want, s);
-    case NRRD_GZIP: return nrrd_read_gzip(h, src, want, s);
-    default: return nrrd_read_ascii(h, src, want, s);
+    case NRRD_RAW:
+        return nrrd_read_raw(h, src, want, s);
+    case NRRD_GZIP:
+        return nrrd_read_gzip(h, src, want, s);
+    default:
+        return nrrd_read_ascii(h, src, want, s);
     }
 }
 
-#define NRRD_ALLOW_HINT "(allow it with [volume] data_files = anywhere in the scene, " \
-                        "--set volume.data_files=anywhere, or voxlum info --data-files anywhere)"
+#define NRRD_ALLOW_HINT                                                                            \
+    "(allow it with [volume] data_files = anywhere in the scene, "                                 \
+    "--set volume.data_files=anywhere, or voxlum info --data-files anywhere)"
 
 /* A header is often a file from elsewhere: `data file: /etc/shadow` or ../../ must not make
  * us read (and show the size of) a file the user never named. Resolved with realpath, so a
@@ -980,7 +1033,8 @@ static int nrrd_read_source(nrrd_header *h, const nrrd_source *src, size_t want,
 static int nrrd_check_data_place(nrrd_header *h, const char *as_written, const char *path)
 {
     if (as_written[0] == '/')
-        return vl_fail(h->err, VL_ERR_ARG, "%s: data file %s is an absolute path; voxlum reads "
+        return vl_fail(h->err, VL_ERR_ARG,
+                       "%s: data file %s is an absolute path; voxlum reads "
                        "data files only in the header's folder or below it " NRRD_ALLOW_HINT,
                        h->name, as_written);
     char *dir = realpath(h->dir[0] ? h->dir : ".", NULL);
@@ -990,7 +1044,8 @@ static int nrrd_check_data_place(nrrd_header *h, const char *as_written, const c
         size_t n = strlen(dir);
         int inside = !strncmp(file, dir, n) && (file[n] == '/' || (n == 1 && dir[0] == '/'));
         if (!inside)
-            rc = vl_fail(h->err, VL_ERR_ARG, "%s: data file %s leaves the header's folder; "
+            rc = vl_fail(h->err, VL_ERR_ARG,
+                         "%s: data file %s leaves the header's folder; "
                          "voxlum reads data files only there or below it " NRRD_ALLOW_HINT,
                          h->name, as_written);
     }

@@ -7,8 +7,8 @@
 
 static const char *vl_nrrd_type_name(vl_sample_type t)
 {
-    static const char *const names[VL_TYPE_COUNT] = {
-        "uchar", "signed char", "ushort", "short", "uint", "int", "float", "double"};
+    static const char *const names[VL_TYPE_COUNT] = {"uchar", "signed char", "ushort", "short",
+                                                     "uint",  "int",         "float",  "double"};
     return (unsigned)t < VL_TYPE_COUNT ? names[t] : NULL;
 }
 

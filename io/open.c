@@ -13,28 +13,33 @@
 const char *vl_io_file_kind(unsigned mode)
 {
     switch (mode & S_IFMT) {
-    case S_IFREG: return "a regular file";
-    case S_IFDIR: return "a directory";
-    case S_IFIFO: return "a FIFO (named pipe)";
-    case S_IFCHR: return "a character device";
-    case S_IFBLK: return "a block device";
-    case S_IFSOCK: return "a socket";
-    default: return "not a regular file";
+    case S_IFREG:
+        return "a regular file";
+    case S_IFDIR:
+        return "a directory";
+    case S_IFIFO:
+        return "a FIFO (named pipe)";
+    case S_IFCHR:
+        return "a character device";
+    case S_IFBLK:
+        return "a block device";
+    case S_IFSOCK:
+        return "a socket";
+    default:
+        return "not a regular file";
     }
 }
 
 /* O_NONBLOCK: opening a FIFO without a writer (or a tty, or some devices) would otherwise
  * wait for ever before fstat could tell what it is. For a regular file the flag changes
  * nothing, but it is cleared all the same so that later reads behave as usual. */
-int vl_io_open_regular(const char *path, const char *what, FILE **out, uint64_t *size,
-                       vl_err *err)
+int vl_io_open_regular(const char *path, const char *what, FILE **out, uint64_t *size, vl_err *err)
 {
     struct stat st;
     *out = NULL;
     int fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
     if (fd < 0)
-        return vl_fail(err, VL_ERR_IO, "%s: cannot open the %s: %s", path, what,
-                       strerror(errno));
+        return vl_fail(err, VL_ERR_IO, "%s: cannot open the %s: %s", path, what, strerror(errno));
     if (fstat(fd, &st) != 0) {
         int e = errno;
         close(fd);
@@ -42,8 +47,8 @@ int vl_io_open_regular(const char *path, const char *what, FILE **out, uint64_t 
     }
     if (!S_ISREG(st.st_mode)) {
         close(fd);
-        return vl_fail(err, VL_ERR_IO, "%s: the %s is %s; it must be a regular file", path,
-                       what, vl_io_file_kind((unsigned)st.st_mode));
+        return vl_fail(err, VL_ERR_IO, "%s: the %s is %s; it must be a regular file", path, what,
+                       vl_io_file_kind((unsigned)st.st_mode));
     }
     int flags = fcntl(fd, F_GETFL);
     if (flags < 0 || fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) < 0) {
@@ -62,8 +67,7 @@ int vl_io_open_regular(const char *path, const char *what, FILE **out, uint64_t 
     return VL_OK;
 }
 
-int vl_io_open_char_device(const char *path, const char *what, int flags, int *out,
-                           vl_err *err)
+int vl_io_open_char_device(const char *path, const char *what, int flags, int *out, vl_err *err)
 {
     struct stat st;
     *out = -1;
@@ -86,8 +90,8 @@ int vl_io_open_char_device(const char *path, const char *what, int flags, int *o
 }
 
 /* Reads to the end with a bound, so a file that grows while it is read cannot exhaust memory. */
-int vl_io_read_all(const char *path, const char *what, size_t max_bytes, char **out,
-                   size_t *len, vl_err *err)
+int vl_io_read_all(const char *path, const char *what, size_t max_bytes, char **out, size_t *len,
+                   vl_err *err)
 {
     FILE *f;
     uint64_t size;
@@ -98,8 +102,10 @@ int vl_io_read_all(const char *path, const char *what, size_t max_bytes, char **
         return rc;
     if (size > max_bytes) {
         fclose(f);
-        return vl_fail(err, VL_ERR_RANGE, "%s: the %s is %llu bytes, more than the %zu voxlum "
-                       "reads", path, what, (unsigned long long)size, max_bytes);
+        return vl_fail(err, VL_ERR_RANGE,
+                       "%s: the %s is %llu bytes, more than the %zu voxlum "
+                       "reads",
+                       path, what, (unsigned long long)size, max_bytes);
     }
     size_t cap = (size_t)size + 1;
     char *buf = malloc(cap + 1);

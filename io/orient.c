@@ -19,8 +19,8 @@ static char vl_orient_letter(int component, int sign)
 
 /* Which patient axis the step vector runs along, its sign and length; VL_ERR_UNSUPPORTED
  * when it is tilted by more than VL_ORIENT_TILT_MAX (sine of the angle). */
-static int vl_orient_axis(const char *name, int a, const double v[3], int *component,
-                          int *sign, double *len, vl_err *err)
+static int vl_orient_axis(const char *name, int a, const double v[3], int *component, int *sign,
+                          double *len, vl_err *err)
 {
     double len2 = 0;
     int c = 0;
@@ -40,8 +40,9 @@ static int vl_orient_axis(const char *name, int a, const double v[3], int *compo
             return vl_fail(err, VL_ERR_UNSUPPORTED,
                            "%s: oblique volume: axis %d (%g, %g, %g in LPS) is tilted %.3g "
                            "degrees from the patient axes; voxlum refuses oblique volumes "
-                           "(resample to an axis-aligned grid first)", name, a, v[0], v[1],
-                           v[2], asin(sqrt(1 - v[c] * v[c] / len2)) * 57.29577951308232);
+                           "(resample to an axis-aligned grid first)",
+                           name, a, v[0], v[1], v[2],
+                           asin(sqrt(1 - v[c] * v[c] / len2)) * 57.29577951308232);
     *component = c;
     *sign = v[c] > 0 ? 1 : -1;
     return VL_OK;
@@ -49,8 +50,8 @@ static int vl_orient_axis(const char *name, int a, const double v[3], int *compo
 
 /* Moves every sample to its place in the reordered grid: output axis to[a] takes input
  * axis a, reversed where flip[a]. */
-static int vl_orient_permute(const char *name, vl_raw_volume *v, const int to[3],
-                             const int flip[3], const uint32_t out_dims[3], vl_err *err)
+static int vl_orient_permute(const char *name, vl_raw_volume *v, const int to[3], const int flip[3],
+                             const uint32_t out_dims[3], vl_err *err)
 {
     size_t tsize = vl_type_size(v->type);
     size_t out_stride[3] = {1, out_dims[0], (size_t)out_dims[0] * out_dims[1]};
@@ -90,8 +91,10 @@ int vl_volume_orient(const char *name, vl_raw_volume *v, const double axis[3][3]
         if (rc < 0)
             return rc;
         if (taken[c]++)
-            return vl_fail(err, VL_ERR_FORMAT, "%s: two axes run along the same patient axis "
-                           "(%c); the orientation is degenerate", name, vl_orient_letter(c, 1));
+            return vl_fail(err, VL_ERR_FORMAT,
+                           "%s: two axes run along the same patient axis "
+                           "(%c); the orientation is degenerate",
+                           name, vl_orient_letter(c, 1));
         to[a] = vl_target_of_component[c];
         flip[a] = sign != vl_target_sign[c];
         o.stored[a] = vl_orient_letter(c, sign);

@@ -11,10 +11,10 @@ struct vl_pool {
     pthread_mutex_t lock;
     pthread_cond_t wake, done;
     pthread_t tid[VL_POOL_MAX_THREADS];
-    uint32_t started;           /* worker threads running, the caller not counted */
-    uint64_t generation;        /* bumped per run: a worker takes each run once */
-    uint32_t active;            /* workers still inside the current run */
-    uint32_t run_workers;       /* workers 1..run_workers-1 join this run */
+    uint32_t started;     /* worker threads running, the caller not counted */
+    uint64_t generation;  /* bumped per run: a worker takes each run once */
+    uint32_t active;      /* workers still inside the current run */
+    uint32_t run_workers; /* workers 1..run_workers-1 join this run */
     int quit;
     vl_pool_fn fn;
     void *ctx;

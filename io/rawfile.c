@@ -21,13 +21,13 @@ static int vl_rawfile_check_size(const char *path, FILE *f, uint64_t byte_skip, 
                        path, (unsigned long long)byte_skip, (unsigned long long)size);
     uint64_t found = size - byte_skip;
     if (found < bytes)
-        return vl_fail(err, VL_ERR_FORMAT,
-                       "%s: truncated: expected %llu bytes of data, found %llu", path,
-                       (unsigned long long)bytes, (unsigned long long)found);
+        return vl_fail(err, VL_ERR_FORMAT, "%s: truncated: expected %llu bytes of data, found %llu",
+                       path, (unsigned long long)bytes, (unsigned long long)found);
     if (found > bytes)
         return vl_fail(err, VL_ERR_FORMAT,
                        "%s: expected %llu bytes of data, found %llu (check dims, type and "
-                       "byte skip)", path, (unsigned long long)bytes, (unsigned long long)found);
+                       "byte skip)",
+                       path, (unsigned long long)bytes, (unsigned long long)found);
     return VL_OK;
 }
 
@@ -44,9 +44,8 @@ static int vl_rawfile_read(const char *path, FILE *f, uint64_t byte_skip, vl_raw
     return VL_OK;
 }
 
-int vl_rawfile_load(const char *path, const uint32_t dims[3], vl_sample_type type,
-                    vl_endian endian, uint64_t byte_skip, const double spacing[3],
-                    vl_raw_volume *out, vl_err *err)
+int vl_rawfile_load(const char *path, const uint32_t dims[3], vl_sample_type type, vl_endian endian,
+                    uint64_t byte_skip, const double spacing[3], vl_raw_volume *out, vl_err *err)
 {
     uint64_t bytes;
     memset(out, 0, sizeof *out);

@@ -33,13 +33,12 @@ static int check_data_units(const vl_scene *s, const vl_raw_volume *raw, const c
         return vl_fail(err, VL_ERR_RANGE,
                        "%s: [volume] slope %g and intercept %g turn the stored values %g..%g "
                        "into %g..%g data units, outside -%g..%g (lower the slope or intercept)",
-                       name, s->volume.slope, s->volume.intercept, raw->data_min,
-                       raw->data_max, a, b, VL_DATA_ABS_MAX, VL_DATA_ABS_MAX);
+                       name, s->volume.slope, s->volume.intercept, raw->data_min, raw->data_max, a,
+                       b, VL_DATA_ABS_MAX, VL_DATA_ABS_MAX);
     return VL_OK;
 }
 
-static int check_camera(const vl_scene *s, const vl_raw_volume *raw, const char *name,
-                        vl_err *err)
+static int check_camera(const vl_scene *s, const vl_raw_volume *raw, const char *name, vl_err *err)
 {
     const vl_scene_camera *c = &s->camera;
     double diameter2 = 0;
@@ -67,8 +66,10 @@ static int check_render(const vl_scene *s, const char *name, vl_err *err)
                        name);
     if (r->width < 1 || r->width > VL_MAX_IMAGE_SIDE || r->height < 1 ||
         r->height > VL_MAX_IMAGE_SIDE)
-        return vl_fail(err, VL_ERR_RANGE, "%s: [render] width x height %u x %u: each must be "
-                       "in 1..%u pixels", name, r->width, r->height, VL_MAX_IMAGE_SIDE);
+        return vl_fail(err, VL_ERR_RANGE,
+                       "%s: [render] width x height %u x %u: each must be "
+                       "in 1..%u pixels",
+                       name, r->width, r->height, VL_MAX_IMAGE_SIDE);
     if (r->tile < 1)
         return vl_fail(err, VL_ERR_RANGE, "%s: [render] tile must be at least 1 pixel", name);
     return VL_OK;
@@ -114,23 +115,27 @@ int vl_scene_check_values(const vl_scene *s, const char *name, vl_err *err)
         return vl_fail(err, VL_ERR_RANGE, "%s: %s %g is outside its range (docs/scene-format.md)",
                        name, key, v);
     if (t->n_points < 0 || t->n_points > VL_TF_MAX_POINTS)
-        return vl_fail(err, VL_ERR_RANGE, "%s: [transfer] %d points, not 0..%d", name,
-                       t->n_points, VL_TF_MAX_POINTS);
+        return vl_fail(err, VL_ERR_RANGE, "%s: [transfer] %d points, not 0..%d", name, t->n_points,
+                       VL_TF_MAX_POINTS);
     for (int i = 0; i < t->n_points; i++) {
         const vl_tf_point *p = &t->points[i];
         if (out_of(p->value, -VL_DATA_ABS_MAX, VL_DATA_ABS_MAX) || out_of(p->r, 0, 1) ||
             out_of(p->g, 0, 1) || out_of(p->b, 0, 1) || out_of(p->opacity, 0, 1))
-            return vl_fail(err, VL_ERR_RANGE, "%s: [transfer] point %d (%g %g %g %g %g) is "
-                           "outside -%g..%g data units or 0..1", name, i + 1, p->value, p->r,
-                           p->g, p->b, p->opacity, VL_DATA_ABS_MAX, VL_DATA_ABS_MAX);
+            return vl_fail(err, VL_ERR_RANGE,
+                           "%s: [transfer] point %d (%g %g %g %g %g) is "
+                           "outside -%g..%g data units or 0..1",
+                           name, i + 1, p->value, p->r, p->g, p->b, p->opacity, VL_DATA_ABS_MAX,
+                           VL_DATA_ABS_MAX);
         if (i > 0 && p->value < t->points[i - 1].value)
-            return vl_fail(err, VL_ERR_FORMAT, "%s: [transfer] point %d's value %g is below "
-                           "the one before", name, i + 1, p->value);
+            return vl_fail(err, VL_ERR_FORMAT,
+                           "%s: [transfer] point %d's value %g is below "
+                           "the one before",
+                           name, i + 1, p->value);
     }
     for (int k = 0; k < 3; k++)
         if (out_of(r->background[k], 0, 1))
-            return vl_fail(err, VL_ERR_RANGE, "%s: [render] background %g is outside 0..1",
-                           name, r->background[k]);
+            return vl_fail(err, VL_ERR_RANGE, "%s: [render] background %g is outside 0..1", name,
+                           r->background[k]);
     return VL_OK;
 }
 

@@ -26,9 +26,9 @@ static const char *const section_names[SEC_COUNT] = {"volume", "transfer", "came
 /* Where a value came from, for the "NAME:LINE: [section] key: " prefix of errors. */
 struct where {
     const char *name;
-    unsigned line;          /* 0: an override, no line */
+    unsigned line; /* 0: an override, no line */
     int section;
-    const char *key;        /* NULL before the key is known */
+    const char *key; /* NULL before the key is known */
     vl_err *err;
 };
 
@@ -48,8 +48,8 @@ static int fail(const struct where *w, int code, const char *fmt, ...)
     vsnprintf(detail, sizeof detail, fmt, ap);
     va_end(ap);
     if (w->section != SEC_NONE && w->key)
-        return vl_fail(w->err, code, "%s[%s] %s: %s", loc, section_names[w->section],
-                       w->key, detail);
+        return vl_fail(w->err, code, "%s[%s] %s: %s", loc, section_names[w->section], w->key,
+                       detail);
     if (w->section != SEC_NONE)
         return vl_fail(w->err, code, "%s[%s] %s", loc, section_names[w->section], detail);
     return vl_fail(w->err, code, "%s%s", loc, detail);
@@ -153,7 +153,7 @@ static int get_double(const struct where *w, const char *label, const char *tok,
 /* A range on doubles; `text` completes "'x' is not ...". */
 typedef struct {
     double lo, hi;
-    int lo_open, hi_open;   /* 1: the bound itself is excluded */
+    int lo_open, hi_open; /* 1: the bound itself is excluded */
     const char *text;
 } drange;
 
@@ -167,16 +167,13 @@ static const drange R_TERMINATION = {0, 1, 0, 1, "in 0..1, 1 excluded"};
 /* The limits of src/vl_limits.h, in which everything these values feed stays finite. */
 static const drange R_SPACING = {VL_SPACING_MIN, VL_SPACING_MAX, 0, 0,
                                  "in 1e-9..1e9 physical units per voxel"};
-static const drange R_UNIT_VOX = {VL_UNIT_VOX_MIN, VL_UNIT_VOX_MAX, 0, 0,
-                                  "in 1/1024..1e6 voxels"};
-static const drange R_DATA = {-VL_DATA_ABS_MAX, VL_DATA_ABS_MAX, 0, 0,
-                              "in -1e38..1e38 data units"};
+static const drange R_UNIT_VOX = {VL_UNIT_VOX_MIN, VL_UNIT_VOX_MAX, 0, 0, "in 1/1024..1e6 voxels"};
+static const drange R_DATA = {-VL_DATA_ABS_MAX, VL_DATA_ABS_MAX, 0, 0, "in -1e38..1e38 data units"};
 static const drange R_SLOPE = {VL_SLOPE_MIN, VL_SLOPE_MAX, 0, 0, "in 1e-30..1e30"};
-static const drange R_ANGLE = {-VL_ANGLE_MAX_DEG, VL_ANGLE_MAX_DEG, 0, 0,
-                               "in -1e6..1e6 degrees"};
+static const drange R_ANGLE = {-VL_ANGLE_MAX_DEG, VL_ANGLE_MAX_DEG, 0, 0, "in -1e6..1e6 degrees"};
 
-static int get_double_in(const struct where *w, const char *label, const char *tok,
-                         const drange *r, double *out)
+static int get_double_in(const struct where *w, const char *label, const char *tok, const drange *r,
+                         double *out)
 {
     double v = 0;
     int rc = get_double(w, label, tok, &v);
@@ -230,13 +227,11 @@ static int get_tokens(const struct where *w, char *value, char **tok, int n)
 {
     int got = split_ws(value, tok, n);
     if (got != n)
-        return fail(w, VL_ERR_FORMAT, "expected %d value%s, got %d", n, n == 1 ? "" : "s",
-                    got);
+        return fail(w, VL_ERR_FORMAT, "expected %d value%s, got %d", n, n == 1 ? "" : "s", got);
     return 0;
 }
 
-static int get_enum(const struct where *w, char *value, const char *const *names, int n,
-                    int *out)
+static int get_enum(const struct where *w, char *value, const char *const *names, int n, int *out)
 {
     char *tok = NULL;
     int rc = get_tokens(w, value, &tok, 1);
@@ -322,7 +317,8 @@ static int set_volume_type(vl_scene *s, char *value, const struct where *w)
     if (n > 4 || vl_type_parse(joined, &t) != 0)
         return fail(w, VL_ERR_FORMAT,
                     "'" ECHO "' is not a sample type (uint8 int8 uint16 int16 uint32 int32 "
-                    "float32 float64)", joined);
+                    "float32 float64)",
+                    joined);
     s->volume.type = t;
     s->volume.has_type = 1;
     return 0;
@@ -372,8 +368,8 @@ static int parse_point(const struct where *w, char *text, const char *prefix, vl
     double v[5] = {0, 0, 0, 0, 0};
     int got = split_ws(text, tok, 5);
     if (got != 5)
-        return fail(w, VL_ERR_FORMAT, "%sexpected 5 values (VALUE R G B OPACITY), got %d",
-                    prefix, got);
+        return fail(w, VL_ERR_FORMAT, "%sexpected 5 values (VALUE R G B OPACITY), got %d", prefix,
+                    got);
     snprintf(label, sizeof label, "%svalue ", prefix);
     int rc = get_double_in(w, label, tok[0], &R_DATA, &v[0]);
     for (int i = 1; i < 5 && rc == 0; i++) {
@@ -464,8 +460,7 @@ static int set_camera_elevation(vl_scene *s, char *value, const struct where *w)
 
 /* A number in r, or "fit": fit sets *fit and zeroes the number so that the struct a
  * file describes is one struct, whatever was there before. */
-static int get_fit_or(const struct where *w, char *value, const drange *r, int *fit,
-                      double *out)
+static int get_fit_or(const struct where *w, char *value, const drange *r, int *fit, double *out)
 {
     char *tok = NULL;
     double v = 0;
@@ -497,8 +492,7 @@ static int set_camera_fov(vl_scene *s, char *value, const struct where *w)
 
 static int set_camera_pixel_size(vl_scene *s, char *value, const struct where *w)
 {
-    return get_fit_or(w, value, &R_PIXEL, &s->camera.pixel_size_fit,
-                      &s->camera.pixel_size_vox);
+    return get_fit_or(w, value, &R_PIXEL, &s->camera.pixel_size_fit, &s->camera.pixel_size_vox);
 }
 
 /* ---- [render] ---- */
@@ -617,8 +611,8 @@ static int set_render_skip(vl_scene *s, char *value, const struct where *w)
 static int set_render_simd(vl_scene *s, char *value, const struct where *w)
 {
     /* a switch, or avx2: the 8-lane path even where the 16-lane one could run */
-    static const char *const names[] = {"0", "1", "off", "on", "false", "true", "no", "yes",
-                                        "avx2"};
+    static const char *const names[] = {"0",    "1",  "off", "on",  "false",
+                                        "true", "no", "yes", "avx2"};
     int i = 0, rc = get_enum(w, value, names, 9, &i);
     if (rc == 0)
         s->render.simd = i == 8 ? VL_SIMD_AVX2 : i & 1;
@@ -737,8 +731,7 @@ static int assign(vl_scene *s, char *value, struct where *w, unsigned *seen_line
         return fail(w, VL_ERR_FORMAT, "missing value");
     if (seen_line && !(keys[k].flags & KEY_REPEATABLE)) {
         if (seen_line[k])
-            return fail(w, VL_ERR_FORMAT, "duplicate key (first set on line %u)",
-                        seen_line[k]);
+            return fail(w, VL_ERR_FORMAT, "duplicate key (first set on line %u)", seen_line[k]);
         seen_line[k] = w->line;
     }
     return keys[k].set(s, value, w);
@@ -750,7 +743,7 @@ struct parser {
     vl_scene *scene;
     struct where w;
     unsigned seen_line[N_KEYS];
-    int in_knobs;           /* inside a [knobs] section, which the knob mapping reads */
+    int in_knobs; /* inside a [knobs] section, which the knob mapping reads */
 };
 
 /* '#' starts a comment at the start of a line or after whitespace, so "a#b.raw" is a path. */
@@ -917,8 +910,7 @@ int vl_scene_override(vl_scene *s, const char *assignment, vl_err *err)
     char *eq = strchr(buf, '=');
     char *dot = eq ? memchr(buf, '.', (size_t)(eq - buf)) : NULL;
     if (!eq || !dot)
-        return fail(&w, VL_ERR_FORMAT, "expected 'section.key=value', got '" ECHO "'",
-                    assignment);
+        return fail(&w, VL_ERR_FORMAT, "expected 'section.key=value', got '" ECHO "'", assignment);
     *eq = '\0';
     *dot = '\0';
     char *section = trim(buf), *key = trim(dot + 1), *value = trim(eq + 1);
@@ -942,7 +934,7 @@ int vl_scene_override(vl_scene *s, const char *assignment, vl_err *err)
 
 struct writer {
     char *buf;
-    size_t len, pos;    /* pos counts every byte, also those past len */
+    size_t len, pos; /* pos counts every byte, also those past len */
 };
 
 static void put(struct writer *o, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
@@ -984,8 +976,7 @@ static void format_volume(struct writer *o, const vl_scene_volume *v)
     else
         put(o, "# file: none\n");
     if (v->has_dims)
-        put(o, "dims = %" PRIu32 " %" PRIu32 " %" PRIu32 "\n", v->dims[0], v->dims[1],
-            v->dims[2]);
+        put(o, "dims = %" PRIu32 " %" PRIu32 " %" PRIu32 "\n", v->dims[0], v->dims[1], v->dims[2]);
     if (v->has_type)
         put(o, "type = %s\n", vl_type_name(v->type) ? vl_type_name(v->type) : "?");
     put(o, "endian = %s\n", enum_name((int)v->endian, endians, 2));
@@ -1002,8 +993,7 @@ static void format_transfer(struct writer *o, const vl_scene_transfer *t)
     put(o, "\n[transfer]\nunit = %.17g\n", t->unit_vox);
     for (int i = 0; i < t->n_points && i < VL_TF_MAX_POINTS; i++) {
         const vl_tf_point *p = &t->points[i];
-        put(o, "point = %.17g %.17g %.17g %.17g %.17g\n", p->value, p->r, p->g, p->b,
-            p->opacity);
+        put(o, "point = %.17g %.17g %.17g %.17g %.17g\n", p->value, p->r, p->g, p->b, p->opacity);
     }
 }
 
@@ -1063,7 +1053,7 @@ int vl_scene_format(const vl_scene *s, char *buf, size_t len)
     if (o.pos > INT32_MAX)
         return VL_ERR_RANGE;
     if (!buf && len == 0)
-        return (int)o.pos;   /* a size query: the length without the NUL */
+        return (int)o.pos; /* a size query: the length without the NUL */
     if (o.pos >= o.len)
         return VL_ERR_RANGE;
     return (int)o.pos;

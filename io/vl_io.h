@@ -15,8 +15,7 @@ typedef struct {
 } vl_err;
 
 /* Fills err->msg (printf-style) and returns code, so callers can `return vl_fail(...)`. */
-int vl_fail(vl_err *err, int code, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
+int vl_fail(vl_err *err, int code, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 /* Copies in to out (cap bytes with the NUL) with control bytes, DEL and bytes that are not
  * valid UTF-8 written as \xNN, cut with "..." when it does not fit. Returns the length. */
 size_t vl_escape(const char *in, char *out, size_t cap);
@@ -25,14 +24,12 @@ size_t vl_escape(const char *in, char *out, size_t cap);
  * non-blocking and checked with fstat before anything is read, so a FIFO, a device or a
  * folder named by mistake is refused with a message instead of hanging. `what` names the
  * role in messages ("volume", "scene", "data file"). *size may be NULL. */
-int vl_io_open_regular(const char *path, const char *what, FILE **out, uint64_t *size,
-                       vl_err *err);
+int vl_io_open_regular(const char *path, const char *what, FILE **out, uint64_t *size, vl_err *err);
 /* The same for a character device (V4L2, hidraw, fbdev): open(flags | O_NONBLOCK). */
-int vl_io_open_char_device(const char *path, const char *what, int flags, int *out,
-                           vl_err *err);
+int vl_io_open_char_device(const char *path, const char *what, int flags, int *out, vl_err *err);
 /* A regular file of at most max_bytes, whole and NUL-terminated (len excludes the NUL). */
-int vl_io_read_all(const char *path, const char *what, size_t max_bytes, char **out,
-                   size_t *len, vl_err *err);
+int vl_io_read_all(const char *path, const char *what, size_t max_bytes, char **out, size_t *len,
+                   vl_err *err);
 /* fread that survives EINTR and short counts; returns the items read, as fread. */
 size_t vl_io_fread(void *dst, size_t size, size_t count, FILE *f);
 const char *vl_io_file_kind(unsigned mode);
@@ -41,20 +38,20 @@ const char *vl_io_file_kind(unsigned mode);
  * All zero: the file names no anatomical frame and the axes are kept as stored. */
 typedef struct {
     int known;
-    char stored[4];             /* where the file's +i, +j, +k pointed, e.g. "RAS" */
-    const char *source;         /* what said so: "sform", "qform", "space directions", ... */
+    char stored[4];     /* where the file's +i, +j, +k pointed, e.g. "RAS" */
+    const char *source; /* what said so: "sform", "qform", "space directions", ... */
     int has_origin;
-    double origin_lps_mm[3];    /* centre of voxel (0,0,0) after reorientation, LPS */
+    double origin_lps_mm[3]; /* centre of voxel (0,0,0) after reorientation, LPS */
 } vl_orientation;
 
 /* A volume as read from a file: samples in host byte order, x fastest, then y, then z. */
 typedef struct {
     uint32_t dims[3];
-    double spacing[3];          /* physical units per voxel (1 when the file says nothing) */
+    double spacing[3]; /* physical units per voxel (1 when the file says nothing) */
     vl_sample_type type;
-    void *data;                 /* dims[0]*dims[1]*dims[2] samples of `type` */
-    double data_min, data_max;  /* over all samples (NaN-free: NaN samples are an error) */
-    vl_orientation orient;      /* known: axes reordered to +x left, +y superior, +z anterior */
+    void *data;                /* dims[0]*dims[1]*dims[2] samples of `type` */
+    double data_min, data_max; /* over all samples (NaN-free: NaN samples are an error) */
+    vl_orientation orient;     /* known: axes reordered to +x left, +y superior, +z anterior */
 } vl_raw_volume;
 
 /* Largest volume the readers accept, checked on the header before any data is read:
@@ -71,14 +68,13 @@ int vl_nrrd_load_from(const char *path, int data_anywhere, vl_raw_volume *out, v
  * holds any other conversion, which snprintf would read an argument that is not there for. */
 int vl_int_pattern_count(const char *fmt);
 /* Headerless raw file. */
-int vl_rawfile_load(const char *path, const uint32_t dims[3], vl_sample_type type,
-                    vl_endian endian, uint64_t byte_skip, const double spacing[3],
-                    vl_raw_volume *out, vl_err *err);
+int vl_rawfile_load(const char *path, const uint32_t dims[3], vl_sample_type type, vl_endian endian,
+                    uint64_t byte_skip, const double spacing[3], vl_raw_volume *out, vl_err *err);
 /* What a scene's [volume] section names: NRRD, NIfTI, MetaImage or a DICOM series when
  * the file says so (io/vl_volume.h, vl_volume_file_format), else raw with the section's
  * dims/type. Relative paths are resolved against scene_dir (may be NULL). */
-int vl_volume_file_load(const vl_scene_volume *sv, const char *scene_dir,
-                        vl_raw_volume *out, vl_err *err);
+int vl_volume_file_load(const vl_scene_volume *sv, const char *scene_dir, vl_raw_volume *out,
+                        vl_err *err);
 void vl_raw_volume_free(vl_raw_volume *v);
 /* What the scene and its loaded volume must satisfy together, checked before either
  * renderer sees them (io/scene_check.c): spacings, data units (slope x values +
@@ -105,10 +101,10 @@ int vl_scene_format(const vl_scene *s, char *buf, size_t len);
 /* Images (io/image.c). Float images are linear RGB, rows top to bottom in memory. */
 typedef struct {
     uint32_t width, height;
-    uint32_t channels;          /* 1 or 3 */
-    float *pixels;              /* width*height*channels, 0..1 for 8-bit sources */
+    uint32_t channels; /* 1 or 3 */
+    float *pixels;     /* width*height*channels, 0..1 for 8-bit sources */
 } vl_image;
-int vl_image_load(const char *path, vl_image *out, vl_err *err);       /* PNG, PGM, PPM, PFM */
+int vl_image_load(const char *path, vl_image *out, vl_err *err); /* PNG, PGM, PPM, PFM */
 int vl_image_save_pfm(const char *path, const vl_image *img, vl_err *err);
 /* 8-bit pixels, rows top to bottom: PNG (by extension .png), PGM (1 channel) or PPM (3). */
 int vl_image_save_u8(const char *path, const uint8_t *px, uint32_t width, uint32_t height,
@@ -116,8 +112,8 @@ int vl_image_save_u8(const char *path, const uint8_t *px, uint32_t width, uint32
 void vl_image_free(vl_image *img);
 
 typedef struct {
-    double rmse, psnr_db, max_abs;  /* on 0..1 values over all channels */
-    double share_over_1_255;        /* share of pixels with any channel off by more than 1/255 */
+    double rmse, psnr_db, max_abs; /* on 0..1 values over all channels */
+    double share_over_1_255;       /* share of pixels with any channel off by more than 1/255 */
 } vl_image_diff;
 int vl_image_compare(const vl_image *a, const vl_image *b, vl_image_diff *out, vl_err *err);
 

@@ -36,7 +36,11 @@ int vl_volume_finish(const char *name, vl_raw_volume *v, vl_endian file_endian, 
 /* ---- NIfTI, MetaImage and DICOM series next to NRRD (docs/formats.md) ---- */
 
 typedef enum {
-    VL_FILE_RAW, VL_FILE_NRRD, VL_FILE_NIFTI, VL_FILE_METAIMAGE, VL_FILE_DICOM
+    VL_FILE_RAW,
+    VL_FILE_NRRD,
+    VL_FILE_NIFTI,
+    VL_FILE_METAIMAGE,
+    VL_FILE_DICOM
 } vl_file_format;
 
 /* Which reader a path is for: a folder is a DICOM series; otherwise the first bytes
@@ -52,8 +56,8 @@ int vl_nifti_load(const char *path, vl_raw_volume *out, vl_err *err);
 int vl_metaimage_load(const char *path, vl_raw_volume *out, vl_err *err);
 /* The same from memory; never touches the file system, so the data must be inline
  * (ElementDataFile = LOCAL). `name` is used in messages only. */
-int vl_metaimage_parse_buffer(const void *buf, size_t len, const char *name,
-                              vl_raw_volume *out, vl_err *err);
+int vl_metaimage_parse_buffer(const void *buf, size_t len, const char *name, vl_raw_volume *out,
+                              vl_err *err);
 
 /* A DICOM series: every slice file in a folder, or the folder of the file given, with
  * the series of that file (io/dicom.h; VL_ERR_UNSUPPORTED when built without DICOM). */

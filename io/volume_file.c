@@ -49,14 +49,14 @@ int vl_volume_check_dims(const char *name, const uint32_t dims[3], vl_sample_typ
         return vl_fail(err, VL_ERR_ARG, "%s: invalid sample type %d", name, (int)type);
     for (int a = 0; a < 3; a++)
         if (dims[a] == 0 || dims[a] > VL_MAX_DIM)
-            return vl_fail(err, VL_ERR_RANGE, "%s: size %u on axis %d is outside 1..%u",
-                           name, dims[a], a, VL_MAX_DIM);
+            return vl_fail(err, VL_ERR_RANGE, "%s: size %u on axis %d is outside 1..%u", name,
+                           dims[a], a, VL_MAX_DIM);
     /* Each factor is at most 2^14, so the product fits in 64 bits. */
     uint64_t voxels = (uint64_t)dims[0] * dims[1] * dims[2];
     if (voxels > VL_MAX_VOXELS)
         return vl_fail(err, VL_ERR_RANGE,
-                       "%s: %u x %u x %u is %llu voxels, more than the %llu voxlum accepts",
-                       name, dims[0], dims[1], dims[2], (unsigned long long)voxels,
+                       "%s: %u x %u x %u is %llu voxels, more than the %llu voxlum accepts", name,
+                       dims[0], dims[1], dims[2], (unsigned long long)voxels,
                        (unsigned long long)VL_MAX_VOXELS);
     uint64_t padded = vl_limits_padded_voxels(dims);
     if (padded > VL_MAX_PADDED_VOXELS)
@@ -91,15 +91,24 @@ static void vl_swap_bytes(uint8_t *p, size_t count, size_t tsize)
 double vl_raw_volume_value(const vl_raw_volume *v, size_t i)
 {
     switch (v->type) {
-    case VL_U8: return ((const uint8_t *)v->data)[i];
-    case VL_S8: return ((const int8_t *)v->data)[i];
-    case VL_U16: return ((const uint16_t *)v->data)[i];
-    case VL_S16: return ((const int16_t *)v->data)[i];
-    case VL_U32: return ((const uint32_t *)v->data)[i];
-    case VL_S32: return ((const int32_t *)v->data)[i];
-    case VL_F32: return ((const float *)v->data)[i];
-    case VL_F64: return ((const double *)v->data)[i];
-    default: return NAN;
+    case VL_U8:
+        return ((const uint8_t *)v->data)[i];
+    case VL_S8:
+        return ((const int8_t *)v->data)[i];
+    case VL_U16:
+        return ((const uint16_t *)v->data)[i];
+    case VL_S16:
+        return ((const int16_t *)v->data)[i];
+    case VL_U32:
+        return ((const uint32_t *)v->data)[i];
+    case VL_S32:
+        return ((const int32_t *)v->data)[i];
+    case VL_F32:
+        return ((const float *)v->data)[i];
+    case VL_F64:
+        return ((const double *)v->data)[i];
+    default:
+        return NAN;
     }
 }
 
@@ -115,10 +124,9 @@ int vl_volume_finish(const char *name, vl_raw_volume *v, vl_endian file_endian, 
         double x = vl_raw_volume_value(v, i);
         if (!isfinite(x)) {
             size_t nxy = (size_t)v->dims[0] * v->dims[1];
-            return vl_fail(err, VL_ERR_FORMAT,
-                           "%s: voxel (%zu,%zu,%zu) is %s; float data must be finite", name,
-                           i % v->dims[0], i % nxy / v->dims[0], i / nxy,
-                           isnan(x) ? "NaN" : "infinite");
+            return vl_fail(
+                err, VL_ERR_FORMAT, "%s: voxel (%zu,%zu,%zu) is %s; float data must be finite",
+                name, i % v->dims[0], i % nxy / v->dims[0], i / nxy, isnan(x) ? "NaN" : "infinite");
         }
         if (x < lo)
             lo = x;
@@ -174,15 +182,16 @@ static int vl_volume_raw_load(const vl_scene_volume *sv, const char *path, vl_ra
     if (missing)
         return vl_fail(err, VL_ERR_ARG,
                        "%s: not a NRRD file, and the raw volume key '%s' is missing "
-                       "(a raw file needs dims and type)", path, missing);
+                       "(a raw file needs dims and type)",
+                       path, missing);
     return vl_rawfile_load(path, sv->dims, sv->type, sv->endian, sv->byte_skip,
                            sv->has_spacing ? sv->spacing : unit, out, err);
 }
 
 /* A file that describes itself says its own dims; a scene that also gives dims must agree
  * with them (after reorientation: the dims the renderer sees). */
-static int vl_volume_described_load(const vl_scene_volume *sv, const char *path,
-                                    vl_raw_volume *out, vl_err *err, vl_file_format format)
+static int vl_volume_described_load(const vl_scene_volume *sv, const char *path, vl_raw_volume *out,
+                                    vl_err *err, vl_file_format format)
 {
     int rc = format == VL_FILE_NIFTI       ? vl_nifti_load(path, out, err)
              : format == VL_FILE_METAIMAGE ? vl_metaimage_load(path, out, err)
@@ -192,8 +201,8 @@ static int vl_volume_described_load(const vl_scene_volume *sv, const char *path,
         return rc;
     if (memcmp(sv->dims, out->dims, sizeof out->dims) != 0) {
         rc = vl_fail(err, VL_ERR_FORMAT,
-                     "%s: the header says %u x %u x %u but [volume] dims say %u x %u x %u",
-                     path, out->dims[0], out->dims[1], out->dims[2], sv->dims[0], sv->dims[1],
+                     "%s: the header says %u x %u x %u but [volume] dims say %u x %u x %u", path,
+                     out->dims[0], out->dims[1], out->dims[2], sv->dims[0], sv->dims[1],
                      sv->dims[2]);
         vl_raw_volume_free(out);
     }

@@ -50,14 +50,13 @@ ALWAYS_INLINE void rows4(const uint16_t *q, uint32x4_t at, const size_t off[4], 
     const uint8_t *v2 = (const uint8_t *)(q + vgetq_lane_u32(at, 2));
     const uint8_t *v3 = (const uint8_t *)(q + vgetq_lane_u32(at, 3));
     /* written out: a loop over the rows is left rolled, through the stack */
-#define VL_NEON_ROW(r)                                                                   \
-    row[r] = vsetq_lane_u32(pair_at(v3, off[r]),                                         \
-                            vsetq_lane_u32(pair_at(v2, off[r]),                          \
-                                           vsetq_lane_u32(pair_at(v1, off[r]),           \
-                                                          vdupq_n_u32(pair_at(v0, off[r])), \
-                                                          1),                            \
-                                           2),                                           \
-                            3)
+#define VL_NEON_ROW(r)                                                                             \
+    row[r] = vsetq_lane_u32(                                                                       \
+        pair_at(v3, off[r]),                                                                       \
+        vsetq_lane_u32(pair_at(v2, off[r]),                                                        \
+                       vsetq_lane_u32(pair_at(v1, off[r]), vdupq_n_u32(pair_at(v0, off[r])), 1),   \
+                       2),                                                                         \
+        3)
     VL_NEON_ROW(0);
     VL_NEON_ROW(1);
     VL_NEON_ROW(2);

@@ -6,7 +6,7 @@
 #include "raycast.h"
 
 /* Whether this build has the NEON sampler at all (ARMv7-A and later, or AArch64). */
-#if (defined(__aarch64__) || (defined(__arm__) && defined(__ARM_ARCH) && __ARM_ARCH >= 7)) && \
+#if (defined(__aarch64__) || (defined(__arm__) && defined(__ARM_ARCH) && __ARM_ARCH >= 7)) &&      \
     !defined(VL_NO_NEON)
 #define VL_HAVE_NEON 1
 #else

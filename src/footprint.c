@@ -52,8 +52,8 @@ int vl_camera_box_footprint(const vl_camera *cam, const double lo[3], const doub
     return 1;
 }
 
-void vl_slices_sample_box(const uint32_t dims[3], const double spacing[3], uint32_t z0,
-                          uint32_t z1, double lo[3], double hi[3])
+void vl_slices_sample_box(const uint32_t dims[3], const double spacing[3], uint32_t z0, uint32_t z1,
+                          double lo[3], double hi[3])
 {
     for (int i = 0; i < 2; i++) {
         lo[i] = 0;

@@ -16,7 +16,7 @@ int vl_camera_box_footprint(const vl_camera *cam, const double lo[3], const doub
 /* The physical box a trilinear (or nearest) sample must lie in to read any voxel of
  * slices z0..z1: one voxel beyond each end along z, the whole slice in x and y, cut to
  * the volume's box [0, dims * spacing]. */
-void vl_slices_sample_box(const uint32_t dims[3], const double spacing[3], uint32_t z0,
-                          uint32_t z1, double lo[3], double hi[3]);
+void vl_slices_sample_box(const uint32_t dims[3], const double spacing[3], uint32_t z0, uint32_t z1,
+                          double lo[3], double hi[3]);
 
 #endif

@@ -35,7 +35,7 @@ typedef struct {
     uint64_t byte_skip; /* raw files: bytes before the data; default 0 */
     /* data units = slope * stored value + intercept (CT rescale); default 1 and 0 */
     double slope, intercept;
-    int data_anywhere;          /* NRRD data files outside the header's folder allowed; default 0 */
+    int data_anywhere; /* NRRD data files outside the header's folder allowed; default 0 */
 } vl_scene_volume;
 
 typedef struct {

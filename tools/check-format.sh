@@ -4,9 +4,9 @@
 # --fix rewrites them instead.
 set -euo pipefail
 
-# The directories whose *.c and *.h are kept formatted (more are added here as they are
-# formatted).
-DIRS="src tests/core"
+# The directories whose *.c and *.h are kept formatted: every one of the tree that holds C
+# sources (a new one is added here; build directories are not listed).
+DIRS="firmware firmware/app fuzz host io src tests/accuracy tests/boards tests/core tests/devices tests/devices/display tests/devices/knobs tests/display tests/formats tests/hostile tests/image tests/io tests/kiosk tests/knobs tests/numerics tests/reference tests/scene tests/stream"
 
 here=$(cd "$(dirname "$0")/.." && pwd)
 fix=0

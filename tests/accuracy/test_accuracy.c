@@ -10,12 +10,12 @@
 
 static int failures;
 
-#define CHECK(cond)                                                                   \
-    do {                                                                              \
-        if (!(cond)) {                                                                \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond); \
-            failures++;                                                               \
-        }                                                                             \
+#define CHECK(cond)                                                                                \
+    do {                                                                                           \
+        if (!(cond)) {                                                                             \
+            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);               \
+            failures++;                                                                            \
+        }                                                                                          \
     } while (0)
 
 /* ---- Pareto front on hand-made points -------------------------------------------- */
@@ -192,9 +192,9 @@ static int test_plot(const char *dir)
 {
     static const char *const groups[] = {"base", "grid & <more>"};
     vl_acc_point pts[] = {
-        {10, 0.01, 1, 0, "base"},          {40, 0.002, 1, 1, "step=0.125 \"high\""},
-        {20, 0.02, 0, 1, "slow and bad"},  {5, 0.05, 1, 1, "step=2"},
-        {NAN, 0.01, 0, 1, "failed"},       {8, 0, 1, 1, "exact"},
+        {10, 0.01, 1, 0, "base"},         {40, 0.002, 1, 1, "step=0.125 \"high\""},
+        {20, 0.02, 0, 1, "slow and bad"}, {5, 0.05, 1, 1, "step=2"},
+        {NAN, 0.01, 0, 1, "failed"},      {8, 0, 1, 1, "exact"},
         {7, INFINITY, 0, 0, "infinite"},
     };
     vl_acc_plot p = {"voxlum accuracy: test & <scene>", "subtitle", groups, 2, pts, 7};
@@ -263,8 +263,27 @@ static const char *csv_header =
     "algorithm,skip_empty,median_ms,min_ms,samples,msamples_per_s,rmse,psnr_db,max_abs_255,"
     "share_over_1_255,pareto";
 
-enum { C_KIND = 1, C_STEP = 3, C_PREC, C_INTERP, C_TERM, C_JIT, C_PRE, C_ALGO, C_SKIP,
-       C_MEDIAN, C_MIN, C_SAMPLES, C_MSPS, C_RMSE, C_PSNR, C_MAX, C_SHARE, C_PARETO, N_COLS };
+enum {
+    C_KIND = 1,
+    C_STEP = 3,
+    C_PREC,
+    C_INTERP,
+    C_TERM,
+    C_JIT,
+    C_PRE,
+    C_ALGO,
+    C_SKIP,
+    C_MEDIAN,
+    C_MIN,
+    C_SAMPLES,
+    C_MSPS,
+    C_RMSE,
+    C_PSNR,
+    C_MAX,
+    C_SHARE,
+    C_PARETO,
+    N_COLS
+};
 
 typedef struct {
     char text[1024];
@@ -334,7 +353,8 @@ static int test_output(const char *csv, const char *svg, const char *png, const 
         for (int c = C_STEP; c < N_COLS; c++)
             if (c == C_STEP || c == C_TERM || c >= C_MEDIAN) {
                 if (!isfinite(num(r, c)))
-                    fprintf(stderr, "row %d column %d: '%s' is not a finite number\n", i + 1, c, r->f[c]);
+                    fprintf(stderr, "row %d column %d: '%s' is not a finite number\n", i + 1, c,
+                            r->f[c]);
                 CHECK(isfinite(num(r, c)));
             }
         CHECK(num(r, C_MEDIAN) > 0 && num(r, C_MIN) > 0 && num(r, C_MIN) <= num(r, C_MEDIAN));
@@ -382,6 +402,7 @@ int main(int argc, char **argv)
         return test_plot(argv[2]) ? 1 : 0;
     if (argc >= 6 && !strcmp(argv[1], "output"))
         return test_output(argv[2], argv[3], argv[4], argv[5], argc - 6, argv + 6) ? 1 : 0;
-    fprintf(stderr, "usage: test_accuracy pareto | sweep | plot DIR | output CSV SVG PNG SCENE [SET...]\n");
+    fprintf(stderr,
+            "usage: test_accuracy pareto | sweep | plot DIR | output CSV SVG PNG SCENE [SET...]\n");
     return 2;
 }

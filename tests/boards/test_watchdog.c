@@ -10,14 +10,14 @@
 #include "watchdog.h"
 
 static int failures;
-#define CHECK(c, ...)                                                                      \
-    do {                                                                                   \
-        if (!(c)) {                                                                        \
-            fprintf(stderr, "test_watchdog: line %d: ", __LINE__);                         \
-            fprintf(stderr, __VA_ARGS__);                                                  \
-            fprintf(stderr, "\n");                                                         \
-            failures++;                                                                    \
-        }                                                                                  \
+#define CHECK(c, ...)                                                                              \
+    do {                                                                                           \
+        if (!(c)) {                                                                                \
+            fprintf(stderr, "test_watchdog: line %d: ", __LINE__);                                 \
+            fprintf(stderr, __VA_ARGS__);                                                          \
+            fprintf(stderr, "\n");                                                                 \
+            failures++;                                                                            \
+        }                                                                                          \
     } while (0)
 
 /* The next datagram on fd, or "" when none came (the socket has a receive timeout). */
@@ -36,7 +36,8 @@ int main(int argc, char **argv)
         return 2;
     }
     struct sockaddr_un sa = {.sun_family = AF_UNIX};
-    if ((size_t)snprintf(sa.sun_path, sizeof sa.sun_path, "%s/notify.sock", argv[1]) >= sizeof sa.sun_path) {
+    if ((size_t)snprintf(sa.sun_path, sizeof sa.sun_path, "%s/notify.sock", argv[1]) >=
+        sizeof sa.sun_path) {
         fprintf(stderr, "test_watchdog: work directory path too long\n");
         return 2;
     }

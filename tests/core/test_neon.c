@@ -25,9 +25,12 @@ static uint32_t sample_ref(const vl_voxels *v, const int64_t p[3], int q8)
     for (int k = 0; k < 3; k++)
         w[k] = q8 ? (int32_t)(((uint64_t)p[k] >> 24) & 0xff)
                   : (int32_t)(((uint64_t)p[k] >> VL_WEIGHT_SHIFT) & 0x7fff);
-    int32_t a0 = (int32_t)lerp_ref(a[0], a[1], w[0], q8), a1 = (int32_t)lerp_ref(a[sy], a[sy + 1], w[0], q8);
-    int32_t b0 = (int32_t)lerp_ref(b[0], b[1], w[0], q8), b1 = (int32_t)lerp_ref(b[sy], b[sy + 1], w[0], q8);
-    return lerp_ref((int32_t)lerp_ref(a0, a1, w[1], q8), (int32_t)lerp_ref(b0, b1, w[1], q8), w[2], q8);
+    int32_t a0 = (int32_t)lerp_ref(a[0], a[1], w[0], q8),
+            a1 = (int32_t)lerp_ref(a[sy], a[sy + 1], w[0], q8);
+    int32_t b0 = (int32_t)lerp_ref(b[0], b[1], w[0], q8),
+            b1 = (int32_t)lerp_ref(b[sy], b[sy + 1], w[0], q8);
+    return lerp_ref((int32_t)lerp_ref(a0, a1, w[1], q8), (int32_t)lerp_ref(b0, b1, w[1], q8), w[2],
+                    q8);
 }
 
 static uint64_t rng = 0x9e3779b97f4a7c15u;
@@ -134,8 +137,8 @@ static void check_chunks(const uint32_t dims[3], int pattern)
         full += inside == VL_CHUNK;
     }
     /* the comparisons must be of real samples: most chunks lie wholly inside */
-    printf("volume %ux%ux%u: %ld samples compared, %ld whole chunks\n", dims[0], dims[1],
-           dims[2], compared, full);
+    printf("volume %ux%ux%u: %ld samples compared, %ld whole chunks\n", dims[0], dims[1], dims[2],
+           compared, full);
     CHECK(compared > 4000L * VL_CHUNK / 4);
     CHECK(full > 800);
     vl_volume_destroy(vol);
@@ -155,11 +158,13 @@ static void check_frames(int u16)
         uint32_t x = (uint32_t)(i % dims[0]), y = (uint32_t)(i / dims[0] % dims[1]);
         uint32_t z = (uint32_t)(i / dims[0] / dims[1]);
         uint32_t smooth = (x * 2800 + y * 1900 + z * 1300) % 65536;
-        data[i] = u16 ? (uint16_t)(smooth ^ (next_random() & 0x3ff)) : (uint16_t)((smooth >> 8) & 0xff);
+        data[i] = u16 ? (uint16_t)(smooth ^ (next_random() & 0x3ff))
+                      : (uint16_t)((smooth >> 8) & 0xff);
     }
     vl_volume *vol = NULL;
     double hi = u16 ? 65535 : 255;
-    CHECK(vl_volume_create(&vol, dims, spacing, vl_value_map_for_range(u16 ? VL_U16 : VL_U8, 0, hi)) == 0);
+    CHECK(vl_volume_create(&vol, dims, spacing,
+                           vl_value_map_for_range(u16 ? VL_U16 : VL_U8, 0, hi)) == 0);
     if (u16) {
         CHECK(vl_volume_put_all(vol, data, VL_U16) == 0);
     } else {

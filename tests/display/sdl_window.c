@@ -24,7 +24,7 @@ int main(void)
     vl_display_options_default(&o);
     o.frame_width = 64;
     o.frame_height = 48;
-    o.mode_width = 160;     /* the window: a 160x120 "panel" */
+    o.mode_width = 160; /* the window: a 160x120 "panel" */
     o.mode_height = 120;
     o.scene_format = VL_XRGB8888;
     vl_display *d;
@@ -42,8 +42,10 @@ int main(void)
           "the window is the mode's size: %ux%u", vl_display_screen_width(d),
           vl_display_screen_height(d));
     vl_area p = vl_display_placement(d);
-    CHECK(p.x == 16 && p.y == 12 && p.width == 128 && p.height == 96, "x2, centred: %ux%u "
-          "at %u,%u", p.width, p.height, p.x, p.y);
+    CHECK(p.x == 16 && p.y == 12 && p.width == 128 && p.height == 96,
+          "x2, centred: %ux%u "
+          "at %u,%u",
+          p.width, p.height, p.x, p.y);
     uint32_t *px = malloc(64 * 48 * 4);
     for (uint32_t y = 0; y < 48; y++)
         for (uint32_t x = 0; x < 64; x++)

@@ -23,7 +23,7 @@ typedef struct {
     int presents;
 } mem_screen;
 
-static mem_screen g_mem;    /* the next open's screen */
+static mem_screen g_mem; /* the next open's screen */
 
 static int mem_back(vl_display *d, uint8_t **px, size_t *pitch)
 {
@@ -72,8 +72,8 @@ static int mem_open(vl_display *d, const char *arg, const vl_display_options *o,
     return 0;
 }
 
-static int open_mem(vl_display **d, uint32_t sw, uint32_t sh, vl_format f, int buffers,
-                    uint32_t fw, uint32_t fh, vl_display_fit fit, char *err, size_t len)
+static int open_mem(vl_display **d, uint32_t sw, uint32_t sh, vl_format f, int buffers, uint32_t fw,
+                    uint32_t fh, vl_display_fit fit, char *err, size_t len)
 {
     g_mem = (mem_screen){sw, sh, f, buffers, {NULL, NULL}, 0, 0, 0};
     vl_display_options o;
@@ -100,8 +100,10 @@ static void check_place(uint32_t sw, uint32_t sh, uint32_t fw, uint32_t fh, vl_d
     if (rc)
         return;
     vl_area p = vl_display_placement(d);
-    CHECK(area_is(p, x, y, w, h), "%ux%u on %ux%u fit %d: placed %ux%u at (%u,%u), expected "
-          "%ux%u at (%u,%u)", fw, fh, sw, sh, (int)fit, p.width, p.height, p.x, p.y, w, h, x, y);
+    CHECK(area_is(p, x, y, w, h),
+          "%ux%u on %ux%u fit %d: placed %ux%u at (%u,%u), expected "
+          "%ux%u at (%u,%u)",
+          fw, fh, sw, sh, (int)fit, p.width, p.height, p.x, p.y, w, h, x, y);
     vl_display_close(d);
 }
 
@@ -109,13 +111,13 @@ static void test_rules(void)
 {
     /* 256x256 on an 800x480 panel: centred, no longer in the corner */
     check_place(800, 480, 256, 256, VL_FIT_INTEGER, 272, 112, 256, 256);
-    check_place(800, 480, 100, 60, VL_FIT_INTEGER, 0, 0, 800, 480);        /* x8 both ways */
-    check_place(800, 480, 120, 100, VL_FIT_INTEGER, 160, 40, 480, 400);    /* x4, height */
-    check_place(801, 481, 100, 60, VL_FIT_INTEGER, 0, 0, 800, 480);        /* odd margins */
+    check_place(800, 480, 100, 60, VL_FIT_INTEGER, 0, 0, 800, 480);     /* x8 both ways */
+    check_place(800, 480, 120, 100, VL_FIT_INTEGER, 160, 40, 480, 400); /* x4, height */
+    check_place(801, 481, 100, 60, VL_FIT_INTEGER, 0, 0, 800, 480);     /* odd margins */
     check_place(800, 480, 100, 60, VL_FIT_CENTRE, 350, 210, 100, 60);
     check_place(800, 480, 256, 256, VL_FIT_LETTERBOX, 160, 0, 480, 480);
-    check_place(800, 480, 1024, 768, VL_FIT_LETTERBOX, 80, 0, 640, 480);   /* scaled down */
-    check_place(800, 480, 1600, 480, VL_FIT_LETTERBOX, 0, 120, 800, 240);  /* width limits */
+    check_place(800, 480, 1024, 768, VL_FIT_LETTERBOX, 80, 0, 640, 480);  /* scaled down */
+    check_place(800, 480, 1600, 480, VL_FIT_LETTERBOX, 0, 120, 800, 240); /* width limits */
     check_place(800, 480, 800, 480, VL_FIT_CENTRE, 0, 0, 800, 480);
 }
 
@@ -127,8 +129,10 @@ static void test_too_large(void)
         char err[256] = "";
         int rc = open_mem(&d, 800, 480, VL_RGB565, 1, 1024, 600, fits[i], err, sizeof err);
         CHECK(rc == VL_ERR_ARG && !d, "a 1024x600 frame on 800x480 fit %d: rc %d", i, rc);
-        CHECK(strstr(err, "1024x600") && strstr(err, "800x480"), "the error names both "
-              "sizes: %s", err);
+        CHECK(strstr(err, "1024x600") && strstr(err, "800x480"),
+              "the error names both "
+              "sizes: %s",
+              err);
         vl_display_close(d);
     }
     /* one side too large is enough to refuse */
@@ -143,15 +147,17 @@ static void test_follow(void)
 {
     vl_display *d;
     char err[256] = "";
-    CHECK(open_mem(&d, 800, 480, VL_XRGB8888, 2, 0, 0, VL_FIT_INTEGER, err, sizeof err) == 0,
-          "%s", err);
+    CHECK(open_mem(&d, 800, 480, VL_XRGB8888, 2, 0, 0, VL_FIT_INTEGER, err, sizeof err) == 0, "%s",
+          err);
     CHECK(vl_display_width(d) == 800 && vl_display_height(d) == 480, "0x0 follows: %ux%u",
           vl_display_width(d), vl_display_height(d));
     vl_display_close(d);
     CHECK(open_mem(&d, 800, 480, VL_XRGB8888, 2, 400, 0, VL_FIT_INTEGER, err, sizeof err) == 0,
           "%s", err);
-    CHECK(vl_display_width(d) == 400 && vl_display_height(d) == 240, "400x0 keeps the "
-          "screen's aspect: %ux%u", vl_display_width(d), vl_display_height(d));
+    CHECK(vl_display_width(d) == 400 && vl_display_height(d) == 240,
+          "400x0 keeps the "
+          "screen's aspect: %ux%u",
+          vl_display_width(d), vl_display_height(d));
     CHECK(area_is(vl_display_placement(d), 0, 0, 800, 480), "and is scaled x2");
     vl_display_close(d);
 }
@@ -191,8 +197,8 @@ static long compare_screen(const vl_display *d, const uint8_t *frame, const uint
     return wrong;
 }
 
-static void run_frames(uint32_t sw, uint32_t sh, vl_format f, int buffers, uint32_t fw,
-                       uint32_t fh, vl_display_fit fit)
+static void run_frames(uint32_t sw, uint32_t sh, vl_format f, int buffers, uint32_t fw, uint32_t fh,
+                       vl_display_fit fit)
 {
     vl_display *d;
     char err[256] = "";
@@ -201,8 +207,8 @@ static void run_frames(uint32_t sw, uint32_t sh, vl_format f, int buffers, uint3
         return;
     }
     size_t bpp = vl_format_bytes_per_pixel(f);
-    uint8_t *frame = calloc((size_t)fw * fh, bpp);      /* what the test flushed */
-    uint8_t *tile = malloc(((size_t)fw * bpp + 3) * fh);   /* tiles at a wider stride */
+    uint8_t *frame = calloc((size_t)fw * fh, bpp);       /* what the test flushed */
+    uint8_t *tile = malloc(((size_t)fw * bpp + 3) * fh); /* tiles at a wider stride */
     for (int n = 0; n < 12; n++) {
         /* a few tiles of random size and place; some frames flush nothing */
         int tiles = (int)(next_rand() % 4);
@@ -212,7 +218,7 @@ static void run_frames(uint32_t sw, uint32_t sh, vl_format f, int buffers, uint3
             a.height = 1 + next_rand() % fh;
             a.x = next_rand() % (fw - a.width + 1);
             a.y = next_rand() % (fh - a.height + 1);
-            size_t stride = (size_t)a.width * bpp + 3;  /* a stride wider than the tile */
+            size_t stride = (size_t)a.width * bpp + 3; /* a stride wider than the tile */
             for (uint32_t r = 0; r < a.height; r++)
                 for (size_t b = 0; b < (size_t)a.width * bpp; b++) {
                     uint8_t v = (uint8_t)(1 + next_rand() % 255);
@@ -223,13 +229,15 @@ static void run_frames(uint32_t sw, uint32_t sh, vl_format f, int buffers, uint3
         }
         CHECK(vl_display_frame_done(d) == 0, "frame_done: %s", vl_display_error(d));
         long wrong = compare_screen(d, frame, g_mem.buf[g_mem.shown]);
-        CHECK(wrong == 0, "%ux%u bpp %zu on %ux%u, %d buffers, fit %d, frame %d: %ld screen "
-              "pixels differ from the frame's placement", fw, fh, bpp, sw, sh, buffers,
-              (int)fit, n, wrong);
+        CHECK(wrong == 0,
+              "%ux%u bpp %zu on %ux%u, %d buffers, fit %d, frame %d: %ld screen "
+              "pixels differ from the frame's placement",
+              fw, fh, bpp, sw, sh, buffers, (int)fit, n, wrong);
     }
     CHECK(g_mem.presents == 12, "every frame_done presents: %d", g_mem.presents);
     vl_area outside = {fw - 2, 0, 3, 1};
-    CHECK(vl_display_flush(d, &outside, tile, 3 * bpp) == VL_ERR_ARG, "a tile past the "
+    CHECK(vl_display_flush(d, &outside, tile, 3 * bpp) == VL_ERR_ARG,
+          "a tile past the "
           "frame's right edge is refused");
     CHECK(strstr(vl_display_error(d), "outside"), "and said so: %s", vl_display_error(d));
     free(frame);
@@ -281,8 +289,11 @@ static void test_overlay(int buffers, vl_format f)
     }
     size_t bpp = vl_format_bytes_per_pixel(f);
     uint8_t *frame = calloc(300 * 200, bpp), *want = malloc(700 * 500 * bpp);
-    const char *texts[6][2] = {{"opacity 0.50", "live 30 fps"}, {"window 40..200", NULL},
-                               {"x", NULL}, {NULL, NULL}, {"back again", "2"},
+    const char *texts[6][2] = {{"opacity 0.50", "live 30 fps"},
+                               {"window 40..200", NULL},
+                               {"x", NULL},
+                               {NULL, NULL},
+                               {"back again", "2"},
                                {NULL, NULL}};
     const int counts[6] = {2, 1, 1, 0, 2, 0};
     for (int n = 0; n < 6; n++) {
@@ -302,8 +313,10 @@ static void test_overlay(int buffers, vl_format f)
         long wrong = 0;
         for (size_t i = 0; i < (size_t)700 * 500 * bpp; i++)
             wrong += g_mem.buf[g_mem.shown][i] != want[i];
-        CHECK(wrong == 0, "overlay frame %d, %d buffers, bpp %zu: %ld bytes differ from the "
-              "frame with its overlay", n, buffers, bpp, wrong);
+        CHECK(wrong == 0,
+              "overlay frame %d, %d buffers, bpp %zu: %ld bytes differ from the "
+              "frame with its overlay",
+              n, buffers, bpp, wrong);
     }
     free(frame);
     free(want);
@@ -334,7 +347,7 @@ static void test_snapshot(void)
           img.width, img.height);
     long wrong = 0;
     for (size_t i = 0; img.pixels && i < sizeof px; i++)
-        wrong += (long)(img.pixels[i] * 255.0f + 0.5f) != px[i];   /* 8-bit values exactly */
+        wrong += (long)(img.pixels[i] * 255.0f + 0.5f) != px[i]; /* 8-bit values exactly */
     CHECK(wrong == 0, "%ld snapshot values differ from the frame", wrong);
     vl_image_free(&img);
     remove(path);
@@ -347,17 +360,18 @@ static void test_parse(void)
     char err[128];
     vl_display_fit fit;
     uint32_t w = 1, h = 1;
-    CHECK(vl_display_parse_fit("letterbox", &fit, err, sizeof err) == 0 &&
-          fit == VL_FIT_LETTERBOX, "letterbox");
+    CHECK(vl_display_parse_fit("letterbox", &fit, err, sizeof err) == 0 && fit == VL_FIT_LETTERBOX,
+          "letterbox");
     CHECK(vl_display_parse_fit("centre", &fit, err, sizeof err) == 0 && fit == VL_FIT_CENTRE,
           "centre");
     CHECK(vl_display_parse_fit("stretch", &fit, err, sizeof err) == VL_ERR_ARG &&
-          strstr(err, "stretch"), "an unknown fit is named: %s", err);
+              strstr(err, "stretch"),
+          "an unknown fit is named: %s", err);
     CHECK(vl_display_parse_mode("auto", &w, &h, err, sizeof err) == 0 && !w && !h, "auto");
-    CHECK(vl_display_parse_mode("800x480", &w, &h, err, sizeof err) == 0 && w == 800 &&
-          h == 480, "800x480");
-    const char *bad[] = {"800x", "x480", "800X480", "0x480", "800x480p", "-800x480",
-                         "70000x480", "800 x 480", ""};
+    CHECK(vl_display_parse_mode("800x480", &w, &h, err, sizeof err) == 0 && w == 800 && h == 480,
+          "800x480");
+    const char *bad[] = {"800x",     "x480",      "800X480",   "0x480", "800x480p",
+                         "-800x480", "70000x480", "800 x 480", ""};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++)
         CHECK(vl_display_parse_mode(bad[i], &w, &h, err, sizeof err) == VL_ERR_ARG,
               "mode '%s' is refused", bad[i]);
@@ -368,11 +382,15 @@ static void test_specs(void)
     vl_display *d = NULL;
     char err[256] = "";
     CHECK(vl_display_open(&d, "vga:0", 64, 64, VL_RGB565, err, sizeof err) == VL_ERR_ARG &&
-          strstr(err, "vga:0"), "an unknown display is named: %s", err);
-    CHECK(vl_display_open(&d, "drm:/nonexistent/card9", 64, 64, VL_RGB565, err, sizeof err) < 0
-          && strstr(err, "/nonexistent/card9"), "a missing card is named: %s", err);
+              strstr(err, "vga:0"),
+          "an unknown display is named: %s", err);
+    CHECK(vl_display_open(&d, "drm:/nonexistent/card9", 64, 64, VL_RGB565, err, sizeof err) < 0 &&
+              strstr(err, "/nonexistent/card9"),
+          "a missing card is named: %s", err);
     CHECK(vl_display_open(&d, "fbdev:/nonexistent/fb9", 64, 64, VL_RGB565, err, sizeof err) ==
-          VL_ERR_NO_DEVICE && strstr(err, "/nonexistent/fb9"), "a missing fbdev: %s", err);
+                  VL_ERR_NO_DEVICE &&
+              strstr(err, "/nonexistent/fb9"),
+          "a missing fbdev: %s", err);
     vl_display_options o;
     vl_display_options_default(&o);
     CHECK(vl_display_open_with(&d, "file:/tmp/x.png", &o, err, sizeof err) == VL_ERR_ARG,

@@ -9,12 +9,12 @@
 #include "overlay_font.h"
 #include "../stream/stream_test.h"
 
-#define PAD_BYTES 7     /* stride padding after each row: must stay untouched */
+#define PAD_BYTES 7 /* stride padding after each row: must stay untouched */
 
 typedef struct {
     vl_format format;
     const char *name;
-    uint8_t dark[4], light[4];  /* the colours as the renderer's bytes, written out here */
+    uint8_t dark[4], light[4]; /* the colours as the renderer's bytes, written out here */
 } format_case;
 
 static format_case cases[4];
@@ -40,7 +40,10 @@ typedef struct {
     size_t stride, bpp, bytes;
 } frame;
 
-static uint8_t pattern(size_t i) { return (uint8_t)(i * 31 + 7); }
+static uint8_t pattern(size_t i)
+{
+    return (uint8_t)(i * 31 + 7);
+}
 
 static frame make_frame(uint32_t w, uint32_t h, vl_format f)
 {
@@ -98,8 +101,8 @@ static long wrong_glyph(const frame *fr, const format_case *c, uint32_t s, int l
         for (int gx = 0; gx < VL_FONT_WIDTH; gx++)
             for (uint32_t dy = 0; dy < s; dy++)
                 for (uint32_t dx = 0; dx < s; dx++)
-                    wrong += shade(fr, c, x0 + (uint32_t)gx * s + dx,
-                                   y0 + (uint32_t)gy * s + dy) != font_lit(ch, gx, gy);
+                    wrong += shade(fr, c, x0 + (uint32_t)gx * s + dx, y0 + (uint32_t)gy * s + dy) !=
+                             font_lit(ch, gx, gy);
     return wrong;
 }
 
@@ -112,12 +115,12 @@ static void test_format(const format_case *c, uint32_t w, uint32_t h, uint32_t s
      * a margin of 2 all round, all times the scale */
     uint32_t bw = (5 * 6 - 1 + 4) * s, bh = (3 * 9 - 2 + 4) * s;
     CHECK(box.x == 0 && box.y == 0 && box.width == bw && box.height == bh,
-          "%s %ux%u: box %ux%u at (%u,%u), expected %ux%u", c->name, w, h, box.width,
-          box.height, box.x, box.y, bw, bh);
+          "%s %ux%u: box %ux%u at (%u,%u), expected %ux%u", c->name, w, h, box.width, box.height,
+          box.x, box.y, bw, bh);
     CHECK(vl_overlay_scale(w, h) == s, "%s %ux%u: scale %u, expected %u", c->name, w, h,
           vl_overlay_scale(w, h), s);
-    CHECK(changed_outside(&fr, box) == 0, "%s %ux%u: %ld bytes outside the box changed",
-          c->name, w, h, changed_outside(&fr, box));
+    CHECK(changed_outside(&fr, box) == 0, "%s %ux%u: %ld bytes outside the box changed", c->name, w,
+          h, changed_outside(&fr, box));
     long other = 0, lit = 0;
     for (uint32_t y = 0; y < box.height; y++)
         for (uint32_t x = 0; x < box.width; x++) {
@@ -125,8 +128,7 @@ static void test_format(const format_case *c, uint32_t w, uint32_t h, uint32_t s
             other += sh < 0;
             lit += sh == 1;
         }
-    CHECK(other == 0, "%s: %ld box pixels are neither the box nor the text colour", c->name,
-          other);
+    CHECK(other == 0, "%s: %ld box pixels are neither the box nor the text colour", c->name, other);
     const char *want = "Hi 42";
     for (int col = 0; col < 5; col++)
         CHECK(wrong_glyph(&fr, c, s, 0, col, want[col]) == 0, "%s: '%c' drawn wrong", c->name,
@@ -142,8 +144,8 @@ static void test_format(const format_case *c, uint32_t w, uint32_t h, uint32_t s
         for (int gy = 0; gy < VL_FONT_HEIGHT; gy++)
             for (int gx = 0; gx < VL_FONT_WIDTH; gx++)
                 font_px += font_lit(*p, gx, gy);
-    CHECK(lit == font_px * (long)s * (long)s, "%s: %ld lit pixels, the glyphs have %ld",
-          c->name, lit, font_px * (long)s * (long)s);
+    CHECK(lit == font_px * (long)s * (long)s, "%s: %ld lit pixels, the glyphs have %ld", c->name,
+          lit, font_px * (long)s * (long)s);
     free(fr.px);
 }
 
@@ -165,8 +167,7 @@ static void test_cut_and_empty(const format_case *c)
     /* an empty line still makes a (margin-only) box one line tall */
     const char *empty[1] = {""};
     vl_area e = vl_overlay_draw(fr.px, 40, 30, fr.stride, c->format, empty, 1);
-    CHECK(e.width == 4 && e.height == 11, "%s: an empty line: %ux%u", c->name, e.width,
-          e.height);
+    CHECK(e.width == 4 && e.height == 11, "%s: an empty line: %ux%u", c->name, e.width, e.height);
     CHECK(changed_outside(&fr, e) == 0, "%s: an empty line's box only", c->name);
     free(fr.px);
 }

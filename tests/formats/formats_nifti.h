@@ -32,8 +32,8 @@ static inline nifti_image *ft_nifti(const ft_stored *s, int datatype, int sform,
         double dx, dy, dz;
         nim->qform_code = NIFTI_XFORM_SCANNER_ANAT;
         nifti_dmat44_to_quatern(m, &nim->quatern_b, &nim->quatern_c, &nim->quatern_d,
-                                &nim->qoffset_x, &nim->qoffset_y, &nim->qoffset_z, &dx, &dy,
-                                &dz, &nim->qfac);
+                                &nim->qoffset_x, &nim->qoffset_y, &nim->qoffset_z, &dx, &dy, &dz,
+                                &nim->qfac);
     }
     return nim;
 }

@@ -26,16 +26,19 @@ static inline int16_t ft_value(const uint32_t c[3])
 
 /* How one stored axis relates to the LSA axes, from its anatomical letter. */
 typedef struct {
-    int to;     /* LSA axis it becomes */
-    int flip;   /* runs the other way */
+    int to;        /* LSA axis it becomes */
+    int flip;      /* runs the other way */
     double lps[3]; /* unit direction in LPS */
 } ft_axis;
 
 static inline int ft_axis_of(char letter, ft_axis *out)
 {
-    static const struct { char l; int to, flip; double lps[3]; } t[] = {
-        {'L', 0, 0, {1, 0, 0}}, {'R', 0, 1, {-1, 0, 0}}, {'S', 1, 0, {0, 0, 1}},
-        {'I', 1, 1, {0, 0, -1}}, {'A', 2, 0, {0, -1, 0}}, {'P', 2, 1, {0, 1, 0}}};
+    static const struct {
+        char l;
+        int to, flip;
+        double lps[3];
+    } t[] = {{'L', 0, 0, {1, 0, 0}},  {'R', 0, 1, {-1, 0, 0}}, {'S', 1, 0, {0, 0, 1}},
+             {'I', 1, 1, {0, 0, -1}}, {'A', 2, 0, {0, -1, 0}}, {'P', 2, 1, {0, 1, 0}}};
     for (size_t i = 0; i < sizeof t / sizeof t[0]; i++)
         if (t[i].l == letter) {
             out->to = t[i].to;

@@ -103,8 +103,8 @@ static void test_raw_to_nrrd(const char *unu)
     snprintf(in, sizeof in, "%s/f.raw", work);
     snprintf(out, sizeof out, "%s/f.nrrd", work);
     io_write_file(in, samples, sizeof samples);
-    char *args[] = {"convert", in, out, "--dims", "4,3,2", "--type", "float32",
-                    "--spacing", "0.5,1,2"};
+    char *args[] = {"convert", in,        out,         "--dims", "4,3,2",
+                    "--type",  "float32", "--spacing", "0.5,1,2"};
     CHECK(ft_convert(args, 9) == 0);
     vl_raw_volume b = ft_load_path(out);
     if (b.data) {

@@ -47,8 +47,10 @@ int main(int argc, char **argv)
     const char *plastimatch = argv[1];
     work = argv[2];
     mkdir(work, 0755);
-    static const struct { const char *ext; vl_file_format format; } outs[] = {
-        {"mha", VL_FILE_METAIMAGE}, {"mhd", VL_FILE_METAIMAGE}, {"nrrd", VL_FILE_NRRD}};
+    static const struct {
+        const char *ext;
+        vl_file_format format;
+    } outs[] = {{"mha", VL_FILE_METAIMAGE}, {"mhd", VL_FILE_METAIMAGE}, {"nrrd", VL_FILE_NRRD}};
     for (size_t l = 0; l < sizeof ft_layouts / sizeof ft_layouts[0]; l++) {
         static ft_stored s;
         ft_store(ft_layouts[l], &s);

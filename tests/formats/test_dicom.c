@@ -173,7 +173,8 @@ static void test_head_series(void)
         FILE *f = fopen(path, "w");
         if (!f)
             return;
-        fprintf(f, "(0002,0001) OB 00\\01\n(0002,0002) UI =CTImageStorage\n"
+        fprintf(f,
+                "(0002,0001) OB 00\\01\n(0002,0002) UI =CTImageStorage\n"
                 "(0002,0003) UI [1.2.826.0.1.3680043.2.1143.7.%d]\n"
                 "(0002,0010) UI =LittleEndianExplicit\n(0008,0016) UI =CTImageStorage\n"
                 "(0008,0018) UI [1.2.826.0.1.3680043.2.1143.7.%d]\n(0008,0060) CS [CT]\n"
@@ -183,7 +184,8 @@ static void test_head_series(void)
                 "(0028,0002) US 1\n(0028,0004) CS [MONOCHROME2]\n(0028,0010) US 64\n"
                 "(0028,0011) US 64\n(0028,0030) DS [3.2\\3.2]\n(0028,0100) US 16\n"
                 "(0028,0101) US 12\n(0028,0102) US 11\n(0028,0103) US 0\n"
-                "(7fe0,0010) OW =%s\n", 100 + k, 100 + k, k + 1, -1.5 * k, slice);
+                "(7fe0,0010) OW =%s\n",
+                100 + k, 100 + k, k + 1, -1.5 * k, slice);
         fclose(f);
         if (run("'%s/dump2dcm' -q '%s' '%s/h%02d.dcm' && rm '%s'", bin, path, dir, k, path))
             return;
@@ -232,8 +234,8 @@ static void test_refusals(void)
     expect_refusal("gap", dir, "gap in the series: 5 mm between");
 
     make_ct_series("bad");
-    run("cp '%s/f0.dcm' '%s/other.dcm' && '%s/dcmodify' -q -nb -gin -gse '%s/other.dcm'", dir,
-        dir, bin, dir);
+    run("cp '%s/f0.dcm' '%s/other.dcm' && '%s/dcmodify' -q -nb -gin -gse '%s/other.dcm'", dir, dir,
+        bin, dir);
     expect_refusal("mixed", dir, "mixed series: 2 series in");
     /* One file names its series: the other series is left out. */
     snprintf(file, sizeof file, "%s/f1.dcm", dir);
@@ -243,13 +245,14 @@ static void test_refusals(void)
     vl_raw_volume_free(&v);
 
     make_ct_series("bad");
-    run("cp '%s/f0.dcm' '%s/twin.dcm' && '%s/dcmodify' -q -nb -gin '%s/twin.dcm'", dir, dir,
-        bin, dir);
+    run("cp '%s/f0.dcm' '%s/twin.dcm' && '%s/dcmodify' -q -nb -gin '%s/twin.dcm'", dir, dir, bin,
+        dir);
     expect_refusal("duplicate", dir, "two slices at one position");
 
     make_ct_series("bad");
     run("for f in '%s'/*.dcm; do '%s/dcmodify' -q -nb "
-        "-m '(0020,0037)=0.984808\\0.173648\\0\\-0.173648\\0.984808\\0' \"$f\"; done", dir, bin);
+        "-m '(0020,0037)=0.984808\\0.173648\\0\\-0.173648\\0.984808\\0' \"$f\"; done",
+        dir, bin);
     expect_refusal("oblique", dir, "oblique volume");
 
     make_ct_series("bad");

@@ -32,17 +32,18 @@ static int ft_load(const char *path, vl_raw_volume *v, vl_err *err)
 
 static const char *ft_head_frame(const ft_stored *s, const char *extra, char *buf, size_t len)
 {
-    snprintf(buf, len,
-             "ObjectType = Image\nNDims = 3\nDimSize = %u %u %u\nElementSpacing = %.17g %.17g %.17g\n"
-             "TransformMatrix = %g %g %g %g %g %g %g %g %g\nOffset = %.17g %.17g %.17g\n"
-             "ElementType = MET_SHORT\n%sElementDataFile = LOCAL\n",
-             s->dims[0], s->dims[1], s->dims[2], s->spacing[0], s->spacing[1], s->spacing[2],
-             s->step_lps[0][0] / s->spacing[0], s->step_lps[0][1] / s->spacing[0],
-             s->step_lps[0][2] / s->spacing[0], s->step_lps[1][0] / s->spacing[1],
-             s->step_lps[1][1] / s->spacing[1], s->step_lps[1][2] / s->spacing[1],
-             s->step_lps[2][0] / s->spacing[2], s->step_lps[2][1] / s->spacing[2],
-             s->step_lps[2][2] / s->spacing[2], s->origin_lps[0], s->origin_lps[1],
-             s->origin_lps[2], extra);
+    snprintf(
+        buf, len,
+        "ObjectType = Image\nNDims = 3\nDimSize = %u %u %u\nElementSpacing = %.17g %.17g %.17g\n"
+        "TransformMatrix = %g %g %g %g %g %g %g %g %g\nOffset = %.17g %.17g %.17g\n"
+        "ElementType = MET_SHORT\n%sElementDataFile = LOCAL\n",
+        s->dims[0], s->dims[1], s->dims[2], s->spacing[0], s->spacing[1], s->spacing[2],
+        s->step_lps[0][0] / s->spacing[0], s->step_lps[0][1] / s->spacing[0],
+        s->step_lps[0][2] / s->spacing[0], s->step_lps[1][0] / s->spacing[1],
+        s->step_lps[1][1] / s->spacing[1], s->step_lps[1][2] / s->spacing[1],
+        s->step_lps[2][0] / s->spacing[2], s->step_lps[2][1] / s->spacing[2],
+        s->step_lps[2][2] / s->spacing[2], s->origin_lps[0], s->origin_lps[1], s->origin_lps[2],
+        extra);
     return buf;
 }
 
@@ -68,17 +69,19 @@ static void test_inline(void)
         char head[2048], name[64];
         ft_store(ft_layouts[l], &s);
         snprintf(name, sizeof name, "%s.mha", ft_layouts[l]);
-        ft_expect_lsa(ft_put(name, ft_head_frame(&s, "BinaryDataByteOrderMSB = False\n", head,
-                                                 sizeof head), s.data, sizeof s.data),
-                      ft_layouts[l]);
+        ft_expect_lsa(
+            ft_put(name, ft_head_frame(&s, "BinaryDataByteOrderMSB = False\n", head, sizeof head),
+                   s.data, sizeof s.data),
+            ft_layouts[l]);
         uint8_t big[sizeof s.data];
         for (size_t i = 0; i < FT_NVOX; i++) {
             big[2 * i] = (uint8_t)((uint16_t)s.data[i] >> 8);
             big[2 * i + 1] = (uint8_t)s.data[i];
         }
         snprintf(name, sizeof name, "%s-msb.mha", ft_layouts[l]);
-        ft_expect_lsa(ft_put(name, ft_head_frame(&s, "ElementByteOrderMSB = True\n", head,
-                                                 sizeof head), big, sizeof big),
+        ft_expect_lsa(ft_put(name,
+                             ft_head_frame(&s, "ElementByteOrderMSB = True\n", head, sizeof head),
+                             big, sizeof big),
                       ft_layouts[l]);
         uint8_t z[1024];
         uLongf zlen = sizeof z;
@@ -89,8 +92,9 @@ static void test_inline(void)
         ft_expect_lsa(ft_put(name, ft_head_frame(&s, extra, head, sizeof head), z, zlen),
                       ft_layouts[l]);
         snprintf(name, sizeof name, "%s-z2.mha", ft_layouts[l]);
-        ft_expect_lsa(ft_put(name, ft_head_frame(&s, "CompressedData = True\n", head,
-                                                 sizeof head), z, zlen), ft_layouts[l]);
+        ft_expect_lsa(
+            ft_put(name, ft_head_frame(&s, "CompressedData = True\n", head, sizeof head), z, zlen),
+            ft_layouts[l]);
     }
 }
 
@@ -106,7 +110,8 @@ static void test_detached(void)
         ft_put(raw, "0123456", s.data, sizeof s.data);
         snprintf(head, sizeof head,
                  "ObjectType = Image\nNDims = 3\nDimSize = 5 4 3\nElementType = MET_SHORT\n"
-                 "%sElementDataFile = %s\n", skips[k], raw);
+                 "%sElementDataFile = %s\n",
+                 skips[k], raw);
         snprintf(name, sizeof name, "detached%d.mhd", k);
         vl_raw_volume v;
         vl_err err = {{0}};
@@ -125,9 +130,12 @@ static void test_detached(void)
     const uint8_t px[6] = {1, 2, 3, 4, 5, 6};
     vl_raw_volume v;
     vl_err err = {{0}};
-    int rc = ft_load(ft_put("slice.mha", "NDims = 2\nDimSize = 3 2\nElementSpacing = 0.5 0.25\n"
+    int rc = ft_load(ft_put("slice.mha",
+                            "NDims = 2\nDimSize = 3 2\nElementSpacing = 0.5 0.25\n"
                             "TransformMatrix = 1 0 0 1\nElementType = MET_UCHAR\n"
-                            "ElementDataFile = LOCAL\n", px, sizeof px), &v, &err);
+                            "ElementDataFile = LOCAL\n",
+                            px, sizeof px),
+                     &v, &err);
     CHECK(rc == 0);
     if (rc == 0) {
         /* Axes L, P and (the one slice) S: y takes the slice axis, z the rows reversed
@@ -153,31 +161,50 @@ static void ft_refuse(const char *name, const char *text, size_t len, const char
 
 static void test_refusals(void)
 {
-    static const struct { const char *name, *text, *problem; } cases[] = {
+    static const struct {
+        const char *name, *text, *problem;
+    } cases[] = {
         {"nodims.mha", "NDims = 3\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n",
          "missing required key 'DimSize'"},
-        {"type.mha", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_LONG_LONG\n"
-         "ElementDataFile = LOCAL\n", "ElementType: 'MET_LONG_LONG' is not one voxlum renders"},
-        {"rgb.mha", "NDims = 3\nDimSize = 1 1 1\nElementNumberOfChannels = 3\n", "renders one channel"},
+        {"type.mha",
+         "NDims = 3\nDimSize = 1 1 1\nElementType = MET_LONG_LONG\n"
+         "ElementDataFile = LOCAL\n",
+         "ElementType: 'MET_LONG_LONG' is not one voxlum renders"},
+        {"rgb.mha", "NDims = 3\nDimSize = 1 1 1\nElementNumberOfChannels = 3\n",
+         "renders one channel"},
         {"four.mha", "NDims = 4\n", "NDims: 4"},
         {"order.mha", "DimSize = 1 1 1\n", ":1: DimSize: must come after NDims"},
-        {"short.mha", "NDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\n"
-         "ElementDataFile = LOCAL\n123", "truncated: expected 8 bytes of data, found 3"},
-        {"long.mha", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_UCHAR\n"
-         "ElementDataFile = LOCAL\n123", "expected 1 bytes of data, found 3"},
-        {"list.mhd", "NDims = 3\nDimSize = 1 1 2\nElementType = MET_UCHAR\n"
-         "ElementDataFile = LIST\na.raw\nb.raw\n", "lists and numbered data files are not read"},
+        {"short.mha",
+         "NDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\n"
+         "ElementDataFile = LOCAL\n123",
+         "truncated: expected 8 bytes of data, found 3"},
+        {"long.mha",
+         "NDims = 3\nDimSize = 1 1 1\nElementType = MET_UCHAR\n"
+         "ElementDataFile = LOCAL\n123",
+         "expected 1 bytes of data, found 3"},
+        {"list.mhd",
+         "NDims = 3\nDimSize = 1 1 2\nElementType = MET_UCHAR\n"
+         "ElementDataFile = LIST\na.raw\nb.raw\n",
+         "lists and numbered data files are not read"},
         {"nodata.mha", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_UCHAR\n",
          "no ElementDataFile line before the end"},
-        {"zbad.mha", "NDims = 3\nDimSize = 4 1 1\nElementType = MET_UCHAR\nCompressedData = True\n"
-         "ElementDataFile = LOCAL\nnot zlib", "corrupt compressed data"},
-        {"oblique.mha", "NDims = 3\nDimSize = 1 1 1\nTransformMatrix = 1 0 0 0 0.9 0.1 0 0 1\n"
-         "ElementType = MET_UCHAR\nElementDataFile = LOCAL\n1", "oblique volume: axis 1"},
+        {"zbad.mha",
+         "NDims = 3\nDimSize = 4 1 1\nElementType = MET_UCHAR\nCompressedData = True\n"
+         "ElementDataFile = LOCAL\nnot zlib",
+         "corrupt compressed data"},
+        {"oblique.mha",
+         "NDims = 3\nDimSize = 1 1 1\nTransformMatrix = 1 0 0 0 0.9 0.1 0 0 1\n"
+         "ElementType = MET_UCHAR\nElementDataFile = LOCAL\n1",
+         "oblique volume: axis 1"},
         {"spacing.mha", "NDims = 3\nElementSpacing = 1 0 1\n", "ElementSpacing: 0 on axis 1"},
-        {"huge.mha", "NDims = 3\nDimSize = 16384 16384 16384\nElementType = MET_UCHAR\n"
-         "ElementDataFile = LOCAL\n", "more than the"},
-        {"missing.mhd", "NDims = 3\nDimSize = 1 1 1\nElementType = MET_UCHAR\n"
-         "ElementDataFile = nowhere.raw\n", "nowhere.raw: cannot open"},
+        {"huge.mha",
+         "NDims = 3\nDimSize = 16384 16384 16384\nElementType = MET_UCHAR\n"
+         "ElementDataFile = LOCAL\n",
+         "more than the"},
+        {"missing.mhd",
+         "NDims = 3\nDimSize = 1 1 1\nElementType = MET_UCHAR\n"
+         "ElementDataFile = nowhere.raw\n",
+         "nowhere.raw: cannot open"},
         {"text.mha", "NDims = 3\nDimSize = 1 1 1\nBinaryData = False\n", "text samples"},
         {"bool.mha", "NDims = 3\nCompressedData = Maybe\n", "'Maybe' is not True or False"},
     };
@@ -186,7 +213,8 @@ static void test_refusals(void)
     /* From memory, a data file is refused rather than opened. */
     vl_raw_volume v;
     vl_err err = {{0}};
-    const char *text = "NDims = 3\nDimSize = 1 1 1\nElementType = MET_UCHAR\nElementDataFile = x.raw\n";
+    const char *text =
+        "NDims = 3\nDimSize = 1 1 1\nElementType = MET_UCHAR\nElementDataFile = x.raw\n";
     int rc = vl_metaimage_parse_buffer(text, strlen(text), "mem.mha", &v, &err);
     io_expect_error("memory", rc, &err, "mem.mha", "only LOCAL data are read from memory");
 }

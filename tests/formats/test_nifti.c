@@ -22,7 +22,11 @@ static void test_layouts(void)
     for (size_t l = 0; l < sizeof ft_layouts / sizeof ft_layouts[0]; l++) {
         static ft_stored s;
         ft_store(ft_layouts[l], &s);
-        const struct { const char *ext; int sform, qform, type; double tol; } forms[] = {
+        const struct {
+            const char *ext;
+            int sform, qform, type;
+            double tol;
+        } forms[] = {
             {"sform.nii", 1, 0, NIFTI_FTYPE_NIFTI1_1, 1e-6},
             {"qform.nii.gz", 0, 1, NIFTI_FTYPE_NIFTI1_1, 1e-6},
             {"both.hdr", 1, 1, NIFTI_FTYPE_NIFTI1_2, 1e-6},
@@ -56,11 +60,18 @@ static void test_layouts(void)
 /* No qform, no sform: the axes as stored, pixdim as the spacing. Every sample type. */
 static void test_types(void)
 {
-    static const struct { int dt; vl_sample_type t; double lo, hi; } types[] = {
-        {DT_UINT8, VL_U8, 0, 255}, {DT_INT8, VL_S8, -128, 127}, {DT_UINT16, VL_U16, 0, 65535},
-        {DT_INT16, VL_S16, -32768, 32767}, {DT_UINT32, VL_U32, 0, 4294967295.0},
-        {DT_INT32, VL_S32, -2147483648.0, 2147483647.0}, {DT_FLOAT32, VL_F32, -1e30, 3e38},
-        {DT_FLOAT64, VL_F64, -1e300, 1e300}};
+    static const struct {
+        int dt;
+        vl_sample_type t;
+        double lo, hi;
+    } types[] = {{DT_UINT8, VL_U8, 0, 255},
+                 {DT_INT8, VL_S8, -128, 127},
+                 {DT_UINT16, VL_U16, 0, 65535},
+                 {DT_INT16, VL_S16, -32768, 32767},
+                 {DT_UINT32, VL_U32, 0, 4294967295.0},
+                 {DT_INT32, VL_S32, -2147483648.0, 2147483647.0},
+                 {DT_FLOAT32, VL_F32, -1e30, 3e38},
+                 {DT_FLOAT64, VL_F64, -1e300, 1e300}};
     for (size_t t = 0; t < sizeof types / sizeof types[0]; t++) {
         int64_t dims[8] = {3, 3, 2, 2, 1, 1, 1, 1};
         nifti_image *nim = nifti_make_new_nim(dims, types[t].dt, 1);
@@ -74,14 +85,30 @@ static void test_types(void)
             if (types[t].lo == 0 && x < 0)
                 x = -x;
             switch (types[t].t) {
-            case VL_U8: ((uint8_t *)nim->data)[i] = (uint8_t)x; break;
-            case VL_S8: ((int8_t *)nim->data)[i] = (int8_t)x; break;
-            case VL_U16: ((uint16_t *)nim->data)[i] = (uint16_t)x; break;
-            case VL_S16: ((int16_t *)nim->data)[i] = (int16_t)x; break;
-            case VL_U32: ((uint32_t *)nim->data)[i] = (uint32_t)x; break;
-            case VL_S32: ((int32_t *)nim->data)[i] = (int32_t)x; break;
-            case VL_F32: ((float *)nim->data)[i] = (float)x; break;
-            default: ((double *)nim->data)[i] = x; break;
+            case VL_U8:
+                ((uint8_t *)nim->data)[i] = (uint8_t)x;
+                break;
+            case VL_S8:
+                ((int8_t *)nim->data)[i] = (int8_t)x;
+                break;
+            case VL_U16:
+                ((uint16_t *)nim->data)[i] = (uint16_t)x;
+                break;
+            case VL_S16:
+                ((int16_t *)nim->data)[i] = (int16_t)x;
+                break;
+            case VL_U32:
+                ((uint32_t *)nim->data)[i] = (uint32_t)x;
+                break;
+            case VL_S32:
+                ((int32_t *)nim->data)[i] = (int32_t)x;
+                break;
+            case VL_F32:
+                ((float *)nim->data)[i] = (float)x;
+                break;
+            default:
+                ((double *)nim->data)[i] = x;
+                break;
             }
         }
         char name[64];
@@ -114,13 +141,16 @@ static void test_types(void)
 static void test_rescale(void)
 {
     static const struct {
-        int dt; double slope, inter; vl_sample_type want; double stored, value;
+        int dt;
+        double slope, inter;
+        vl_sample_type want;
+        double stored, value;
     } cases[] = {
-        {DT_INT16, 1, -1024, VL_S16, 3071, 2047},      /* CT: stored 0..4095 */
-        {DT_UINT8, 2, 0, VL_U16, 255, 510},            /* past uint8: the next type up */
-        {DT_UINT16, 0.5, 0, VL_F32, 4095, 2047.5},     /* fractions: float */
-        {DT_INT16, -1, 0, VL_U16, -300, 300},          /* negative slope: 0..300, uint16 */
-        {DT_INT16, 0, 7, VL_S16, 123, 123},            /* slope 0: no scaling (NIfTI) */
+        {DT_INT16, 1, -1024, VL_S16, 3071, 2047},  /* CT: stored 0..4095 */
+        {DT_UINT8, 2, 0, VL_U16, 255, 510},        /* past uint8: the next type up */
+        {DT_UINT16, 0.5, 0, VL_F32, 4095, 2047.5}, /* fractions: float */
+        {DT_INT16, -1, 0, VL_U16, -300, 300},      /* negative slope: 0..300, uint16 */
+        {DT_INT16, 0, 7, VL_S16, 123, 123},        /* slope 0: no scaling (NIfTI) */
     };
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
         int64_t dims[8] = {3, 2, 1, 1, 1, 1, 1, 1};
@@ -150,9 +180,8 @@ static void test_rescale(void)
                  v.data_min == (zero < cases[c].value ? zero : cases[c].value) &&
                  v.data_max == (zero < cases[c].value ? cases[c].value : zero);
         if (!ok) {
-            fprintf(stderr, "%s: type %s, values %g %g, range %g..%g\n", name,
-                    vl_type_name(v.type), vl_raw_volume_value(&v, 0),
-                    vl_raw_volume_value(&v, 1), v.data_min, v.data_max);
+            fprintf(stderr, "%s: type %s, values %g %g, range %g..%g\n", name, vl_type_name(v.type),
+                    vl_raw_volume_value(&v, 0), vl_raw_volume_value(&v, 1), v.data_min, v.data_max);
             io_failures++;
         }
         vl_raw_volume_free(&v);

@@ -37,10 +37,12 @@ static void or_write(const char *letters, int metaimage, const char *path)
             }
     if (metaimage) {
         char head[1024];
-        snprintf(head, sizeof head, "ObjectType = Image\nNDims = 3\nDimSize = %d %d %d\n"
+        snprintf(head, sizeof head,
+                 "ObjectType = Image\nNDims = 3\nDimSize = %d %d %d\n"
                  "TransformMatrix = %g %g %g %g %g %g %g %g %g\nElementType = MET_UCHAR\n"
-                 "ElementDataFile = LOCAL\n", OR_N, OR_N, OR_N, m[0][0], m[0][1], m[0][2],
-                 m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2]);
+                 "ElementDataFile = LOCAL\n",
+                 OR_N, OR_N, OR_N, m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0],
+                 m[2][1], m[2][2]);
         FILE *f = fopen(path, "wb");
         if (!f || fwrite(head, 1, strlen(head), f) != strlen(head) ||
             fwrite(data, 1, sizeof data, f) != sizeof data)
@@ -73,9 +75,11 @@ static int or_render(const char *voxlum, const char *volume, const char *png)
     if (!f)
         return -1;
     /* Faint everywhere, the block white and opaque: it dominates its part of the picture. */
-    fprintf(f, "[volume]\nfile = %s\n[transfer]\npoint = 0 0 0 0 0\npoint = 1 0.2 0.2 0.2 0.01\n"
+    fprintf(f,
+            "[volume]\nfile = %s\n[transfer]\npoint = 0 0 0 0 0\npoint = 1 0.2 0.2 0.2 0.01\n"
             "point = 200 1 1 1 1\n[camera]\nazimuth = 0\nelevation = 0\n[render]\n"
-            "width = 64\nheight = 64\nformat = grey8\n", strrchr(volume, '/') + 1);
+            "width = 64\nheight = 64\nformat = grey8\n",
+            strrchr(volume, '/') + 1);
     fclose(f);
     snprintf(cmd, sizeof cmd, "'%s' render '%s' -o '%s'", voxlum, scene, png);
     return system(cmd);
@@ -102,8 +106,10 @@ int main(int argc, char **argv)
     }
     work = argv[2];
     mkdir(work, 0755);
-    static const struct { const char *letters; int metaimage; } cases[] = {
-        {"LSA", 0}, {"RAS", 0}, {"LPS", 1}, {"PIR", 0}, {"ILA", 1}};
+    static const struct {
+        const char *letters;
+        int metaimage;
+    } cases[] = {{"LSA", 0}, {"RAS", 0}, {"LPS", 1}, {"PIR", 0}, {"ILA", 1}};
     vl_image first = {0};
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
         char vol[1024], png[1024];
@@ -128,8 +134,10 @@ int main(int argc, char **argv)
         /* The block covers the top right quadrant's half nearest the corner: it must be
          * several times brighter there than in any other quadrant. */
         if (!(q[1] > 3 * q[0] && q[1] > 3 * q[2] && q[1] > 3 * q[3])) {
-            fprintf(stderr, "%s: quadrant brightness %.3f %.3f / %.3f %.3f: the superior left "
-                    "block is not at the top right\n", png, q[0], q[1], q[2], q[3]);
+            fprintf(stderr,
+                    "%s: quadrant brightness %.3f %.3f / %.3f %.3f: the superior left "
+                    "block is not at the top right\n",
+                    png, q[0], q[1], q[2], q[3]);
             io_failures++;
         }
         if (!first.pixels) {

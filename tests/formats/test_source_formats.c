@@ -19,10 +19,11 @@ static void test_replay(const char *letters, int nifti)
         nifti_image_free(nim);
     } else {
         char head[1024];
-        snprintf(head, sizeof head, "NDims = 3\nDimSize = %u %u %u\nElementSpacing = %g %g %g\n"
+        snprintf(head, sizeof head,
+                 "NDims = 3\nDimSize = %u %u %u\nElementSpacing = %g %g %g\n"
                  "TransformMatrix = %g %g %g %g %g %g %g %g %g\nElementType = MET_SHORT\n"
-                 "ElementDataFile = LOCAL\n", s.dims[0], s.dims[1], s.dims[2], s.spacing[0],
-                 s.spacing[1], s.spacing[2],
+                 "ElementDataFile = LOCAL\n",
+                 s.dims[0], s.dims[1], s.dims[2], s.spacing[0], s.spacing[1], s.spacing[2],
                  s.step_lps[0][0] / s.spacing[0], s.step_lps[0][1] / s.spacing[0],
                  s.step_lps[0][2] / s.spacing[0], s.step_lps[1][0] / s.spacing[1],
                  s.step_lps[1][1] / s.spacing[1], s.step_lps[1][2] / s.spacing[1],
@@ -69,7 +70,9 @@ static void test_replay(const char *letters, int nifti)
     /* The read-back speaks uint8 and uint16; the test values are 1..126. */
     static uint16_t out[FT_NVOX];
     CHECK(vl_capture_read_back(v, VL_U16, out) == 0);
-    vl_raw_volume got = {.dims = {FT_NX, FT_NY, FT_NZ}, .type = VL_U16, .data = out,
+    vl_raw_volume got = {.dims = {FT_NX, FT_NY, FT_NZ},
+                         .type = VL_U16,
+                         .data = out,
                          .spacing = {ft_spacing[0], ft_spacing[1], ft_spacing[2]}};
     /* The source hands over samples, not the frame: only dims, values and spacing are
      * checked here; the frame fields are filled in as expected so ft_check_lsa passes them. */

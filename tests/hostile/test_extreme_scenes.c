@@ -44,19 +44,26 @@ static int pick(int n)
 static double edge_log(double lo, double hi)
 {
     switch (pick(4)) {
-    case 0: return lo;
-    case 1: return hi;
-    default: return log_uniform(log10(lo) - 0.1, log10(hi) + 0.1);
+    case 0:
+        return lo;
+    case 1:
+        return hi;
+    default:
+        return log_uniform(log10(lo) - 0.1, log10(hi) + 0.1);
     }
 }
 
 static double extreme_angle(void)
 {
     switch (pick(4)) {
-    case 0: return 90.0 * (pick(9) - 4);          /* axis-aligned: rays along a grid plane */
-    case 1: return uniform(-VL_ANGLE_MAX_DEG, VL_ANGLE_MAX_DEG);
-    case 2: return pick(2) ? VL_ANGLE_MAX_DEG : -VL_ANGLE_MAX_DEG;
-    default: return uniform(-360, 360);
+    case 0:
+        return 90.0 * (pick(9) - 4); /* axis-aligned: rays along a grid plane */
+    case 1:
+        return uniform(-VL_ANGLE_MAX_DEG, VL_ANGLE_MAX_DEG);
+    case 2:
+        return pick(2) ? VL_ANGLE_MAX_DEG : -VL_ANGLE_MAX_DEG;
+    default:
+        return uniform(-360, 360);
     }
 }
 
@@ -78,16 +85,28 @@ static void fill_volume(vl_raw_volume *v, double magnitude)
             u = (dir[0] * p[0] + dir[1] * p[1] + dir[2] * p[2]) / 3;
         }
         switch (v->type) {
-        case VL_U8: x = floor(127.5 + 127.5 * u); ((uint8_t *)v->data)[i] = (uint8_t)x; break;
-        case VL_U16: x = floor(32767.5 + 32767.5 * u); ((uint16_t *)v->data)[i] = (uint16_t)x; break;
-        case VL_S16: x = floor(32767.5 * u); ((int16_t *)v->data)[i] = (int16_t)x; break;
+        case VL_U8:
+            x = floor(127.5 + 127.5 * u);
+            ((uint8_t *)v->data)[i] = (uint8_t)x;
+            break;
+        case VL_U16:
+            x = floor(32767.5 + 32767.5 * u);
+            ((uint16_t *)v->data)[i] = (uint16_t)x;
+            break;
+        case VL_S16:
+            x = floor(32767.5 * u);
+            ((int16_t *)v->data)[i] = (int16_t)x;
+            break;
         case VL_F32: {
             float f = (float)(u * magnitude);
             ((float *)v->data)[i] = f;
             x = f;
             break;
         }
-        default: x = u * magnitude; ((double *)v->data)[i] = x; break;
+        default:
+            x = u * magnitude;
+            ((double *)v->data)[i] = x;
+            break;
         }
         lo = x < lo ? x : lo;
         hi = x > hi ? x : hi;
@@ -124,7 +143,8 @@ static void random_transfer(vl_scene *s, const vl_raw_volume *v)
         vl_tf_point *p = &t->points[i];
         /* equal values (a step), values inside the data range, or far outside it */
         if (inside)
-            value = i == 0 ? lo + uniform(0, 0.5) * (hi - lo) : value + uniform(0, 1) * (hi - value);
+            value = i == 0 ? lo + uniform(0, 0.5) * (hi - lo)
+                           : value + uniform(0, 1) * (hi - value);
         else if (i > 0 && pick(4))
             value += pick(3) ? uniform(0, 1) * (hi - lo) : log_uniform(-3, 38);
         if (!isfinite(value) || value > VL_DATA_ABS_MAX)
@@ -152,7 +172,9 @@ static void random_camera(vl_scene *s, const vl_raw_volume *v)
     double diag = 0;
     for (int a = 0; a < 3; a++)
         diag += (v->dims[a] * v->spacing[a]) * (v->dims[a] * v->spacing[a]);
-    c->distance = c->distance_fit ? 0 : pick(5) ? sqrt(diag) * edge_log(1e-3, VL_DISTANCE_MAX_DIAMETERS) : 0;
+    c->distance = c->distance_fit ? 0
+                  : pick(5)       ? sqrt(diag) * edge_log(1e-3, VL_DISTANCE_MAX_DIAMETERS)
+                                  : 0;
     c->pixel_size_fit = pick(2);
     c->pixel_size_vox = c->pixel_size_fit ? 0 : edge_log(VL_PIXEL_VOX_MIN, VL_PIXEL_VOX_MAX);
 }
@@ -190,13 +212,12 @@ static void dump(const vl_scene *s, const vl_raw_volume *raw)
     static char text[65536];
     if (vl_scene_format(s, text, sizeof text) > 0)
         fprintf(stderr, "  volume %u x %u x %u %s, spacing %g %g %g, values %g..%g\n%s",
-                raw->dims[0], raw->dims[1], raw->dims[2], vl_type_name(raw->type),
-                raw->spacing[0], raw->spacing[1], raw->spacing[2], raw->data_min,
-                raw->data_max, text);
+                raw->dims[0], raw->dims[1], raw->dims[2], vl_type_name(raw->type), raw->spacing[0],
+                raw->spacing[1], raw->spacing[2], raw->data_min, raw->data_max, text);
 }
 
-static int check_pixels(const char *who, int trial, const float *px, size_t n,
-                        const vl_scene *s, const vl_raw_volume *raw)
+static int check_pixels(const char *who, int trial, const float *px, size_t n, const vl_scene *s,
+                        const vl_raw_volume *raw)
 {
     for (size_t i = 0; i < n; i++)
         if (!isfinite(px[i]) || px[i] < 0 || px[i] > PIXEL_MAX) {
@@ -235,7 +256,6 @@ static int render_core(const vl_scene *s, const vl_raw_volume *raw, float *px, i
     return rc;
 }
 
-
 static void run_scene(const vl_scene *sp, const vl_raw_volume *rawp, int trial, int *accepted,
                       int *refused);
 
@@ -260,23 +280,58 @@ static void edge_cases(int *accepted, int *refused)
         s.transfer.points[2] = (vl_tf_point){16000, 0.2, 0.5, 1, 1};
         double sp = 1;
         switch (c % 14) {
-        case 0: s.transfer.unit_vox = VL_UNIT_VOX_MIN; break;
-        case 1: s.transfer.unit_vox = VL_UNIT_VOX_MAX; break;
-        case 2: s.volume.slope = VL_SLOPE_MAX; s.volume.intercept = -0.5 * VL_DATA_ABS_MAX; break;
-        case 3: s.volume.slope = VL_SLOPE_MIN; break;
-        case 4: sp = VL_SPACING_MIN; break;
-        case 5: sp = VL_SPACING_MAX; break;
-        case 6: raw.spacing[2] = VL_SPACING_RATIO_MAX; s.render.step_vox = 4; break;
-        case 7: s.camera.projection = VL_PERSPECTIVE; s.camera.fov_deg = VL_FOV_MIN_DEG; break;
-        case 8: s.camera.projection = VL_PERSPECTIVE; s.camera.distance_fit = 0;
-                s.camera.distance = 0.99 * VL_DISTANCE_MAX_DIAMETERS * 12 * sqrt(3); break;
-        case 9: s.camera.pixel_size_fit = 0; s.camera.pixel_size_vox = VL_PIXEL_VOX_MIN; break;
-        case 10: s.camera.pixel_size_fit = 0; s.camera.pixel_size_vox = VL_PIXEL_VOX_MAX; break;
-        case 11: s.transfer.points[0].value = -VL_DATA_ABS_MAX;
-                 s.transfer.points[2].value = VL_DATA_ABS_MAX; break;
-        case 12: s.render.step_vox = 1.0 / 1024; break;
-        default: s.camera.azimuth_deg = VL_ANGLE_MAX_DEG; s.camera.elevation_deg = -VL_ANGLE_MAX_DEG;
-                 s.camera.roll_deg = VL_ANGLE_MAX_DEG; break;
+        case 0:
+            s.transfer.unit_vox = VL_UNIT_VOX_MIN;
+            break;
+        case 1:
+            s.transfer.unit_vox = VL_UNIT_VOX_MAX;
+            break;
+        case 2:
+            s.volume.slope = VL_SLOPE_MAX;
+            s.volume.intercept = -0.5 * VL_DATA_ABS_MAX;
+            break;
+        case 3:
+            s.volume.slope = VL_SLOPE_MIN;
+            break;
+        case 4:
+            sp = VL_SPACING_MIN;
+            break;
+        case 5:
+            sp = VL_SPACING_MAX;
+            break;
+        case 6:
+            raw.spacing[2] = VL_SPACING_RATIO_MAX;
+            s.render.step_vox = 4;
+            break;
+        case 7:
+            s.camera.projection = VL_PERSPECTIVE;
+            s.camera.fov_deg = VL_FOV_MIN_DEG;
+            break;
+        case 8:
+            s.camera.projection = VL_PERSPECTIVE;
+            s.camera.distance_fit = 0;
+            s.camera.distance = 0.99 * VL_DISTANCE_MAX_DIAMETERS * 12 * sqrt(3);
+            break;
+        case 9:
+            s.camera.pixel_size_fit = 0;
+            s.camera.pixel_size_vox = VL_PIXEL_VOX_MIN;
+            break;
+        case 10:
+            s.camera.pixel_size_fit = 0;
+            s.camera.pixel_size_vox = VL_PIXEL_VOX_MAX;
+            break;
+        case 11:
+            s.transfer.points[0].value = -VL_DATA_ABS_MAX;
+            s.transfer.points[2].value = VL_DATA_ABS_MAX;
+            break;
+        case 12:
+            s.render.step_vox = 1.0 / 1024;
+            break;
+        default:
+            s.camera.azimuth_deg = VL_ANGLE_MAX_DEG;
+            s.camera.elevation_deg = -VL_ANGLE_MAX_DEG;
+            s.camera.roll_deg = VL_ANGLE_MAX_DEG;
+            break;
         }
         if (c % 14 != 6)
             raw.spacing[0] = raw.spacing[1] = raw.spacing[2] = sp;
@@ -307,15 +362,14 @@ static void run_scene(const vl_scene *sp, const vl_raw_volume *rawp, int trial, 
     int ref_rc = vl_reference_create(&rr, &s, &raw, &o);
     vl_reference_destroy(rr);
     if ((checked == VL_OK) != (ref_rc == VL_OK)) {
-        fprintf(stderr, "trial %d: the checks say %d, the reference %d (%s)\n", trial,
-                checked, ref_rc, err.msg);
+        fprintf(stderr, "trial %d: the checks say %d, the reference %d (%s)\n", trial, checked,
+                ref_rc, err.msg);
         failures++;
     }
     if (checked != VL_OK) {
         (*refused)++;
         if (!err.msg[0] || strchr(err.msg, '\n')) {
-            fprintf(stderr, "trial %d: refusal without one clear line: '%s'\n", trial,
-                    err.msg);
+            fprintf(stderr, "trial %d: refusal without one clear line: '%s'\n", trial, err.msg);
             failures++;
         }
         return;

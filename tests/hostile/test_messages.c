@@ -9,12 +9,12 @@
 
 static int failures;
 
-#define CHECK(cond)                                                                    \
-    do {                                                                               \
-        if (!(cond)) {                                                                 \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);   \
-            failures++;                                                                \
-        }                                                                              \
+#define CHECK(cond)                                                                                \
+    do {                                                                                           \
+        if (!(cond)) {                                                                             \
+            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);               \
+            failures++;                                                                            \
+        }                                                                                          \
     } while (0)
 
 /* No C0 control, no DEL, no C1 control (as UTF-8 U+0080..U+009F or a lone byte). */
@@ -37,9 +37,14 @@ static void test_escape(void)
     char out[64];
     vl_escape("a\x1b[31mb\x07\x7f", out, sizeof out);
     CHECK(!strcmp(out, "a\\x1b[31mb\\x07\\x7f"));
-    vl_escape("donn\xc3\xa9" "es \xe2\x82\xac", out, sizeof out); /* é and € */
-    CHECK(!strcmp(out, "donn\xc3\xa9" "es \xe2\x82\xac"));
-    vl_escape("\xc2\x9b" "2J \xc3 \xed\xa0\x80 \xc0\xaf", out, sizeof out); /* C1 CSI, cut, surrogate, overlong */
+    vl_escape("donn\xc3\xa9"
+              "es \xe2\x82\xac",
+              out, sizeof out); /* é and € */
+    CHECK(!strcmp(out, "donn\xc3\xa9"
+                       "es \xe2\x82\xac"));
+    vl_escape("\xc2\x9b"
+              "2J \xc3 \xed\xa0\x80 \xc0\xaf",
+              out, sizeof out); /* C1 CSI, cut, surrogate, overlong */
     CHECK(!strcmp(out, "\\xc2\\x9b2J \\xc3 \\xed\\xa0\\x80 \\xc0\\xaf"));
     char big[300];
     memset(big, '\x1b', sizeof big - 1);
@@ -82,7 +87,8 @@ static void test_readers(void)
     const char scene[] = "[camera]\nazimuth = \x1b[2J\n";
     rc = vl_scene_parse(scene, sizeof scene - 1, "t.scene", &s, &err);
     CHECK(rc < 0 && printable(err.msg) && strstr(err.msg, "\\x1b[2J"));
-    const char section[] = "[\x9b" "31m]\n";
+    const char section[] = "[\x9b"
+                           "31m]\n";
     rc = vl_scene_parse(section, sizeof section - 1, "t.scene", &s, &err);
     CHECK(rc < 0 && printable(err.msg));
 }

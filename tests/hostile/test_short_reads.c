@@ -53,8 +53,10 @@ int main(void)
                 while ((n = vl_io_fread(got + total, 1, chunk, s)) > 0 && total + n <= LEN)
                     total += n;
                 if (total != LEN || memcmp(got, data, LEN) != 0 || ferror(s)) {
-                    fprintf(stderr, "EINTR every %u, reads of at most %u, chunks of %zu: got "
-                            "%zu of %d bytes%s\n", eintr, short_max, chunk, total, LEN,
+                    fprintf(stderr,
+                            "EINTR every %u, reads of at most %u, chunks of %zu: got "
+                            "%zu of %d bytes%s\n",
+                            eintr, short_max, chunk, total, LEN,
                             ferror(s) ? ", error flag set" : "");
                     failures++;
                 }

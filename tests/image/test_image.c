@@ -12,23 +12,23 @@
 static int failures;
 static const char *dir;
 
-#define CHECK(cond)                                                              \
-    do {                                                                         \
-        if (!(cond)) {                                                           \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond); \
-            failures++;                                                          \
-        }                                                                        \
+#define CHECK(cond)                                                                                \
+    do {                                                                                           \
+        if (!(cond)) {                                                                             \
+            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);               \
+            failures++;                                                                            \
+        }                                                                                          \
     } while (0)
 
 /* Close enough for doubles computed two ways; the values checked are exact to ~1e-15. */
-#define CHECK_NEAR(a, b, tol)                                                    \
-    do {                                                                         \
-        double a_ = (a), b_ = (b);                                               \
-        if (!(fabs(a_ - b_) <= (tol))) {                                         \
-            fprintf(stderr, "%s:%d: %s = %.17g, expected %.17g\n", __FILE__, __LINE__, \
-                    #a, a_, b_);                                                 \
-            failures++;                                                          \
-        }                                                                        \
+#define CHECK_NEAR(a, b, tol)                                                                      \
+    do {                                                                                           \
+        double a_ = (a), b_ = (b);                                                                 \
+        if (!(fabs(a_ - b_) <= (tol))) {                                                           \
+            fprintf(stderr, "%s:%d: %s = %.17g, expected %.17g\n", __FILE__, __LINE__, #a, a_,     \
+                    b_);                                                                           \
+            failures++;                                                                            \
+        }                                                                                          \
     } while (0)
 
 static const char *path_of(const char *name)
@@ -82,8 +82,8 @@ static void expect_load_error(const char *path, int code, const char *what)
     vl_err err = {{0}};
     int rc = vl_image_load(path, &img, &err);
     if (rc != code || !strstr(err.msg, path) || !strstr(err.msg, what) || strchr(err.msg, '\n')) {
-        fprintf(stderr, "load %s: rc %d (want %d), message '%s' (want the path and '%s')\n",
-                path, rc, code, err.msg, what);
+        fprintf(stderr, "load %s: rc %d (want %d), message '%s' (want the path and '%s')\n", path,
+                rc, code, err.msg, what);
         failures++;
     }
     CHECK(img.pixels == NULL && img.width == 0);
@@ -93,14 +93,16 @@ static void le32(uint8_t *p, float v)
 {
     uint32_t b;
     memcpy(&b, &v, 4);
-    p[0] = (uint8_t)b, p[1] = (uint8_t)(b >> 8), p[2] = (uint8_t)(b >> 16), p[3] = (uint8_t)(b >> 24);
+    p[0] = (uint8_t)b, p[1] = (uint8_t)(b >> 8), p[2] = (uint8_t)(b >> 16),
+    p[3] = (uint8_t)(b >> 24);
 }
 
 static void be32(uint8_t *p, float v)
 {
     uint32_t b;
     memcpy(&b, &v, 4);
-    p[3] = (uint8_t)b, p[2] = (uint8_t)(b >> 8), p[1] = (uint8_t)(b >> 16), p[0] = (uint8_t)(b >> 24);
+    p[3] = (uint8_t)b, p[2] = (uint8_t)(b >> 8), p[1] = (uint8_t)(b >> 16),
+    p[0] = (uint8_t)(b >> 24);
 }
 
 /* ---- PFM ---------------------------------------------------------------------------- */
@@ -110,7 +112,7 @@ static void pfm_roundtrip(uint32_t channels)
     enum { W = 3, H = 4 };
     float px[W * H * 3];
     for (int i = 0; i < W * H * 3; i++)
-        px[i] = (float)i / 7.0f - 0.5f;  /* outside 0..1 too: PFM keeps values as they are */
+        px[i] = (float)i / 7.0f - 0.5f; /* outside 0..1 too: PFM keeps values as they are */
     vl_image img = {W, H, channels, px};
     const char *path = path_of(channels == 3 ? "rt3.pfm" : "rt1.pfm");
     vl_err err = {{0}};
@@ -119,7 +121,8 @@ static void pfm_roundtrip(uint32_t channels)
     size_t n, row = (size_t)W * channels * 4;
     uint8_t *raw = read_bytes(path, &n);
     char header[64];
-    int hl = snprintf(header, sizeof header, "%s\n%d %d\n-1.0\n", channels == 3 ? "PF" : "Pf", W, H);
+    int hl = snprintf(header, sizeof header, "%s\n%d %d\n-1.0\n", channels == 3 ? "PF" : "Pf", W,
+                      H);
     CHECK(n == (size_t)hl + row * H);
     CHECK(memcmp(raw, header, (size_t)hl) == 0);
     /* The file's last row is the image's top row, little-endian. */
@@ -166,7 +169,7 @@ static void case_pfm_big_endian(void)
     vl_image_free(&img);
 
     /* RGB, 1x2, big-endian with a scale other than 1 (ignored) and CRLF-free spacing. */
-    const float rgb[6] = {0.4f, 0.5f, 0.6f, 0.1f, 0.2f, 0.3f};  /* bottom pixel, then top */
+    const float rgb[6] = {0.4f, 0.5f, 0.6f, 0.1f, 0.2f, 0.3f}; /* bottom pixel, then top */
     uint8_t d6[24];
     for (int i = 0; i < 6; i++)
         be32(d6 + 4 * i, rgb[i]);
@@ -196,7 +199,7 @@ static void u8_roundtrip(const char *name, uint32_t channels, const char *magic)
     size_t n;
     uint8_t *raw = read_bytes(path, &n);
     CHECK(n >= strlen(magic) && memcmp(raw, magic, strlen(magic)) == 0);
-    if (magic[0] == 'P') {  /* Netpbm: the raster is the bytes as given, top row first */
+    if (magic[0] == 'P') { /* Netpbm: the raster is the bytes as given, top row first */
         size_t bytes = (size_t)W * H * channels;
         CHECK(n > bytes && memcmp(raw + n - bytes, px, bytes) == 0);
     }
@@ -207,7 +210,8 @@ static void u8_roundtrip(const char *name, uint32_t channels, const char *magic)
     CHECK(img.width == W && img.height == H && img.channels == channels);
     for (size_t i = 0; img.pixels && i < (size_t)W * H * channels; i++)
         if (img.pixels[i] != (float)(px[i] / 255.0)) {
-            fprintf(stderr, "%s: sample %zu is %g, expected %d/255\n", name, i, img.pixels[i], px[i]);
+            fprintf(stderr, "%s: sample %zu is %g, expected %d/255\n", name, i, img.pixels[i],
+                    px[i]);
             failures++;
             break;
         }
@@ -272,8 +276,8 @@ static void case_pnm16(void)
 
 /* ---- PNG variants written with libpng directly ---------------------------------------- */
 
-static void write_png(const char *path, uint32_t w, uint32_t h, int type, int depth,
-                      int interlace, const uint8_t *data, const png_color *palette, int n_palette,
+static void write_png(const char *path, uint32_t w, uint32_t h, int type, int depth, int interlace,
+                      const uint8_t *data, const png_color *palette, int n_palette,
                       const uint8_t *trns, int n_trns)
 {
     FILE *f = fopen(path, "wb");
@@ -326,10 +330,12 @@ static void case_png(void)
     vl_image_free(&img);
 
     const uint8_t rgba16[8] = {0x12, 0x34, 0x56, 0x78, 0x9a, 0xbc, 0x00, 0x01};
-    write_png(path_of("rgba16.png"), 1, 1, PNG_COLOR_TYPE_RGB_ALPHA, 16, 0, rgba16, NULL, 0, NULL, 0);
-    img = load_ok(path_of("rgba16.png"), 1, 1, 3);  /* alpha dropped, not composited */
+    write_png(path_of("rgba16.png"), 1, 1, PNG_COLOR_TYPE_RGB_ALPHA, 16, 0, rgba16, NULL, 0, NULL,
+              0);
+    img = load_ok(path_of("rgba16.png"), 1, 1, 3); /* alpha dropped, not composited */
     if (img.pixels)
-        CHECK(img.pixels[0] == (float)(0x1234 / 65535.0) && img.pixels[1] == (float)(0x5678 / 65535.0) &&
+        CHECK(img.pixels[0] == (float)(0x1234 / 65535.0) &&
+              img.pixels[1] == (float)(0x5678 / 65535.0) &&
               img.pixels[2] == (float)(0x9abc / 65535.0));
     vl_image_free(&img);
 
@@ -340,16 +346,16 @@ static void case_png(void)
         CHECK(img.pixels[0] == (float)(100 / 255.0) && img.pixels[1] == (float)(200 / 255.0));
     vl_image_free(&img);
 
-    const uint8_t bits[1] = {0xb0};  /* 1-bit grey: 1 0 1 1 0 0 0 0 */
+    const uint8_t bits[1] = {0xb0}; /* 1-bit grey: 1 0 1 1 0 0 0 0 */
     write_png(path_of("g1.png"), 8, 1, PNG_COLOR_TYPE_GRAY, 1, 0, bits, NULL, 0, NULL, 0);
     img = load_ok(path_of("g1.png"), 8, 1, 1);
     if (img.pixels)
-        CHECK(img.pixels[0] == 1 && img.pixels[1] == 0 && img.pixels[2] == 1 && img.pixels[3] == 1 &&
-              img.pixels[4] == 0 && img.pixels[7] == 0);
+        CHECK(img.pixels[0] == 1 && img.pixels[1] == 0 && img.pixels[2] == 1 &&
+              img.pixels[3] == 1 && img.pixels[4] == 0 && img.pixels[7] == 0);
     vl_image_free(&img);
 
     /* 2-bit grey with a transparent grey level: scaled to 0..1, transparency ignored. */
-    const uint8_t g2[1] = {0x1b};  /* 0 1 2 3 */
+    const uint8_t g2[1] = {0x1b}; /* 0 1 2 3 */
     const png_color_16 tgrey = {0, 0, 0, 0, 2};
     {
         FILE *f = fopen(path_of("g2.png"), "wb");
@@ -379,8 +385,8 @@ static void case_png(void)
     write_png(path_of("pal.png"), 2, 1, PNG_COLOR_TYPE_PALETTE, 8, 0, idx, pal, 2, trns, 1);
     img = load_ok(path_of("pal.png"), 2, 1, 3);
     if (img.pixels)
-        CHECK(img.pixels[0] == 1 && img.pixels[1] == 0 && img.pixels[2] == 0 && img.pixels[3] == 0 &&
-              img.pixels[4] == 0 && img.pixels[5] == 0.2f);
+        CHECK(img.pixels[0] == 1 && img.pixels[1] == 0 && img.pixels[2] == 0 &&
+              img.pixels[3] == 0 && img.pixels[4] == 0 && img.pixels[5] == 0.2f);
     vl_image_free(&img);
 
     /* Interlaced RGB: the passes must land where they belong. */
@@ -445,7 +451,8 @@ static void case_compare(void)
     CHECK_NEAR(d.rmse, sqrt(0.03), 1e-7);
 
     /* RGB vs RGB, 2 pixels: diffs (0.1,0,0) and (0,0,0): share 0.5, RMSE sqrt(0.01/6). */
-    float p_px[6] = {0.1f, 0.2f, 0.3f, 0.4f, 0.5f, 0.6f}, q_px[6] = {0.2f, 0.2f, 0.3f, 0.4f, 0.5f, 0.6f};
+    float p_px[6] = {0.1f, 0.2f, 0.3f, 0.4f, 0.5f, 0.6f},
+          q_px[6] = {0.2f, 0.2f, 0.3f, 0.4f, 0.5f, 0.6f};
     vl_image p = {2, 1, 3, p_px}, q = {2, 1, 3, q_px};
     CHECK(vl_image_compare(&p, &q, &d, &err) == 0);
     CHECK_NEAR(d.rmse, sqrt(0.01 / 6), 1e-8);
@@ -466,7 +473,7 @@ static void case_bad(void)
     const char *p;
 
     p = path_of("trunc.pfm");
-    write_with_header(p, "PF\n4 4\n-1.0\n", zeros, sizeof zeros);  /* needs 192 bytes */
+    write_with_header(p, "PF\n4 4\n-1.0\n", zeros, sizeof zeros); /* needs 192 bytes */
     expect_load_error(p, VL_ERR_FORMAT, "truncated");
     p = path_of("trunc-header.pfm");
     write_with_header(p, "PF\n4 4", NULL, 0);
@@ -475,7 +482,7 @@ static void case_bad(void)
     write_with_header(p, "P5\n16 16\n255\n", zeros, sizeof zeros);
     expect_load_error(p, VL_ERR_FORMAT, "truncated");
     p = path_of("trunc16.pgm");
-    write_with_header(p, "P5\n8 8\n65535\n", zeros, sizeof zeros);  /* 8-bit would fit */
+    write_with_header(p, "P5\n8 8\n65535\n", zeros, sizeof zeros); /* 8-bit would fit */
     expect_load_error(p, VL_ERR_FORMAT, "truncated");
 
     p = path_of("magic.pfm");
@@ -492,7 +499,7 @@ static void case_bad(void)
     write_with_header(p, "P5\n65537 1\n255\n", zeros, sizeof zeros);
     expect_load_error(p, VL_ERR_RANGE, "absurd");
     p = path_of("many.pfm");
-    write_with_header(p, "Pf\n65536 4097\n-1\n", zeros, sizeof zeros);  /* > 2^28 pixels */
+    write_with_header(p, "Pf\n65536 4097\n-1\n", zeros, sizeof zeros); /* > 2^28 pixels */
     expect_load_error(p, VL_ERR_RANGE, "absurd");
     p = path_of("huge.ppm");
     write_with_header(p, "P6\n99999999999999999999 1\n255\n", zeros, sizeof zeros);
@@ -542,7 +549,7 @@ static void case_bad(void)
     p = path_of("liar.png");
     write_bytes(p, raw, n);
     expect_load_error(p, VL_ERR_FORMAT, "truncated");
-    raw[17] = 0x01, raw[18] = 0x01, raw[19] = 0x00;  /* 65792 wide */
+    raw[17] = 0x01, raw[18] = 0x01, raw[19] = 0x00; /* 65792 wide */
     crc = (uint32_t)crc32(0, raw + 12, 17);
     raw[29] = (uint8_t)(crc >> 24), raw[30] = (uint8_t)(crc >> 16), raw[31] = (uint8_t)(crc >> 8),
     raw[32] = (uint8_t)crc;
@@ -576,10 +583,10 @@ int main(int argc, char **argv)
         const char *name;
         void (*fn)(void);
     } cases[] = {
-        {"pfm", case_pfm},         {"pfm_big_endian", case_pfm_big_endian},
-        {"u8", case_u8},           {"pnm16", case_pnm16},
-        {"png", case_png},         {"compare", case_compare},
-        {"bad", case_bad},         {"fixtures", case_fixtures},
+        {"pfm", case_pfm}, {"pfm_big_endian", case_pfm_big_endian},
+        {"u8", case_u8},   {"pnm16", case_pnm16},
+        {"png", case_png}, {"compare", case_compare},
+        {"bad", case_bad}, {"fixtures", case_fixtures},
     };
     if (argc != 3) {
         fprintf(stderr, "usage: test_image DIR CASE\n");

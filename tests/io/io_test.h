@@ -9,12 +9,12 @@
 
 static int io_failures;
 
-#define CHECK(cond)                                                                    \
-    do {                                                                               \
-        if (!(cond)) {                                                                 \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);   \
-            io_failures++;                                                             \
-        }                                                                              \
+#define CHECK(cond)                                                                                \
+    do {                                                                                           \
+        if (!(cond)) {                                                                             \
+            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);               \
+            io_failures++;                                                                         \
+        }                                                                                          \
     } while (0)
 
 static inline int io_write_file(const char *path, const void *data, size_t len)
@@ -52,11 +52,11 @@ static inline void *io_read_file(const char *path, size_t *len)
 static inline void io_expect_error(const char *what, int rc, const vl_err *err, const char *file,
                                    const char *problem)
 {
-    int ok = rc < 0 && strstr(err->msg, file) && strstr(err->msg, problem)
-          && !strchr(err->msg, '\n');
+    int ok = rc < 0 && strstr(err->msg, file) && strstr(err->msg, problem) &&
+             !strchr(err->msg, '\n');
     if (!ok) {
-        fprintf(stderr, "%s: expected an error naming '%s' and '%s'; got rc %d, \"%s\"\n",
-                what, file, problem, rc, err->msg);
+        fprintf(stderr, "%s: expected an error naming '%s' and '%s'; got rc %d, \"%s\"\n", what,
+                file, problem, rc, err->msg);
         io_failures++;
     }
 }

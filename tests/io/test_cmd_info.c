@@ -78,8 +78,8 @@ int main(int argc, char **argv)
     CHECK(run_info(a2, 2, out, errs, sizeof out) == 0);
     expect(out, "usage: voxlum info FILE", "help");
 
-    char *a3[] = {"info", ramp, "--dims", "3,2,2", "--type=uint16", "--endian", "big",
-                  "--spacing", "0.5,0.5,2"};
+    char *a3[] = {"info",     ramp,  "--dims",    "3,2,2",    "--type=uint16",
+                  "--endian", "big", "--spacing", "0.5,0.5,2"};
     CHECK(run_info(a3, 9, out, errs, sizeof out) == 0);
     expect(out, "format: raw\n", "raw");
     expect(out, "range: 1 11001\n", "raw");
@@ -104,8 +104,8 @@ int main(int argc, char **argv)
     CHECK(run_info(a7, 4, out, errs, sizeof out) == 1);
     expect(errs, "voxlum info: --dims: '3,2' is not valid", "bad dims");
 
-    char *a8[] = {"info", ramp, "--dims", "3,2,2", "--type", "uint16", "--endian", "big",
-                  "--skip", "2"};
+    char *a8[] = {"info",   ramp,       "--dims", "3,2,2",  "--type",
+                  "uint16", "--endian", "big",    "--skip", "2"};
     CHECK(run_info(a8, 10, out, errs, sizeof out) == 1);
     expect(errs, "truncated: expected 24 bytes of data, found 22", "skip too far");
     return io_report("test_cmd_info");

@@ -21,8 +21,8 @@ static const struct {
     const char *unu_name, *tag;
     vl_sample_type type;
 } types[] = {
-    {"uchar", "uchar", VL_U8}, {"signed char", "char", VL_S8}, {"ushort", "ushort", VL_U16},
-    {"short", "short", VL_S16}, {"uint", "uint", VL_U32}, {"int", "int", VL_S32},
+    {"uchar", "uchar", VL_U8},  {"signed char", "char", VL_S8}, {"ushort", "ushort", VL_U16},
+    {"short", "short", VL_S16}, {"uint", "uint", VL_U32},       {"int", "int", VL_S32},
     {"float", "float", VL_F32}, {"double", "double", VL_F64},
 };
 
@@ -54,21 +54,36 @@ static void fill(vl_sample_type t, void *buf)
         uint64_t r = x >> 11;
         int edge = i < 2;
         switch (t) {
-        case VL_U8: ((uint8_t *)buf)[i] = edge ? (uint8_t)(i ? 255 : 0) : (uint8_t)r; break;
-        case VL_S8: ((int8_t *)buf)[i] = edge ? (int8_t)(i ? 127 : -128) : (int8_t)(uint8_t)r; break;
-        case VL_U16: ((uint16_t *)buf)[i] = edge ? (uint16_t)(i ? 65535 : 0) : (uint16_t)r; break;
-        case VL_S16: ((int16_t *)buf)[i] = edge ? (int16_t)(i ? 32767 : -32768) : (int16_t)(uint16_t)r; break;
-        case VL_U32: ((uint32_t *)buf)[i] = edge ? (i ? UINT32_MAX : 0) : (uint32_t)r; break;
-        case VL_S32: ((int32_t *)buf)[i] = edge ? (i ? INT32_MAX : INT32_MIN) : (int32_t)(uint32_t)r; break;
+        case VL_U8:
+            ((uint8_t *)buf)[i] = edge ? (uint8_t)(i ? 255 : 0) : (uint8_t)r;
+            break;
+        case VL_S8:
+            ((int8_t *)buf)[i] = edge ? (int8_t)(i ? 127 : -128) : (int8_t)(uint8_t)r;
+            break;
+        case VL_U16:
+            ((uint16_t *)buf)[i] = edge ? (uint16_t)(i ? 65535 : 0) : (uint16_t)r;
+            break;
+        case VL_S16:
+            ((int16_t *)buf)[i] = edge ? (int16_t)(i ? 32767 : -32768) : (int16_t)(uint16_t)r;
+            break;
+        case VL_U32:
+            ((uint32_t *)buf)[i] = edge ? (i ? UINT32_MAX : 0) : (uint32_t)r;
+            break;
+        case VL_S32:
+            ((int32_t *)buf)[i] = edge ? (i ? INT32_MAX : INT32_MIN) : (int32_t)(uint32_t)r;
+            break;
         case VL_F32:
             ((float *)buf)[i] = edge ? (i ? 3.0e38f : -1.5e-38f)
-                                     : (float)ldexp((double)(r & 0xffffff) - 8388608.0, (int)(r % 40) - 20);
+                                     : (float)ldexp((double)(r & 0xffffff) - 8388608.0,
+                                                    (int)(r % 40) - 20);
             break;
         case VL_F64:
             ((double *)buf)[i] = edge ? (i ? 1.0e300 : -4.9e-324)
-                                      : ldexp((double)(r & 0xfffffffffffffull) - 2251799813685248.0, (int)(r % 200) - 100);
+                                      : ldexp((double)(r & 0xfffffffffffffull) - 2251799813685248.0,
+                                              (int)(r % 200) - 100);
             break;
-        default: break;
+        default:
+            break;
         }
     }
 }
@@ -82,7 +97,8 @@ static void check_range(const vl_raw_volume *v, size_t n, const char *what)
         hi = x > hi ? x : hi;
     }
     if (v->data_min != lo || v->data_max != hi) {
-        fprintf(stderr, "%s: range %g..%g, expected %g..%g\n", what, v->data_min, v->data_max, lo, hi);
+        fprintf(stderr, "%s: range %g..%g, expected %g..%g\n", what, v->data_min, v->data_max, lo,
+                hi);
         io_failures++;
     }
 }
@@ -162,11 +178,14 @@ static int test_type(int ti)
     fill(types[ti].type, ref);
     snprintf(path, sizeof path, "%s/%s.raw", work, tn);
     io_write_file(path, ref, NVOX * vl_type_size(types[ti].type));
-    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' make -i %s.raw -t '%s' -s %d %d %d -sp 0.5 1.25 2 "
-             "-en %s -o %s_base.nrrd", work, unu, tn, types[ti].unu_name, NX, NY, NZ, host_endian(), tn);
+    snprintf(cmd, sizeof cmd,
+             "cd '%s' && '%s' make -i %s.raw -t '%s' -s %d %d %d -sp 0.5 1.25 2 "
+             "-en %s -o %s_base.nrrd",
+             work, unu, tn, types[ti].unu_name, NX, NY, NZ, host_endian(), tn);
     if (run(cmd))
         return -1;
-    static const char *encs[] = {"raw", "gzip", "ascii"}, *ends[] = {"little", "big"}, *exts[] = {"nrrd", "nhdr"};
+    static const char *encs[] = {"raw", "gzip", "ascii"}, *ends[] = {"little", "big"},
+                      *exts[] = {"nrrd", "nhdr"};
     int cases = 0;
     for (int e = 0; e < 3; e++)
         for (int b = 0; b < 2; b++)
@@ -176,8 +195,10 @@ static int test_type(int ti)
                 int ascii = e == 2;
                 if (ascii && b == 1)
                     continue;
-                snprintf(cmd, sizeof cmd, "cd '%s' && '%s' save -f nrrd -e %s -en %s -i %s_base.nrrd "
-                         "-o %s_%s_%s.%s", work, unu, encs[e], ends[b], tn, tn, encs[e], ends[b], exts[d]);
+                snprintf(cmd, sizeof cmd,
+                         "cd '%s' && '%s' save -f nrrd -e %s -en %s -i %s_base.nrrd "
+                         "-o %s_%s_%s.%s",
+                         work, unu, encs[e], ends[b], tn, tn, encs[e], ends[b], exts[d]);
                 if (run(cmd))
                     continue;
                 snprintf(path, sizeof path, "%s/%s_%s_%s.%s", work, tn, encs[e], ends[b], exts[d]);
@@ -203,8 +224,10 @@ static int test_2d(void)
         ref[i] = (uint16_t)(i * 2000 + 7);
     snprintf(path, sizeof path, "%s/slice2d.raw", work);
     io_write_file(path, ref, sizeof ref);
-    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' make -i slice2d.raw -t ushort -s 6 5 -sp 0.5 0.25 "
-             "-en %s -o slice2d.nrrd", work, unu, host_endian());
+    snprintf(cmd, sizeof cmd,
+             "cd '%s' && '%s' make -i slice2d.raw -t ushort -s 6 5 -sp 0.5 0.25 "
+             "-en %s -o slice2d.nrrd",
+             work, unu, host_endian());
     if (run(cmd))
         return 0;
     snprintf(path, sizeof path, "%s/slice2d.nrrd", work);
@@ -223,7 +246,8 @@ static int test_space_directions(void)
         ref[i] = (int16_t)(i * 1000 - 30000);
     snprintf(path, sizeof path, "%s/dirs.raw", work);
     io_write_file(path, ref, sizeof ref);
-    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' make -h -i dirs.raw -t short -s %d %d %d -spc LPS "
+    snprintf(cmd, sizeof cmd,
+             "cd '%s' && '%s' make -h -i dirs.raw -t short -s %d %d %d -spc LPS "
              "-dirs '(0.5,0,0) (0,0,1.25) (0,-2,0)' -orig '(1,2,3)' -k space space space "
              "-cn cell cell cell -l x y z -kv 'origin:=scanner' -en %s -o dirs.nhdr",
              work, unu, NX, NY, NZ, host_endian());
@@ -237,7 +261,10 @@ static int test_space_directions(void)
 /* Byte skip, byte skip -1 and line skip, on big-endian data in a file of our own. */
 static int test_skips(void)
 {
-    static const struct { const char *opts, *prefix; size_t prefix_len; } cases[] = {
+    static const struct {
+        const char *opts, *prefix;
+        size_t prefix_len;
+    } cases[] = {
         {"-bs 17", "seventeen bytes!!", 17},
         {"-bs -1", "any binary header of unknown length", 35},
         {"-ls 2 -bs 3", "line one\nline two\nabc", 21},
@@ -256,8 +283,10 @@ static int test_skips(void)
         fwrite(cases[c].prefix, 1, cases[c].prefix_len, f);
         fwrite(big, 1, sizeof big, f);
         fclose(f);
-        snprintf(cmd, sizeof cmd, "cd '%s' && '%s' make -h -i skip%zu.bin -t short -s %d %d %d "
-                 "%s -en big -o skip%zu.nhdr", work, unu, c, NX, NY, NZ, cases[c].opts, c);
+        snprintf(cmd, sizeof cmd,
+                 "cd '%s' && '%s' make -h -i skip%zu.bin -t short -s %d %d %d "
+                 "%s -en big -o skip%zu.nhdr",
+                 work, unu, c, NX, NY, NZ, cases[c].opts, c);
         if (run(cmd))
             continue;
         snprintf(path, sizeof path, "%s/skip%zu.nhdr", work, c);
@@ -277,10 +306,11 @@ static int test_multi_file(void)
         snprintf(path, sizeof path, "%s/part.%03d", work, z + 1);
         io_write_file(path, ref + z * NX * NY, NX * NY * sizeof ref[0]);
     }
-    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' make -h -i part.%%03d 1 %d 1 -t short -s %d %d %d "
+    snprintf(cmd, sizeof cmd,
+             "cd '%s' && '%s' make -h -i part.%%03d 1 %d 1 -t short -s %d %d %d "
              "-en %s -o pattern.nhdr && '%s' make -h -i part.001 part.002 part.003 -t short "
-             "-s %d %d %d -en %s -o list.nhdr", work, unu, NZ, NX, NY, NZ, host_endian(), unu,
-             NX, NY, NZ, host_endian());
+             "-s %d %d %d -en %s -o list.nhdr",
+             work, unu, NZ, NX, NY, NZ, host_endian(), unu, NX, NY, NZ, host_endian());
     if (run(cmd))
         return 0;
     snprintf(path, sizeof path, "%s/pattern.nhdr", work);

@@ -42,7 +42,8 @@ static void test_rawfile(void)
     vl_err err = {{0}};
     snprintf(path, sizeof path, "%s/ramp_u16be.raw", data_dir);
     const double sp[3] = {0.5, 0.5, 2};
-    int rc = vl_rawfile_load(path, (const uint32_t[3]){3, 2, 2}, VL_U16, VL_ENDIAN_BIG, 0, sp, &v, &err);
+    int rc = vl_rawfile_load(path, (const uint32_t[3]){3, 2, 2}, VL_U16, VL_ENDIAN_BIG, 0, sp, &v,
+                             &err);
     CHECK(rc == 0);
     if (rc == 0) {
         check_ramp(&v, "raw big-endian");
@@ -50,27 +51,36 @@ static void test_rawfile(void)
         vl_raw_volume_free(&v);
         CHECK(v.data == NULL);
     }
-    rc = vl_rawfile_load(path, (const uint32_t[3]){3, 2, 3}, VL_U16, VL_ENDIAN_BIG, 0, unit, &v, &err);
-    io_expect_error("raw truncated", rc, &err, "ramp_u16be.raw", "truncated: expected 36 bytes of data, found 24");
-    rc = vl_rawfile_load(path, (const uint32_t[3]){3, 2, 1}, VL_U16, VL_ENDIAN_BIG, 0, unit, &v, &err);
-    io_expect_error("raw too long", rc, &err, "ramp_u16be.raw", "expected 12 bytes of data, found 24");
-    rc = vl_rawfile_load(path, (const uint32_t[3]){3, 0, 1}, VL_U16, VL_ENDIAN_BIG, 0, unit, &v, &err);
+    rc = vl_rawfile_load(path, (const uint32_t[3]){3, 2, 3}, VL_U16, VL_ENDIAN_BIG, 0, unit, &v,
+                         &err);
+    io_expect_error("raw truncated", rc, &err, "ramp_u16be.raw",
+                    "truncated: expected 36 bytes of data, found 24");
+    rc = vl_rawfile_load(path, (const uint32_t[3]){3, 2, 1}, VL_U16, VL_ENDIAN_BIG, 0, unit, &v,
+                         &err);
+    io_expect_error("raw too long", rc, &err, "ramp_u16be.raw",
+                    "expected 12 bytes of data, found 24");
+    rc = vl_rawfile_load(path, (const uint32_t[3]){3, 0, 1}, VL_U16, VL_ENDIAN_BIG, 0, unit, &v,
+                         &err);
     io_expect_error("raw size 0", rc, &err, "ramp_u16be.raw", "size 0 on axis 1");
     rc = vl_rawfile_load(path, (const uint32_t[3]){16384, 16384, 16384}, VL_F64, VL_ENDIAN_BIG, 0,
                          unit, &v, &err);
     io_expect_error("raw too many voxels", rc, &err, "ramp_u16be.raw", "4398046511104 voxels");
     CHECK(rc == VL_ERR_RANGE);
-    rc = vl_rawfile_load(path, (const uint32_t[3]){3, 2, 2}, VL_U16, VL_ENDIAN_BIG, 100, unit, &v, &err);
-    io_expect_error("raw skip past end", rc, &err, "ramp_u16be.raw", "byte skip 100 is past the end");
+    rc = vl_rawfile_load(path, (const uint32_t[3]){3, 2, 2}, VL_U16, VL_ENDIAN_BIG, 100, unit, &v,
+                         &err);
+    io_expect_error("raw skip past end", rc, &err, "ramp_u16be.raw",
+                    "byte skip 100 is past the end");
     snprintf(path, sizeof path, "%s/skip62.den", data_dir);
-    rc = vl_rawfile_load(path, (const uint32_t[3]){4, 3, 2}, VL_U8, VL_ENDIAN_LITTLE, 62, unit, &v, &err);
+    rc = vl_rawfile_load(path, (const uint32_t[3]){4, 3, 2}, VL_U8, VL_ENDIAN_LITTLE, 62, unit, &v,
+                         &err);
     CHECK(rc == 0);
     if (rc == 0) {
         check_skip62(&v, "raw byte skip");
         vl_raw_volume_free(&v);
     }
     snprintf(path, sizeof path, "%s/absent.raw", work);
-    rc = vl_rawfile_load(path, (const uint32_t[3]){1, 1, 1}, VL_U8, VL_ENDIAN_LITTLE, 0, unit, &v, &err);
+    rc = vl_rawfile_load(path, (const uint32_t[3]){1, 1, 1}, VL_U8, VL_ENDIAN_LITTLE, 0, unit, &v,
+                         &err);
     io_expect_error("raw missing", rc, &err, "absent.raw", "cannot open");
 }
 
@@ -106,7 +116,8 @@ static void test_dispatch(void)
     sv.has_dims = 1;
     sv.dims[0] = 3, sv.dims[1] = 2, sv.dims[2] = 3;
     rc = vl_volume_file_load(&sv, data_dir, &v, &err);
-    io_expect_error("scene dims disagree", rc, &err, "ramp_u16be.nrrd", "but [volume] dims say 3 x 2 x 3");
+    io_expect_error("scene dims disagree", rc, &err, "ramp_u16be.nrrd",
+                    "but [volume] dims say 3 x 2 x 3");
 
     sv = scene_volume("ramp_u16be.raw");
     sv.has_dims = 1;
@@ -139,7 +150,8 @@ static void test_dispatch(void)
 /* Every type through the value accessor and the range, via a small float64 and int8 NRRD. */
 static void test_types(void)
 {
-    static const char head[] = "NRRD0004\ntype: signed char\ndimension: 2\nsizes: 3 1\nencoding: raw\n\n";
+    static const char head[] =
+        "NRRD0004\ntype: signed char\ndimension: 2\nsizes: 3 1\nencoding: raw\n\n";
     char buf[128];
     memcpy(buf, head, sizeof head - 1);
     buf[sizeof head - 1] = (char)-128, buf[sizeof head] = 5, buf[sizeof head + 1] = 127;

@@ -6,38 +6,44 @@
 #include "vl_error.h"
 
 static int fails;
-#define CHECK(cond, ...) do { if (!(cond)) { fails++; printf("FAIL %s:%d: ", __FILE__, __LINE__); \
-    printf(__VA_ARGS__); printf("\n"); } } while (0)
+#define CHECK(cond, ...)                                                                           \
+    do {                                                                                           \
+        if (!(cond)) {                                                                             \
+            fails++;                                                                               \
+            printf("FAIL %s:%d: ", __FILE__, __LINE__);                                            \
+            printf(__VA_ARGS__);                                                                   \
+            printf("\n");                                                                          \
+        }                                                                                          \
+    } while (0)
 
-static const char full[] =
-    "# a board\n"
-    "[board]\n"
-    "name = rpi-zero2w\n"
-    "cpu = cortex-a53\n"
-    "memory_mb = 512\n"
-    "[display]\n"
-    "device = drm:/dev/dri/card1   # the second card\n"
-    "connector = HDMI-A-1\n"
-    "mode = 800x480\n"
-    "fit = letterbox\n"
-    "render_width = 400\n"
-    "render_height = 240\n"
-    "[render]\n"
-    "tile = 16\n"
-    "threads = 3\n"
-    "format = rgb565\n"
-    "[kiosk]\n"
-    "frame_budget_ms = 80\n"
-    "idle_ms = 300\n"
-    "overlay = off\n"
-    "overlay_seconds = 1.5\n"
-    "[source]\n"
-    "device = v4l2:/dev/video2\n"
-    "pixel_format = Y16\n"
-    "input = 1\n"
-    "marker = on\n"
-    "[knobs]\n"
-    "knob.0 = opacity_scale\n";
+static const char full[] = "# a board\n"
+                           "[board]\n"
+                           "name = rpi-zero2w\n"
+                           "cpu = cortex-a53\n"
+                           "memory_mb = 512\n"
+                           "[display]\n"
+                           "device = drm:/dev/dri/card1   # the second card\n"
+                           "connector = HDMI-A-1\n"
+                           "mode = 800x480\n"
+                           "fit = letterbox\n"
+                           "render_width = 400\n"
+                           "render_height = 240\n"
+                           "[render]\n"
+                           "tile = 16\n"
+                           "threads = 3\n"
+                           "format = rgb565\n"
+                           "[kiosk]\n"
+                           "frame_budget_ms = 80\n"
+                           "idle_ms = 300\n"
+                           "overlay = off\n"
+                           "overlay_seconds = 1.5\n"
+                           "[source]\n"
+                           "device = v4l2:/dev/video2\n"
+                           "pixel_format = Y16\n"
+                           "input = 1\n"
+                           "marker = on\n"
+                           "[knobs]\n"
+                           "knob.0 = opacity_scale\n";
 
 static int parse(const char *text, vl_board *b, vl_knob_config *k, char *err, size_t len)
 {
@@ -70,11 +76,13 @@ int main(void)
     CHECK(!strcmp(b.display_device, "drm:/dev/dri/card1"), "device '%s'", b.display_device);
     CHECK(!strcmp(b.connector, "HDMI-A-1") && b.mode_width == 800 && b.mode_height == 480,
           "connector, mode");
-    CHECK(b.fit == VL_FIT_LETTERBOX && b.render_width == 400 && b.render_height == 240, "fit, size");
+    CHECK(b.fit == VL_FIT_LETTERBOX && b.render_width == 400 && b.render_height == 240,
+          "fit, size");
     CHECK(b.has_tile && b.tile == 16 && b.has_threads && b.threads == 3 && b.has_format &&
-          b.format == VL_RGB565, "[render]");
+              b.format == VL_RGB565,
+          "[render]");
     CHECK(b.has_frame_budget && b.frame_budget_ms == 80 && b.has_idle && b.idle_ms == 300 &&
-          b.has_overlay && b.overlay == 0 && b.has_overlay_seconds && b.overlay_seconds == 1.5,
+              b.has_overlay && b.overlay == 0 && b.has_overlay_seconds && b.overlay_seconds == 1.5,
           "[kiosk]");
     CHECK(!strcmp(b.source_device, "v4l2:/dev/video2") && !strcmp(b.input, "1") && b.marker == 1,
           "[source]");
@@ -85,11 +93,12 @@ int main(void)
 
     /* defaults: an empty file gives nothing and leaves every has_* clear */
     rc = parse("", &b, &k, err, sizeof err);
-    CHECK(rc == 0 && !b.has_tile && !b.has_format && !b.has_frame_budget && b.fit == VL_FIT_INTEGER &&
-          !strcmp(b.connector, "auto") && !b.display_device[0] && b.pixel_fourcc == 0,
+    CHECK(rc == 0 && !b.has_tile && !b.has_format && !b.has_frame_budget &&
+              b.fit == VL_FIT_INTEGER && !strcmp(b.connector, "auto") && !b.display_device[0] &&
+              b.pixel_fourcc == 0,
           "empty file: %s", err);
-    rc = parse("[display]\nmode = auto\ndevice = sdl\n[source]\npixel_format = auto\n", &b, &k,
-               err, sizeof err);
+    rc = parse("[display]\nmode = auto\ndevice = sdl\n[source]\npixel_format = auto\n", &b, &k, err,
+               sizeof err);
     CHECK(rc == 0 && b.mode_width == 0 && !strcmp(b.display_device, "sdl"), "auto values: %s", err);
 
     refuses("[board]\nname = x\n[screen]\n", "b.conf:3:", "[screen]");

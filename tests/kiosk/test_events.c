@@ -6,16 +6,23 @@
 #include "vl_error.h"
 
 static int fails;
-#define CHECK(cond, ...) do { if (!(cond)) { fails++; printf("FAIL %s:%d: ", __FILE__, __LINE__); \
-    printf(__VA_ARGS__); printf("\n"); } } while (0)
+#define CHECK(cond, ...)                                                                           \
+    do {                                                                                           \
+        if (!(cond)) {                                                                             \
+            fails++;                                                                               \
+            printf("FAIL %s:%d: ", __FILE__, __LINE__);                                            \
+            printf(__VA_ARGS__);                                                                   \
+            printf("\n");                                                                          \
+        }                                                                                          \
+    } while (0)
 
 static void refuses(const char *text, const char *want)
 {
     vl_event_script s;
     char err[400] = "";
     int rc = vl_event_script_parse(&s, text, strlen(text), "ev", err, sizeof err);
-    CHECK(rc == VL_ERR_FORMAT && strstr(err, want), "'%s': rc %d, '%s' lacks '%s'", text, rc,
-          err, want);
+    CHECK(rc == VL_ERR_FORMAT && strstr(err, want), "'%s': rc %d, '%s' lacks '%s'", text, rc, err,
+          want);
     CHECK(s.ev == NULL && s.n == 0, "nothing left after an error");
 }
 
@@ -29,10 +36,13 @@ int main(void)
     CHECK(rc == 0 && s.n == 5, "parsed: rc %d n %zu %s", rc, s.n, err);
     if (rc == 0 && s.n == 5) {
         CHECK(s.ev[0].time_us == 100000 && s.ev[0].knob == 0 && s.ev[0].delta == -1 &&
-              s.ev[0].kind == VL_KNOB_TURN, "turn");
+                  s.ev[0].kind == VL_KNOB_TURN,
+              "turn");
         CHECK(s.ev[1].time_us == 150500 && s.ev[1].knob == 3 && s.ev[1].button == 0 &&
-              s.ev[1].kind == VL_KNOB_PRESS, "press");
-        CHECK(s.ev[2].knob == 3 && s.ev[2].button == 2 && s.ev[2].kind == VL_KNOB_RELEASE, "release");
+                  s.ev[1].kind == VL_KNOB_PRESS,
+              "press");
+        CHECK(s.ev[2].knob == 3 && s.ev[2].button == 2 && s.ev[2].kind == VL_KNOB_RELEASE,
+              "release");
         CHECK(s.ev[3].delta == 2147483647 && s.ev[4].delta == -2147483647 - 1, "int limits");
     }
     vl_event_script_free(&s);

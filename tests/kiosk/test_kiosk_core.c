@@ -12,20 +12,27 @@
 #include "vl_io.h"
 
 static int fails;
-#define CHECK(cond, ...) do { if (!(cond)) { fails++; printf("FAIL %s:%d: ", __FILE__, __LINE__); \
-    printf(__VA_ARGS__); printf("\n"); } } while (0)
+#define CHECK(cond, ...)                                                                           \
+    do {                                                                                           \
+        if (!(cond)) {                                                                             \
+            fails++;                                                                               \
+            printf("FAIL %s:%d: ", __FILE__, __LINE__);                                            \
+            printf(__VA_ARGS__);                                                                   \
+            printf("\n");                                                                          \
+        }                                                                                          \
+    } while (0)
 
 /* ---- a display driver in memory: its one buffer is the screen, of the frame's size ---- */
 typedef struct {
     vl_display *d;
-    uint8_t *px;                /* the screen's pixels, width x bytes per pixel a line */
+    uint8_t *px; /* the screen's pixels, width x bytes per pixel a line */
 } mem_display;
 
 static struct {
     uint32_t width, height;
     vl_format format;
     uint8_t *px;
-} mem_next;                     /* what mem_open gives the display it opens */
+} mem_next; /* what mem_open gives the display it opens */
 
 static int mem_back_buffer(vl_display *d, uint8_t **pixels, size_t *pitch)
 {
@@ -33,8 +40,15 @@ static int mem_back_buffer(vl_display *d, uint8_t **pixels, size_t *pitch)
     *pitch = (size_t)d->screen_width * vl_format_bytes_per_pixel(d->format);
     return 0;
 }
-static int mem_present(vl_display *d) { (void)d; return 0; }
-static void mem_destroy(vl_display *d) { (void)d; }
+static int mem_present(vl_display *d)
+{
+    (void)d;
+    return 0;
+}
+static void mem_destroy(vl_display *d)
+{
+    (void)d;
+}
 static const vl_display_ops mem_ops = {mem_back_buffer, mem_present, mem_destroy};
 
 static int mem_open(vl_display *d, const char *arg, const vl_display_options *o, char *err,
@@ -87,7 +101,11 @@ static void on_frame(void *user, const vl_kiosk_frame *f)
     s->last = *f;
     s->n++;
 }
-static void quiet(void *user, const char *line) { (void)user; (void)line; }
+static void quiet(void *user, const char *line)
+{
+    (void)user;
+    (void)line;
+}
 
 /* The scene rendered from scratch by a renderer of its own, in format f. */
 static uint8_t *full_render(const vl_volume *v, const vl_scene *s, vl_format f)
@@ -129,7 +147,8 @@ static int load_world(world *w, const char *src)
     vl_value_map map = vl_value_map_for_range(w->raw.type, w->raw.data_min, w->raw.data_max);
     vl_slice_inbox_config ic = {w->raw.dims[0], w->raw.dims[1], w->raw.dims[2], w->raw.type, 0};
     if (vl_volume_create(&w->vol, w->raw.dims, w->raw.spacing, map) ||
-        vl_volume_put_all(w->vol, w->raw.data, w->raw.type) || vl_slice_inbox_create(&w->inbox, &ic))
+        vl_volume_put_all(w->vol, w->raw.data, w->raw.type) ||
+        vl_slice_inbox_create(&w->inbox, &ic))
         return -1;
     w->scene.render.width = 96;
     w->scene.render.height = 80;
@@ -159,7 +178,7 @@ static vl_kiosk *make_kiosk(world *w, mem_display *md, frames_seen *fs, double b
     cfg.frame_budget_ms = budget_ms;
     cfg.idle_ms = 50;
     cfg.virtual_clock = 1;
-    cfg.overlay = 0;    /* the screen is compared with a render */
+    cfg.overlay = 0; /* the screen is compared with a render */
     vl_kiosk_parts parts = {&w->scene, w->vol, w->inbox, md->d, NULL};
     vl_kiosk *k;
     char err[256];
@@ -183,7 +202,8 @@ static void replace_slices(world *w, uint32_t z0, uint32_t z1, uint64_t seq)
     size_t slice = (size_t)w->raw.dims[0] * w->raw.dims[1] * bps;
     for (uint32_t z = z0; z <= z1; z++) {
         uint32_t from = w->raw.dims[2] - 1 - z;
-        vl_slice_inbox_put(w->inbox, z, seq++, (const uint8_t *)w->raw.data + slice * from, slice, 0);
+        vl_slice_inbox_put(w->inbox, z, seq++, (const uint8_t *)w->raw.data + slice * from, slice,
+                           0);
     }
 }
 
@@ -209,15 +229,15 @@ static void slice_update(const char *src, double az, double el, vl_projection p,
     vl_kiosk_note_slices(k, 5000);
     CHECK(vl_kiosk_update(k, 10000, &took) == 1, "the slice update shows a frame");
     vl_kiosk_counters c = vl_kiosk_get_counters(k);
-    CHECK(c.partial_frames == 1, "az %g: a partial frame (%llu)", az, (unsigned long long)c.partial_frames);
+    CHECK(c.partial_frames == 1, "az %g: a partial frame (%llu)", az,
+          (unsigned long long)c.partial_frames);
     uint64_t part = vl_kiosk_get_counters(k).tiles_flushed - all;
     CHECK(part > 0, "az %g: some tiles flushed", az);
     if (expect_fewer)
         CHECK(part < all, "az %g: only the tiles across the slices flushed (%llu of %llu)", az,
               (unsigned long long)part, (unsigned long long)all);
-    CHECK(fs.last.kind == VL_FRAME_REFINED && fs.last.has_latency &&
-          fs.last.latency_ms >= 5.0, "az %g: refined, latency from the slices' arrival (%g ms)",
-          az, fs.last.latency_ms);
+    CHECK(fs.last.kind == VL_FRAME_REFINED && fs.last.has_latency && fs.last.latency_ms >= 5.0,
+          "az %g: refined, latency from the slices' arrival (%g ms)", az, fs.last.latency_ms);
     uint8_t *want = full_render(w.vol, &w.scene, w.scene.render.format);
     CHECK(want && !memcmp(want, md.px, frame_bytes(&w.scene)),
           "az %g el %g: the partial frame equals a full render", az, el);
@@ -256,7 +276,7 @@ static void coarse_then_refined(const char *src)
     cfg.frame_budget_ms = 0.001;
     cfg.idle_ms = 50;
     cfg.virtual_clock = 1;
-    cfg.overlay = 0;    /* the screen is compared with a render */
+    cfg.overlay = 0; /* the screen is compared with a render */
     vl_kiosk_parts parts = {&w.scene, w.vol, NULL, md.d, &kc};
     vl_kiosk *k;
     uint64_t took, t = 0;
@@ -283,17 +303,20 @@ static void coarse_then_refined(const char *src)
           (unsigned long long)deadline);
     CHECK(vl_kiosk_update(k, t, &took) == 0 || deadline <= t, "nothing before the deadline");
     CHECK(vl_kiosk_update(k, deadline, &took) == 1 && fs.last.kind == VL_FRAME_REFINED &&
-          !fs.last.has_latency, "the refined frame after idle_ms, caused by nothing new");
+              !fs.last.has_latency,
+          "the refined frame after idle_ms, caused by nothing new");
     uint8_t *want = full_render(w.vol, vl_kiosk_scene(k), w.scene.render.format);
     CHECK(want && !memcmp(want, md.px, frame_bytes(&w.scene)),
           "the refined frame equals a full render of the mapped scene");
     uint8_t *start = full_render(w.vol, &w.scene, w.scene.render.format);
-    CHECK(start && memcmp(start, md.px, frame_bytes(&w.scene)), "and differs from the unturned scene");
+    CHECK(start && memcmp(start, md.px, frame_bytes(&w.scene)),
+          "and differs from the unturned scene");
     free(want);
     free(start);
     /* nothing changed: no frame, nothing flushed */
     uint64_t before = vl_kiosk_get_counters(k).tiles_flushed;
-    CHECK(vl_kiosk_update(k, deadline + 10000000, &took) == 0 && vl_kiosk_get_counters(k).tiles_flushed == before,
+    CHECK(vl_kiosk_update(k, deadline + 10000000, &took) == 0 &&
+              vl_kiosk_get_counters(k).tiles_flushed == before,
           "an idle update shows nothing");
     vl_kiosk_destroy(k);
 out:
@@ -315,8 +338,8 @@ static void overlay_lines(void)
     st.slice_hz = 30;
     int n = vl_kiosk_overlay_lines(&st, 2500000, l);
     CHECK(n == 3 && !strcmp(l[0], "opacity_scale 0.75") && !strcmp(l[1], "source: live") &&
-          !strcmp(l[2], "12.5 frames/s 30.0 slices/s"), "live, knob shown: %d '%s' '%s' '%s'", n,
-          l[0], l[1], l[2]);
+              !strcmp(l[2], "12.5 frames/s 30.0 slices/s"),
+          "live, knob shown: %d '%s' '%s' '%s'", n, l[0], l[1], l[2]);
     n = vl_kiosk_overlay_lines(&st, 3000000, l);
     CHECK(n == 2 && !strcmp(l[0], "source: live"), "the knob's line gone after overlay_seconds");
     st.source = VL_SOURCE_STALLED;
@@ -334,8 +357,8 @@ static void overlay_lines(void)
     st.visible_max = 3000;
     n = vl_kiosk_overlay_lines(&st, 9000000, l);
     CHECK(n == 3 && !strcmp(l[0], "source: device lost, retrying") &&
-          !strcmp(l[2], "black: data 0..255, visible 900..3000"), "lost, black: '%s' '%s'", l[0],
-          l[2]);
+              !strcmp(l[2], "black: data 0..255, visible 900..3000"),
+          "lost, black: '%s' '%s'", l[0], l[2]);
 }
 
 /* A transfer function that shows nothing of the data's range sets the black warning. */

@@ -40,34 +40,33 @@ static int parse(const char *text, char *err, size_t n)
 static void test_parse(void)
 {
     char err[256];
-    const char *text =
-        "# a board file: only [knobs] is ours\n"
-        "[display]\n"
-        "knob.9 = nonsense that is not ours\n"
-        "[knobs]\n"
-        "hid.0 = any\n"
-        "hid.1 = 256c:0060   # Huion Dial 2\n"
-        "hid.1.knob = 4\n"
-        "hid.2 = usage:1:37\n"
-        "hid.rescan_ms = 250\n"
-        "encoder.0.chip = gpio-sim.0-node0\n"
-        "encoder.0.a = 3\n"
-        "encoder.0.b = 4\n"
-        "encoder.0.button = 5\n"
-        "encoder.0.mode = half\n"
-        "encoder.0.debounce_ms = 2.5\n"
-        "encoder.0.knob = 7\n"
-        "  knob.0 = window_centre\n"
-        "knob.0.step = 10\n"
-        "knob.0.accel = 3\n"
-        "knob.7=azimuth_deg\n"
-        "button.0 = preset_next\n"
-        "button.0.2 = reset\n"
-        "opacity_scale.max = 2\n"
-        "preset.1 = 0 1 0 0 0, 50 1 0 0 1\n"
-        "preset.2 = 10 0 0 1 0.5\n"
-        "[other]\n"
-        "knob.0 = threshold\n";
+    const char *text = "# a board file: only [knobs] is ours\n"
+                       "[display]\n"
+                       "knob.9 = nonsense that is not ours\n"
+                       "[knobs]\n"
+                       "hid.0 = any\n"
+                       "hid.1 = 256c:0060   # Huion Dial 2\n"
+                       "hid.1.knob = 4\n"
+                       "hid.2 = usage:1:37\n"
+                       "hid.rescan_ms = 250\n"
+                       "encoder.0.chip = gpio-sim.0-node0\n"
+                       "encoder.0.a = 3\n"
+                       "encoder.0.b = 4\n"
+                       "encoder.0.button = 5\n"
+                       "encoder.0.mode = half\n"
+                       "encoder.0.debounce_ms = 2.5\n"
+                       "encoder.0.knob = 7\n"
+                       "  knob.0 = window_centre\n"
+                       "knob.0.step = 10\n"
+                       "knob.0.accel = 3\n"
+                       "knob.7=azimuth_deg\n"
+                       "button.0 = preset_next\n"
+                       "button.0.2 = reset\n"
+                       "opacity_scale.max = 2\n"
+                       "preset.1 = 0 1 0 0 0, 50 1 0 0 1\n"
+                       "preset.2 = 10 0 0 1 0.5\n"
+                       "[other]\n"
+                       "knob.0 = threshold\n";
     CHECK_EQ(parse(text, err, sizeof err), VL_OK);
     if (err[0])
         fprintf(stderr, "%s\n", err);
@@ -88,7 +87,7 @@ static void test_parse(void)
     CHECK_EQ(cfg.encoders[0].debounce_us, 2500);
     CHECK_EQ(cfg.encoders[0].knob, 7);
     CHECK_EQ(cfg.n_turns, 2);
-    CHECK_EQ(cfg.turns[0].param, VL_PARAM_WINDOW_CENTRE);  /* not "threshold" from [other] */
+    CHECK_EQ(cfg.turns[0].param, VL_PARAM_WINDOW_CENTRE); /* not "threshold" from [other] */
     CHECK_NEAR(cfg.turns[0].step, 10, 0);
     CHECK_NEAR(cfg.turns[0].accel, 3, 0);
     CHECK_EQ(cfg.turns[1].knob, 7);
@@ -111,17 +110,24 @@ static void test_parse(void)
     CHECK_EQ(cfg.encoders[1].button_active_low, VL_BUTTON_AUTO);
 
     /* Errors name the file and line. */
-    static const struct { const char *text, *msg; } bad[] = {
+    static const struct {
+        const char *text, *msg;
+    } bad[] = {
         {"knob.0 = brightness\n", "board.conf:1: unknown parameter 'brightness'"},
         {"\n\nknob.0.step = x\n", "board.conf:3: step: expected a number >= 0"},
         {"knob.0.step = 2\n", "board.conf:0: knob.0: settings given but no parameter"},
         {"hid = 12345\n", "board.conf:1: hid: expected any, VID:PID or usage:PAGE:ID, got '12345'"},
-        {"preset.2 = 0 0 0 0 0\n", "board.conf:0: preset.1 missing (presets are numbered from 1 without gaps)"},
-        {"preset.1 = 5 0 0 0 0, 4 0 0 0 0\n", "board.conf:1: preset: point values must not decrease"},
-        {"preset.1 = 5 0 0 0\n", "board.conf:1: preset: expected 5 numbers per point (value r g b opacity)"},
+        {"preset.2 = 0 0 0 0 0\n",
+         "board.conf:0: preset.1 missing (presets are numbered from 1 without gaps)"},
+        {"preset.1 = 5 0 0 0 0, 4 0 0 0 0\n",
+         "board.conf:1: preset: point values must not decrease"},
+        {"preset.1 = 5 0 0 0\n",
+         "board.conf:1: preset: expected 5 numbers per point (value r g b opacity)"},
         {"encoder.0.mode = quarter\n", "board.conf:1: mode: full or half"},
-        {"button.0 = explode\n", "board.conf:1: unknown action 'explode' (preset_next, preset_prev, reset, none)"},
-        {"opacity_scale.min = 3\nopacity_scale.max = 1\n", "board.conf:0: opacity_scale: min must be below max"},
+        {"button.0 = explode\n",
+         "board.conf:1: unknown action 'explode' (preset_next, preset_prev, reset, none)"},
+        {"opacity_scale.min = 3\nopacity_scale.max = 1\n",
+         "board.conf:0: opacity_scale: min must be below max"},
         {"knob.0\n", "board.conf:1: expected key = value"},
         {"[knobs\n", "board.conf:1: section header without ']'"},
         {"volume = 3\n", "board.conf:1: unknown key 'volume'"},
@@ -178,7 +184,7 @@ static void test_steps_limits(void)
     e = turn(1, 10, 0);
     CHECK_EQ(vl_knob_map_feed(&map, &e), VL_KNOB_CHANGED_TF);
     CHECK_NEAR(map.p.opacity_scale, 2, 0);
-    CHECK_EQ(vl_knob_map_feed(&map, &e), 0);    /* at the limit: nothing to rebuild */
+    CHECK_EQ(vl_knob_map_feed(&map, &e), 0); /* at the limit: nothing to rebuild */
     e = turn(1, -1, 0);
     vl_knob_map_feed(&map, &e);
     CHECK_NEAR(map.p.opacity_scale, 1.5, 1e-12);
@@ -194,7 +200,7 @@ static void test_steps_limits(void)
     CHECK_NEAR(map.p.elevation_deg, 90, 0);
     e = turn(4, 1, 0);
     vl_knob_map_feed(&map, &e);
-    CHECK_NEAR(map.p.window_width, 198, 1e-12);     /* inverted, step = span / 100 */
+    CHECK_NEAR(map.p.window_width, 198, 1e-12); /* inverted, step = span / 100 */
     /* Unbound knobs, releases and button-turns change nothing. */
     e = turn(9, 1, 0);
     CHECK_EQ(vl_knob_map_feed(&map, &e), 0);
@@ -209,18 +215,18 @@ static void test_accel(void)
     setup("knob.0 = azimuth_deg\nknob.0.step = 1\nknob.0.accel = 3\nknob.0.accel_ms = 40\n"
           "azimuth_deg.min = -1000\nazimuth_deg.max = 1000\n");
     vl_knob_event e = turn(0, 1, 1000);
-    vl_knob_map_feed(&map, &e);                 /* first detent: no interval yet */
+    vl_knob_map_feed(&map, &e); /* first detent: no interval yet */
     CHECK_NEAR(map.p.azimuth_deg, 1, 1e-12);
-    e = turn(0, 1, 1100);                       /* 100 ms later: slow, gain 1 */
+    e = turn(0, 1, 1100); /* 100 ms later: slow, gain 1 */
     vl_knob_map_feed(&map, &e);
     CHECK_NEAR(map.p.azimuth_deg, 2, 1e-12);
-    e = turn(0, 1, 1110);                       /* 10 ms: gain 1 + 3 * (1 - 10/40) */
+    e = turn(0, 1, 1110); /* 10 ms: gain 1 + 3 * (1 - 10/40) */
     vl_knob_map_feed(&map, &e);
     CHECK_NEAR(map.p.azimuth_deg, 2 + 3.25, 1e-12);
-    e = turn(0, -2, 1110);                      /* 0 ms: gain 4 */
+    e = turn(0, -2, 1110); /* 0 ms: gain 4 */
     vl_knob_map_feed(&map, &e);
     CHECK_NEAR(map.p.azimuth_deg, 5.25 - 8, 1e-12);
-    e = turn(0, 1, 1150);                       /* exactly 40 ms: gain 1 */
+    e = turn(0, 1, 1150); /* exactly 40 ms: gain 1 */
     vl_knob_map_feed(&map, &e);
     CHECK_NEAR(map.p.azimuth_deg, -1.75, 1e-12);
     /* Explicit limits turn wrap off for azimuth. */
@@ -241,7 +247,7 @@ static void test_presets_reset(void)
     e = press(0, 1);
     vl_knob_map_feed(&map, &e);
     vl_knob_map_feed(&map, &e);
-    CHECK_EQ(map.p.preset, 2);                  /* 1 -> 0 -> 2: wraps */
+    CHECK_EQ(map.p.preset, 2); /* 1 -> 0 -> 2: wraps */
     e = turn(0, 2, 0);
     vl_knob_map_feed(&map, &e);
     CHECK_EQ(map.p.preset, 1);
@@ -249,7 +255,7 @@ static void test_presets_reset(void)
     vl_knob_map_feed(&map, &e);
     CHECK_EQ(map.p.preset, 0);
     e = turn(0, 3, 0);
-    CHECK_EQ(vl_knob_map_feed(&map, &e), 0);    /* a full round: the same preset */
+    CHECK_EQ(vl_knob_map_feed(&map, &e), 0); /* a full round: the same preset */
     vl_scene_transfer tf;
     e = press(0, 0);
     vl_knob_map_feed(&map, &e);
@@ -267,14 +273,14 @@ static void test_presets_reset(void)
     CHECK_EQ(vl_knob_map_feed(&map, &e), VL_KNOB_CHANGED_TF);
     CHECK_EQ(map.p.preset, 0);
     CHECK_NEAR(map.p.threshold, 0, 0);
-    CHECK_EQ(vl_knob_map_feed(&map, &e), 0);    /* reset twice: nothing more */
+    CHECK_EQ(vl_knob_map_feed(&map, &e), 0); /* reset twice: nothing more */
 }
 
 /* The TF the renderer would build, evaluated like the core does (linear, constant beyond). */
 static double opacity_at(const vl_scene_transfer *tf, double v)
 {
     if (v <= tf->points[0].value) {
-        int i = 0;      /* the last of the points at the first value */
+        int i = 0; /* the last of the points at the first value */
         while (i + 1 < tf->n_points && tf->points[i + 1].value == tf->points[0].value &&
                v == tf->points[0].value)
             i++;
@@ -302,15 +308,15 @@ static void test_apply_transfer(void)
     CHECK_NEAR(out.points[1].value, 150, 1e-12);
     CHECK_NEAR(out.points[2].value, 200, 1e-12);
     CHECK_NEAR(out.points[1].opacity, 0.75, 1e-12);
-    CHECK_NEAR(out.points[2].opacity, 1, 0);           /* clamped */
-    CHECK_NEAR(out.points[1].g, 0.5, 0);               /* colours untouched */
+    CHECK_NEAR(out.points[2].opacity, 1, 0); /* clamped */
+    CHECK_NEAR(out.points[1].g, 0.5, 0);     /* colours untouched */
 
     vl_knob_apply_transfer(&scene.transfer, 1.5, 150, 100, 1, 120, &out);
     CHECK_EQ(out.n_points, 5);
     CHECK_NEAR(out.points[1].value, 120, 0);
     CHECK_NEAR(out.points[1].opacity, 0, 0);
     CHECK_NEAR(out.points[2].value, 120, 0);
-    CHECK_NEAR(out.points[2].opacity, 0.3, 1e-12);     /* 0.4 of the way from 0 to 0.75 */
+    CHECK_NEAR(out.points[2].opacity, 0.3, 1e-12); /* 0.4 of the way from 0 to 0.75 */
     CHECK_NEAR(out.points[2].r, 0.4, 1e-12);
     CHECK_NEAR(opacity_at(&out, 119.999), 0, 0);
     CHECK_NEAR(opacity_at(&out, 120), 0.3, 1e-12);
@@ -340,14 +346,16 @@ static void test_rebuild_only_on_change(void)
 {
     setup("knob.0 = opacity_scale\nopacity_scale.max = 1.1\nknob.1 = azimuth_deg\n"
           "button.0 = preset_next\n");
-    static const struct { vl_knob_event e; int tf, cam; } seq[] = {
-        {{0, 1, 0, 0, VL_KNOB_TURN}, 1, 0},     /* 1 -> 1.05 */
-        {{0, 1, 0, 0, VL_KNOB_TURN}, 1, 0},     /* -> 1.1 */
-        {{0, 1, 0, 0, VL_KNOB_TURN}, 0, 0},     /* at the limit */
-        {{0, 5, 7, 0, VL_KNOB_TURN}, 0, 0},     /* unbound knob */
-        {{0, 0, 0, 0, VL_KNOB_PRESS}, 0, 0},    /* one preset only: next is the same */
-        {{0, 0, 0, 0, VL_KNOB_RELEASE}, 0, 0},
-        {{0, 2, 1, 0, VL_KNOB_TURN}, 0, 1},     /* camera only */
+    static const struct {
+        vl_knob_event e;
+        int tf, cam;
+    } seq[] = {
+        {{0, 1, 0, 0, VL_KNOB_TURN}, 1, 0},  /* 1 -> 1.05 */
+        {{0, 1, 0, 0, VL_KNOB_TURN}, 1, 0},  /* -> 1.1 */
+        {{0, 1, 0, 0, VL_KNOB_TURN}, 0, 0},  /* at the limit */
+        {{0, 5, 7, 0, VL_KNOB_TURN}, 0, 0},  /* unbound knob */
+        {{0, 0, 0, 0, VL_KNOB_PRESS}, 0, 0}, /* one preset only: next is the same */
+        {{0, 0, 0, 0, VL_KNOB_RELEASE}, 0, 0}, {{0, 2, 1, 0, VL_KNOB_TURN}, 0, 1}, /* camera only */
         {{0, -1, 0, 0, VL_KNOB_TURN}, 1, 0},
     };
     int tf_builds = 0, camera_moves = 0;

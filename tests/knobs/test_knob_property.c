@@ -49,16 +49,21 @@ static double config_number(double limit)
 static int32_t extreme_delta(void)
 {
     switch (pick(6)) {
-    case 0: return INT32_MAX;
-    case 1: return INT32_MIN;
-    case 2: return 1;
-    case 3: return -1;
-    default: return (int32_t)(rnd() >> 32);
+    case 0:
+        return INT32_MAX;
+    case 1:
+        return INT32_MIN;
+    case 2:
+        return 1;
+    case 3:
+        return -1;
+    default:
+        return (int32_t)(rnd() >> 32);
     }
 }
 
-static const char *const params[] = {"opacity_scale", "window_centre", "window_width",
-                                     "threshold", "preset", "azimuth_deg", "elevation_deg"};
+static const char *const params[] = {"opacity_scale", "window_centre", "window_width", "threshold",
+                                     "preset",        "azimuth_deg",   "elevation_deg"};
 
 static void random_config(char *text, size_t cap)
 {
@@ -103,8 +108,7 @@ static void random_scene(vl_scene *s)
     t->n_points = pick(4);
     double v = pick(2) ? -1e38 : uniform(-1000, 1000);
     for (int i = 0; i < t->n_points; i++) {
-        t->points[i] = (vl_tf_point){v, uniform(0, 1), uniform(0, 1), uniform(0, 1),
-                                     uniform(0, 1)};
+        t->points[i] = (vl_tf_point){v, uniform(0, 1), uniform(0, 1), uniform(0, 1), uniform(0, 1)};
         v = pick(2) ? fmin(1e38, v + uniform(0, 1e3)) : 1e38;
     }
     s->camera.azimuth_deg = pick(2) ? uniform(-1e6, 1e6) : 0;
@@ -116,15 +120,15 @@ static int check_params(const vl_knob_map *m, int trial, int step)
 {
     const vl_knob_params *p = &m->p;
     double v[7] = {p->opacity_scale, p->window_centre, p->window_width, p->threshold,
-                   p->preset, p->azimuth_deg, p->elevation_deg};
+                   p->preset,        p->azimuth_deg,   p->elevation_deg};
     for (int i = 0; i < VL_PARAM_COUNT; i++) {
         const vl_knob_limit *l = &m->lim[i];
         int bad = !isfinite(v[i]) || v[i] < l->min || v[i] > l->max;
         if (i == VL_PARAM_PRESET)
             bad = p->preset < 0 || p->preset >= (m->cfg.n_presets > 0 ? m->cfg.n_presets : 1);
         if (bad) {
-            fprintf(stderr, "trial %d, event %d: %s = %g outside %g..%g\n", trial, step,
-                    params[i], v[i], l->min, l->max);
+            fprintf(stderr, "trial %d, event %d: %s = %g outside %g..%g\n", trial, step, params[i],
+                    v[i], l->min, l->max);
             failures++;
             return -1;
         }
@@ -174,8 +178,8 @@ int main(void)
             failures++;
         }
     }
-    printf("%d mappings: %d parsed, %d refused, %d failure(s)\n", parsed + refused, parsed,
-           refused, failures);
+    printf("%d mappings: %d parsed, %d refused, %d failure(s)\n", parsed + refused, parsed, refused,
+           failures);
     if (parsed < 50 || refused < 10) { /* a generator stuck on one side tests nothing */
         fprintf(stderr, "the generator is off\n");
         failures++;

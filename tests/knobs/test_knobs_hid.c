@@ -5,7 +5,7 @@
 #include "vl_error.h"
 
 static const char *data_dir = ".";
-static vl_hid_dev dev;  /* large */
+static vl_hid_dev dev; /* large */
 
 static size_t load(const char *name, uint8_t *buf, size_t cap)
 {
@@ -55,14 +55,14 @@ static const char *decode(const char *report_hex)
     return text;
 }
 
-#define CHECK_DECODE(hexstr, expect)                                                      \
-    do {                                                                                  \
-        const char *got_ = decode(hexstr);                                                \
-        if (strcmp(got_, expect)) {                                                       \
-            fprintf(stderr, "%s:%d: report %s gave '%s', expected '%s'\n", __FILE__,      \
-                    __LINE__, hexstr, got_, expect);                                      \
-            check_failures++;                                                             \
-        }                                                                                 \
+#define CHECK_DECODE(hexstr, expect)                                                               \
+    do {                                                                                           \
+        const char *got_ = decode(hexstr);                                                         \
+        if (strcmp(got_, expect)) {                                                                \
+            fprintf(stderr, "%s:%d: report %s gave '%s', expected '%s'\n", __FILE__, __LINE__,     \
+                    hexstr, got_, expect);                                                         \
+            check_failures++;                                                                      \
+        }                                                                                          \
     } while (0)
 
 static const vl_hid_control *find_control(const vl_hid_desc *d, uint32_t usage, uint8_t id)
@@ -93,7 +93,7 @@ static void test_dial2_pad(void)
     const vl_hid_control *dial = find_control(d, VL_HID_GD_DIAL, 17);
     CHECK(dial != NULL);
     if (dial) {
-        CHECK_EQ(dial->bit_offset, 16);     /* bytes 2-3 */
+        CHECK_EQ(dial->bit_offset, 16); /* bytes 2-3 */
         CHECK_EQ(dial->bit_size, 16);
         CHECK_EQ(dial->flags, VL_HID_IN_VARIABLE | VL_HID_IN_RELATIVE);
         CHECK_EQ(dial->logical_min, -32768);
@@ -112,16 +112,16 @@ static void test_dial2_pad(void)
     CHECK_EQ(d->arrays[0].count, 6);
     CHECK_EQ(d->arrays[0].n_usages, 256);
     CHECK_EQ(dev.n_rotaries, 1);
-    CHECK_EQ(dev.n_buttons, 7);     /* the dial's button and six pad buttons as key chords */
+    CHECK_EQ(dev.n_buttons, 7); /* the dial's button and six pad buttons as key chords */
 
     CHECK_DECODE("11 00 01 00 00 00 00 00 00", "turn 0 +1");
     CHECK_DECODE("11 00 ff ff 00 00 00 00 00", "turn 0 -1");
     CHECK_DECODE("11 00 00 00 00 00 00 00 00", "");
     CHECK_DECODE("11 00 2c 01 00 00 00 00 00", "turn 0 +300");
     CHECK_DECODE("11 01 00 00 00 00 00 00 00", "press 0.0");
-    CHECK_DECODE("11 03 ff ff 00 00 00 00 00", "turn 0 -1");    /* held, touched */
+    CHECK_DECODE("11 03 ff ff 00 00 00 00 00", "turn 0 -1"); /* held, touched */
     CHECK_DECODE("11 00 00 00 00 00 00 00 00", "release 0.0");
-    CHECK_DECODE("11 02 00 00 00 00 00 00 00", "");             /* touch alone is no button */
+    CHECK_DECODE("11 02 00 00 00 00 00 00 00", ""); /* touch alone is no button */
     CHECK_DECODE("03 00 00 00 00 00 00 00", "");
     CHECK_DECODE("03 00 05 00 00 00 00 00", "press 0.1");
     CHECK_DECODE("03 00 00 00 00 00 00 00", "release 0.1");
@@ -131,8 +131,8 @@ static void test_dial2_pad(void)
     CHECK_DECODE("03 00 2c 00 00 00 00 00", "release 0.4; press 0.5");
     CHECK_DECODE("03 00 e0 e2 1d 00 00 00", "release 0.5; press 0.6");
     CHECK_DECODE("03 00 00 00 00 00 00 00", "release 0.6");
-    CHECK_DECODE("05 00 01 00 00 00 00 00", "");                /* undeclared report ID */
-    CHECK_DECODE("11 00 01", "");                               /* too short for the dial */
+    CHECK_DECODE("05 00 01 00 00 00 00 00", ""); /* undeclared report ID */
+    CHECK_DECODE("11 00 01", "");                /* too short for the dial */
 }
 
 static void test_dial2_pen_and_vendor(void)
@@ -150,7 +150,7 @@ static void test_dial2_pen_and_vendor(void)
     CHECK_DECODE("0a c1 00 10 00 10 00 01 00 00", "");
 
     CHECK_EQ(init_file("huion_vendor_256c", 0x256c, 0x0069), 0);
-    CHECK_EQ(dev.desc.n_controls, 0);   /* one 88-bit blob: nothing to decode */
+    CHECK_EQ(dev.desc.n_controls, 0); /* one 88-bit blob: nothing to decode */
     CHECK_EQ(vl_hid_desc_report_bytes(&dev.desc, 8), 12);
     CHECK(vl_hid_desc_has_usage(&dev.desc, VL_HID_USAGE(0xff00, 0x01)));
 }
@@ -187,12 +187,12 @@ static void test_k20(void)
     CHECK_EQ(dev.rot[1].kind, VL_HID_ROT_UPDOWN);
     CHECK_DECODE("05 00 00 00 00 00 01", "turn 0 +1");
     CHECK_DECODE("05 00 00 00 00 00 ff", "turn 0 -1");
-    CHECK_DECODE("05 00 05 00 07 00 00", "");                   /* motion is not a knob */
+    CHECK_DECODE("05 00 05 00 07 00 00", ""); /* motion is not a knob */
     CHECK_DECODE("05 01 00 00 00 00 00", "press 0.0");
     CHECK_DECODE("05 10 00 00 00 00 02", "turn 0 +2; release 0.0; press 0.4");
     CHECK_DECODE("05 00 00 00 00 00 00", "release 0.4");
     CHECK_DECODE("04 e9 00", "turn 1 +1");
-    CHECK_DECODE("04 e9 00", "");                               /* still held: one detent */
+    CHECK_DECODE("04 e9 00", ""); /* still held: one detent */
     CHECK_DECODE("04 00 00", "");
     CHECK_DECODE("04 ea 00", "turn 1 -1");
     CHECK_DECODE("04 00 00", "");
@@ -212,14 +212,14 @@ static void test_ack05(void)
     CHECK_DECODE("06 01 57 00 00 00 00 00", "turn 0 +1");
     CHECK_DECODE("06 00 00 00 00 00 00 00", "");
     CHECK_DECODE("06 01 57 00 00 00 00 00", "turn 0 +1");
-    CHECK_DECODE("06 01 57 00 00 00 00 00", "");                /* the same chord, held */
+    CHECK_DECODE("06 01 57 00 00 00 00 00", ""); /* the same chord, held */
     CHECK_DECODE("06 01 56 00 00 00 00 00", "turn 0 -1");
     CHECK_DECODE("06 00 00 00 00 00 00 00", "");
     CHECK_DECODE("06 01 12 00 00 00 00 00", "press 0.1");
     CHECK_DECODE("06 00 3e 00 00 00 00 00", "release 0.1; press 0.3");
     CHECK_DECODE("06 01 12 3e 00 00 00 00", "press 0.1");
     CHECK_DECODE("06 00 00 00 00 00 00 00", "release 0.1; release 0.3");
-    CHECK_DECODE("09 01 00 10 00 10 00 00", "press 0.0");       /* pen-style mouse button 1 */
+    CHECK_DECODE("09 01 00 10 00 10 00 00", "press 0.0"); /* pen-style mouse button 1 */
     CHECK_DECODE("09 00 00 10 00 10 00 00", "release 0.0");
     /* Without the built-in rule the same descriptor is just a keyboard and a mouse. */
     static uint8_t buf[4096];
@@ -243,12 +243,12 @@ static void test_layouts(void)
     CHECK_EQ(vl_hid_dev_init(&dev, 0x0b33, 0x0020, NULL, 0), 1);
     CHECK_EQ(dev.kind, VL_HID_LAYOUT_SHUTTLE);
     CHECK_EQ(dev.n_buttons, 5);
-    CHECK_DECODE("00 fe 00 00 00", "");         /* first report: the jog's start position */
+    CHECK_DECODE("00 fe 00 00 00", ""); /* first report: the jog's start position */
     CHECK_DECODE("00 ff 00 00 00", "turn 0 +1");
-    CHECK_DECODE("00 00 00 00 00", "turn 0 +1");    /* 255 -> 0 wraps forwards */
-    CHECK_DECODE("00 ff 00 00 00", "turn 0 -1");    /* 0 -> 255 wraps backwards */
+    CHECK_DECODE("00 00 00 00 00", "turn 0 +1"); /* 255 -> 0 wraps forwards */
+    CHECK_DECODE("00 ff 00 00 00", "turn 0 -1"); /* 0 -> 255 wraps backwards */
     CHECK_DECODE("00 02 00 00 00", "turn 0 +3");
-    CHECK_DECODE("03 02 00 00 00", "");         /* the shuttle ring alone */
+    CHECK_DECODE("03 02 00 00 00", ""); /* the shuttle ring alone */
     CHECK_DECODE("00 02 00 10 00", "press 0.0");
     CHECK_DECODE("00 02 00 00 01", "release 0.0; press 0.4");
     CHECK_DECODE("00 02 00 00 00", "release 0.4");
@@ -260,34 +260,34 @@ static void test_layouts(void)
 static void test_synthetic(void)
 {
     /* A vendor knob box (the devsim recipe's): relative bytes on a vendor page, no knob. */
-    static const uint8_t vendor[] = {0x06, 0x00, 0xff, 0x09, 0x01, 0xa1, 0x01, 0x85, 0x01,
-        0x09, 0x02, 0x15, 0x81, 0x25, 0x7f, 0x75, 0x08, 0x95, 0x04, 0x81, 0x06, 0x09, 0x03,
-        0x15, 0x00, 0x25, 0x01, 0x75, 0x01, 0x95, 0x08, 0x81, 0x02, 0x85, 0x02, 0x09, 0x04,
-        0x15, 0x00, 0x26, 0xff, 0x00, 0x75, 0x08, 0x95, 0x02, 0x91, 0x02, 0xc0};
+    static const uint8_t vendor[] = {0x06, 0x00, 0xff, 0x09, 0x01, 0xa1, 0x01, 0x85, 0x01, 0x09,
+                                     0x02, 0x15, 0x81, 0x25, 0x7f, 0x75, 0x08, 0x95, 0x04, 0x81,
+                                     0x06, 0x09, 0x03, 0x15, 0x00, 0x25, 0x01, 0x75, 0x01, 0x95,
+                                     0x08, 0x81, 0x02, 0x85, 0x02, 0x09, 0x04, 0x15, 0x00, 0x26,
+                                     0xff, 0x00, 0x75, 0x08, 0x95, 0x02, 0x91, 0x02, 0xc0};
     CHECK_EQ(vl_hid_dev_init(&dev, 0x1209, 0xd5d5, vendor, sizeof vendor), 0);
     CHECK_EQ(dev.desc.n_controls, 12);
     CHECK_EQ(vl_hid_desc_report_bytes(&dev.desc, 1), 6);
-    CHECK_EQ(vl_hid_desc_report_bytes(&dev.desc, 2), 1);   /* output items lay out no input */
+    CHECK_EQ(vl_hid_desc_report_bytes(&dev.desc, 2), 1); /* output items lay out no input */
 
     /* No report IDs; a relative Dial declared 0..255 (two's complement in practice), an
      * absolute Wheel 0..99 that wraps, three buttons, Consumer Volume Up/Down bits. */
-    static const uint8_t dial[] = {0x05, 0x01, 0x09, 0x0e, 0xa1, 0x01,
-        0x05, 0x01, 0x09, 0x37, 0x15, 0x00, 0x26, 0xff, 0x00, 0x75, 0x08, 0x95, 0x01, 0x81, 0x06,
-        0x09, 0x38, 0x15, 0x00, 0x25, 0x63, 0x75, 0x08, 0x95, 0x01, 0x81, 0x02,
-        0x05, 0x09, 0x19, 0x01, 0x29, 0x03, 0x15, 0x00, 0x25, 0x01, 0x75, 0x01, 0x95, 0x03,
-        0x81, 0x02,
-        0x05, 0x0c, 0x09, 0xe9, 0x09, 0xea, 0x95, 0x02, 0x81, 0x02,
-        0x95, 0x03, 0x81, 0x03, 0xc0};
+    static const uint8_t dial[] = {0x05, 0x01, 0x09, 0x0e, 0xa1, 0x01, 0x05, 0x01, 0x09, 0x37, 0x15,
+                                   0x00, 0x26, 0xff, 0x00, 0x75, 0x08, 0x95, 0x01, 0x81, 0x06, 0x09,
+                                   0x38, 0x15, 0x00, 0x25, 0x63, 0x75, 0x08, 0x95, 0x01, 0x81, 0x02,
+                                   0x05, 0x09, 0x19, 0x01, 0x29, 0x03, 0x15, 0x00, 0x25, 0x01, 0x75,
+                                   0x01, 0x95, 0x03, 0x81, 0x02, 0x05, 0x0c, 0x09, 0xe9, 0x09, 0xea,
+                                   0x95, 0x02, 0x81, 0x02, 0x95, 0x03, 0x81, 0x03, 0xc0};
     CHECK_EQ(vl_hid_dev_init(&dev, 0x1111, 0x2222, dial, sizeof dial), 3);
     CHECK(!dev.desc.uses_report_ids);
     CHECK_EQ(vl_hid_desc_report_bytes(&dev.desc, 0), 3);
     CHECK_EQ(dev.rot[0].kind, VL_HID_ROT_RELATIVE);
     CHECK_EQ(dev.rot[1].kind, VL_HID_ROT_ABSOLUTE);
     CHECK_EQ(dev.rot[2].kind, VL_HID_ROT_UPDOWN);
-    CHECK_DECODE("fd 10 00", "turn 0 -3");              /* first Wheel value: no delta */
+    CHECK_DECODE("fd 10 00", "turn 0 -3"); /* first Wheel value: no delta */
     CHECK_DECODE("02 12 00", "turn 0 +2; turn 1 +2");
     CHECK_DECODE("00 01 00", "turn 1 -17");
-    CHECK_DECODE("00 62 00", "turn 1 -3");              /* 1 -> 98 wraps backwards */
+    CHECK_DECODE("00 62 00", "turn 1 -3"); /* 1 -> 98 wraps backwards */
     CHECK_DECODE("00 01 00", "turn 1 +3");
     CHECK_DECODE("00 01 05", "press 0.0; press 0.2");
     CHECK_DECODE("00 01 08", "release 0.0; release 0.2; turn 2 +1");
@@ -295,19 +295,19 @@ static void test_synthetic(void)
     CHECK_DECODE("00 01 10", "turn 2 -1");
 
     /* A consumer array with an explicit usage list (cheap volume knobs do this). */
-    static const uint8_t vol[] = {0x05, 0x0c, 0x09, 0x01, 0xa1, 0x01, 0x85, 0x02,
-        0x15, 0x01, 0x25, 0x03, 0x09, 0xe9, 0x09, 0xea, 0x09, 0xe2, 0x75, 0x08, 0x95, 0x01,
-        0x81, 0x00, 0xc0};
+    static const uint8_t vol[] = {0x05, 0x0c, 0x09, 0x01, 0xa1, 0x01, 0x85, 0x02, 0x15,
+                                  0x01, 0x25, 0x03, 0x09, 0xe9, 0x09, 0xea, 0x09, 0xe2,
+                                  0x75, 0x08, 0x95, 0x01, 0x81, 0x00, 0xc0};
     CHECK_EQ(vl_hid_dev_init(&dev, 0x1111, 0x3333, vol, sizeof vol), 1);
     CHECK_DECODE("02 01", "turn 0 +1");
     CHECK_DECODE("02 00", "");
     CHECK_DECODE("02 02", "turn 0 -1");
-    CHECK_DECODE("02 03", "");                          /* mute is neither */
+    CHECK_DECODE("02 03", ""); /* mute is neither */
 
     /* Push/Pop, a 4-byte usage, Usage Min/Max across pages, and a 12-bit field. */
-    static const uint8_t misc[] = {0x05, 0x01, 0x09, 0x0e, 0xa1, 0x01, 0xa4,
-        0x0b, 0x37, 0x00, 0x01, 0x00, 0x16, 0x00, 0xf8, 0x26, 0xff, 0x07, 0x75, 0x0c,
-        0x95, 0x01, 0x81, 0x06, 0xb4, 0x75, 0x04, 0x95, 0x01, 0x81, 0x03, 0xc0};
+    static const uint8_t misc[] = {0x05, 0x01, 0x09, 0x0e, 0xa1, 0x01, 0xa4, 0x0b, 0x37, 0x00, 0x01,
+                                   0x00, 0x16, 0x00, 0xf8, 0x26, 0xff, 0x07, 0x75, 0x0c, 0x95, 0x01,
+                                   0x81, 0x06, 0xb4, 0x75, 0x04, 0x95, 0x01, 0x81, 0x03, 0xc0};
     CHECK_EQ(vl_hid_dev_init(&dev, 1, 2, misc, sizeof misc), 1);
     CHECK_EQ(dev.desc.controls[0].bit_size, 12);
     CHECK_DECODE("ff 0f", "turn 0 -1");
@@ -336,7 +336,7 @@ static void test_synthetic(void)
     CHECK_EQ(vl_hid_extract(bits, 4, 4, 16, 1), -1);
     CHECK_EQ(vl_hid_extract(bits, 4, 20, 12, 1), -2048);
     CHECK_EQ(vl_hid_extract(bits, 4, 0, 32, 0), (int32_t)0x800ffff0u);
-    CHECK_EQ(vl_hid_extract(bits, 4, 24, 16, 0), 0);    /* past the end */
+    CHECK_EQ(vl_hid_extract(bits, 4, 24, 16, 0), 0); /* past the end */
 }
 
 /* Every line of sample_input_reports.txt decodes, and the dial/wheel samples as stated. */
@@ -374,7 +374,7 @@ static void test_sample_file(void)
     }
     fclose(f);
     CHECK_EQ(lines, 15);
-    CHECK_EQ(turns, 4);     /* dial +1, dial -1, ACK05 wheel clockwise, counter-clockwise */
+    CHECK_EQ(turns, 4); /* dial +1, dial -1, ACK05 wheel clockwise, counter-clockwise */
     CHECK_EQ(sum, 0);
 }
 
@@ -393,7 +393,7 @@ static void test_garbage(void)
             s = s * 1103515245u + 12345u;
             d[i] = it & 1 ? (uint8_t)(s >> 16) : (i < n ? buf[i] : 0);
         }
-        if (!(it & 1))      /* a real descriptor with a few bytes changed */
+        if (!(it & 1)) /* a real descriptor with a few bytes changed */
             for (int k = 0; k < 3; k++) {
                 s = s * 1103515245u + 12345u;
                 d[(s >> 16) % len] = (uint8_t)(s >> 8);

@@ -25,7 +25,7 @@ static void test_clean(void)
 {
     vl_quad q;
     CHECK_EQ(vl_quad_init(&q, VL_QUAD_FULL_STEP, 0, 0), VL_OK);
-    CHECK_EQ(feed_str(&q, "132"), 0);          /* three quarters: not yet a detent */
+    CHECK_EQ(feed_str(&q, "132"), 0); /* three quarters: not yet a detent */
     CHECK_EQ(feed_str(&q, "0"), 1);
     CHECK_EQ(feed_str(&q, "1320 1320 1320"), 3);
     CHECK_EQ(feed_str(&q, "2310"), -1);
@@ -46,8 +46,8 @@ static void test_half_step(void)
 {
     vl_quad q;
     vl_quad_init(&q, VL_QUAD_HALF_STEP, 0, 0);
-    CHECK_EQ(feed_str(&q, "13"), 1);           /* rests at 11 */
-    CHECK_EQ(feed_str(&q, "20"), 1);           /* and at 00 */
+    CHECK_EQ(feed_str(&q, "13"), 1); /* rests at 11 */
+    CHECK_EQ(feed_str(&q, "20"), 1); /* and at 00 */
     CHECK_EQ(feed_str(&q, "2310"), -2);
     CHECK_EQ(feed_str(&q, "1"), 0);
     CHECK_EQ(feed_str(&q, "0"), 0);
@@ -91,7 +91,7 @@ static void test_missed_edge(void)
     /* Counter-clockwise with the last state of the detent missed: 23 1 then 2 (jump 1->2). */
     CHECK_EQ(feed_str(&q, "2310"), -1);
     CHECK_EQ(feed_str(&q, "231"), 0);
-    CHECK_EQ(feed_str(&q, "2"), -1);          /* jump 1 -> 2 over 0: two steps on */
+    CHECK_EQ(feed_str(&q, "2"), -1); /* jump 1 -> 2 over 0: two steps on */
     CHECK_EQ(feed_str(&q, "3 1 0"), -1);
     /* A missed edge before any travel is held until the next step says the direction. */
     vl_quad_init(&q, VL_QUAD_FULL_STEP, 0, 0);
@@ -99,7 +99,7 @@ static void test_missed_edge(void)
     CHECK_EQ(q.pending, 1);
     CHECK_EQ(feed_str(&q, "2"), 0);
     CHECK_EQ(feed_str(&q, "0"), 1);
-    CHECK_EQ(feed_str(&q, "1320"), 1);        /* still in phase with the detents */
+    CHECK_EQ(feed_str(&q, "1320"), 1); /* still in phase with the detents */
     vl_quad_init(&q, VL_QUAD_FULL_STEP, 0, 0);
     CHECK_EQ(feed_str(&q, "3 1 0"), -1);
     CHECK_EQ(feed_str(&q, "2310"), -1);
@@ -124,7 +124,7 @@ static void test_random(int steps_per_detent, int with_skips)
         for (int d = 0; d < detents; d++) {
             int reversed = rnd(4) == 0;
             if (reversed)
-                dir = -dir;        /* reversals happen only at a detent */
+                dir = -dir; /* reversals happen only at a detent */
             for (int s = 0; s < steps_per_detent; s++) {
                 int next = (idx + dir + 4) & 3;
                 int chatter = (int)rnd(4);

@@ -87,7 +87,7 @@ static inline double num_dv(int preset, double max_diff_data, double map_scale)
 typedef struct {
     const char *name;
     double worst[NUM_PRESETS];
-    double tol[NUM_PRESETS];   /* largest tolerance used */
+    double tol[NUM_PRESETS]; /* largest tolerance used */
     int fails[NUM_PRESETS];
     long checks[NUM_PRESETS];
 } num_case;
@@ -102,7 +102,7 @@ static inline void num_case_begin(num_case *c, const char *name)
 #define NUM_FLOAT_ROUND (1.0 / 16777216.0)
 
 static inline int num_expect_va(num_case *c, int p, double got, double want, double tol,
-                                 const char *fmt, va_list ap)
+                                const char *fmt, va_list ap)
 {
     double err = fabs(got - want);
     tol += NUM_FLOAT_ROUND;
@@ -180,8 +180,8 @@ static inline void num_check_range(num_case *c, int p, const float *img, size_t 
         float v = img[i];
         c->checks[p]++;
         if (!(v >= 0.0f && v <= 1.0 + NUM_OVER)) {
-            num_fail(c, p, "value %.9g out of [0, 1] at pixel %zu channel %zu", (double)v,
-                     i / 3, i % 3);
+            num_fail(c, p, "value %.9g out of [0, 1] at pixel %zu channel %zu", (double)v, i / 3,
+                     i % 3);
             return;
         }
     }
@@ -232,8 +232,8 @@ static inline int num_render(const vl_volume *v, const vl_scene *s, float *rgb)
 /* ---- geometry in double --------------------------------------------------------------- */
 
 /* The box [0, box] (faces included) against o + t d, t >= t_min. 1 with [t0, t1] if hit. */
-static inline int num_clip(const double box[3], const double o[3], const double d[3],
-                           double t_min, double *t0, double *t1)
+static inline int num_clip(const double box[3], const double o[3], const double d[3], double t_min,
+                           double *t0, double *t1)
 {
     double lo = t_min, hi = INFINITY;
     for (int i = 0; i < 3; i++) {
@@ -292,8 +292,8 @@ static inline void num_tf_eval(const vl_scene_transfer *tf, double v, double rgb
 
 /* The smallest and largest of each channel of the transfer function over [lo, hi]:
  * at the ends or at a point inside, since it is linear in between. */
-static inline void num_tf_range(const vl_scene_transfer *tf, double lo, double hi,
-                                double mn[4], double mx[4])
+static inline void num_tf_range(const vl_scene_transfer *tf, double lo, double hi, double mn[4],
+                                double mx[4])
 {
     double e[4];
     num_tf_eval(tf, lo, mn);
@@ -327,10 +327,10 @@ static inline double num_seg_alpha(double a, double len, double unit_phys)
 typedef struct {
     uint32_t dims[3];
     double spacing[3];
-    const double *value;         /* x fastest */
+    const double *value; /* x fastest */
     const vl_scene_transfer *tf;
     vl_interpolation interp;
-    double unit_phys;            /* unit_vox times the smallest spacing */
+    double unit_phys; /* unit_vox times the smallest spacing */
 } num_field;
 
 static inline double num_voxel(const num_field *f, int64_t i, int64_t j, int64_t k)
@@ -390,8 +390,7 @@ static inline void num_ray_init(num_ray *r)
     r->segments = 0;
 }
 
-static inline void num_ray_segment(num_ray *r, const num_field *f, double v, double len,
-                                   double dv)
+static inline void num_ray_segment(num_ray *r, const num_field *f, double v, double len, double dv)
 {
     double rgba[4];
     num_tf_eval(f->tf, v, rgba);
@@ -527,13 +526,13 @@ typedef struct {
     const vl_volume *vol;
     num_field field;
     double bg[3];
-    double rho_max;      /* largest extinction per voxel of the transfer function */
-    double map_scale;    /* data units per q16 unit */
-    double max_diff;     /* largest neighbouring voxel difference, data units */
+    double rho_max;   /* largest extinction per voxel of the transfer function */
+    double map_scale; /* data units per q16 unit */
+    double max_diff;  /* largest neighbouring voxel difference, data units */
 } setup;
 
 static inline void setup_init(setup *u, const vl_volume *vol, const double *values,
-                       const vl_scene_transfer *tf, double map_scale)
+                              const vl_scene_transfer *tf, double map_scale)
 {
     const uint32_t *dims = vl_volume_dims(vol);
     const double *sp = vl_volume_spacing(vol);
@@ -615,8 +614,9 @@ static inline void compare(num_case *c, int p, setup *u, const vl_scene *s, int 
                 }
             }
             for (int ch = 0; ch < 3; ch++)
-                num_expect(c, p, got[ch], best[ch], tol, "%s az %g el %g step %g interp %d pixel %u,%u",
-                           what, s->camera.azimuth_deg, s->camera.elevation_deg, rs->step_vox,
+                num_expect(c, p, got[ch], best[ch], tol,
+                           "%s az %g el %g step %g interp %d pixel %u,%u", what,
+                           s->camera.azimuth_deg, s->camera.elevation_deg, rs->step_vox,
                            rs->interpolation, px, py);
         }
 }

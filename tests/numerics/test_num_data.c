@@ -58,12 +58,14 @@ static void test_u16_full_range(void)
         values[i] = data[i] = layer[i / 9];
     vl_value_map map = vl_value_map_for_type(VL_U16);
     CHECK(map.shift == 0 && map.offset == 0 && map.scale == 1);
-    vl_scene_transfer tf = {1, 6, {{0, 0.1, 0.1, 0.1, 0.02},
-                                   {64900, 0.1, 0.1, 0.1, 0.02},
-                                   {64960, 1, 0.5, 0, 0.6},
-                                   {65040, 1, 0.5, 0, 0.6},
-                                   {65100, 0.1, 0.1, 0.1, 0.02},
-                                   {65535, 1, 1, 1, 0.9}}};
+    vl_scene_transfer tf = {1,
+                            6,
+                            {{0, 0.1, 0.1, 0.1, 0.02},
+                             {64900, 0.1, 0.1, 0.1, 0.02},
+                             {64960, 1, 0.5, 0, 0.6},
+                             {65040, 1, 0.5, 0, 0.6},
+                             {65100, 0.1, 0.1, 0.1, 0.02},
+                             {65535, 1, 1, 1, 0.9}}};
     run_layers(&c, dims, sp, data, VL_U16, map, values, &tf);
     num_case_end(&c);
 }
@@ -87,11 +89,13 @@ static void test_ct(void)
         values[i] = data[i] = layer[i / 9];
     vl_value_map map = vl_value_map_for_range(VL_S16, -1024, 3071);
     CHECK(map.shift == 4 && map.offset == -1024);
-    vl_scene_transfer tf = {1, 5, {{-1000, 0, 0, 0, 0},
-                                   {-100, 0.9, 0.7, 0.4, 0.05},
-                                   {40, 0.8, 0.2, 0.2, 0.2},
-                                   {300, 1, 0.9, 0.8, 0.5},
-                                   {3071, 1, 1, 1, 0.9}}};
+    vl_scene_transfer tf = {1,
+                            5,
+                            {{-1000, 0, 0, 0, 0},
+                             {-100, 0.9, 0.7, 0.4, 0.05},
+                             {40, 0.8, 0.2, 0.2, 0.2},
+                             {300, 1, 0.9, 0.8, 0.5},
+                             {3071, 1, 1, 1, 0.9}}};
     run_layers(&c, dims, sp, data, VL_S16, map, values, &tf);
     num_case_end(&c);
 }

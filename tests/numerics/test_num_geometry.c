@@ -19,8 +19,8 @@ static void compare_homogeneous(num_case *c, int p, const vl_volume *vol, const 
     CHECK(num_render(vol, s, img) == 0);
     num_check_range(c, p, img, (size_t)rs->width * rs->height * 3);
     vl_camera cam;
-    CHECK(vl_camera_setup(&cam, &s->camera, vl_volume_dims(vol), vl_volume_spacing(vol),
-                          rs->width, rs->height) == 0);
+    CHECK(vl_camera_setup(&cam, &s->camera, vl_volume_dims(vol), vl_volume_spacing(vol), rs->width,
+                          rs->height) == 0);
     const vl_tf_point *tp = &s->transfer.points[0];
     double col[3] = {tp->r, tp->g, tp->b}, unit = s->transfer.unit_vox * cam.vox_len;
     double rho = -log1p(-tp->opacity) / s->transfer.unit_vox;
@@ -35,8 +35,8 @@ static void compare_homogeneous(num_case *c, int p, const vl_volume *vol, const 
             for (int ch = 0; ch < 3; ch++)
                 num_expect(c, p, img[(py * rs->width + px) * 3 + ch],
                            col[ch] * (1 - T) + rs->background[ch] * T, tol,
-                           "%s az %g el %g step %g path %.9g pixel %u,%u", what, s->camera.azimuth_deg,
-                           s->camera.elevation_deg, rs->step_vox, L, px, py);
+                           "%s az %g el %g step %g path %.9g pixel %u,%u", what,
+                           s->camera.azimuth_deg, s->camera.elevation_deg, rs->step_vox, L, px, py);
         }
 }
 
@@ -153,12 +153,13 @@ static void test_diagonal(void)
     for (int i = 0; i < 729; i++)
         values[i] = data[i] = (uint8_t)(num_rand(&seed) >> 56);
     vl_volume *v = num_volume(rdims, sp, vl_value_map_for_type(VL_U8), data, VL_U8);
-    vl_scene_transfer tf = {1, 3, {{0, 0.2, 0.2, 1, 0.02}, {128, 1, 0.6, 0.1, 0.15}, {255, 1, 1, 1, 0.4}}};
+    vl_scene_transfer tf = {
+        1, 3, {{0, 0.2, 0.2, 1, 0.02}, {128, 1, 0.6, 0.1, 0.15}, {255, 1, 1, 1, 0.4}}};
     setup u;
     setup_init(&u, v, values, &tf, 1.0 / 256);
-    const double views[][2] = {{45, DIAG_EL},   {135, -DIAG_EL}, {-45, DIAG_EL}, {225, DIAG_EL},
-                               {0, 0},          {90, 0},         {180, 0},       {0, 90},
-                               {0, -90}};
+    const double views[][2] = {{45, DIAG_EL},  {135, -DIAG_EL}, {-45, DIAG_EL},
+                               {225, DIAG_EL}, {0, 0},          {90, 0},
+                               {180, 0},       {0, 90},         {0, -90}};
     for (int p = 0; p < NUM_PRESETS; p++)
         for (int vi = 0; vi < 9; vi++)
             for (int k = 0; k < 4; k++) {
@@ -219,8 +220,9 @@ static void test_eye_inside(void)
                     s.render.order = k & 4 ? VL_BACK_TO_FRONT : VL_FRONT_TO_BACK;
                     s.render.interpolation = (k + vi) & 1 ? VL_NEAREST : VL_TRILINEAR;
                     int on_face = k & 4;
-                    double half = vi == 0 ? box[2] / 2 : vi == 1 ? box[0] / 2
-                                  : 0.5 * fmin(box[0], fmin(box[1], box[2]));
+                    double half = vi == 0   ? box[2] / 2
+                                  : vi == 1 ? box[0] / 2
+                                            : 0.5 * fmin(box[0], fmin(box[1], box[2]));
                     s.camera.distance = on_face ? half : 0;
                     if (on_face && vi < 2) {
                         vl_camera cam;
@@ -273,7 +275,8 @@ static void test_shapes(void)
     for (int i = 0; i < 81; i++)
         values[i] = data[i] = (uint8_t)(num_rand(&seed) >> 56);
     vl_volume *v = num_volume(flat, flat_sp, vl_value_map_for_type(VL_U8), data, VL_U8);
-    vl_scene_transfer tf = {1, 3, {{0, 0.2, 0.2, 1, 0.05}, {128, 1, 0.6, 0.1, 0.3}, {255, 1, 1, 1, 0.7}}};
+    vl_scene_transfer tf = {
+        1, 3, {{0, 0.2, 0.2, 1, 0.05}, {128, 1, 0.6, 0.1, 0.3}, {255, 1, 1, 1, 0.7}}};
     setup u;
     setup_init(&u, v, values, &tf, 1.0 / 256);
     u.bg[2] = 0.5;

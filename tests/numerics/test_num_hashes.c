@@ -35,7 +35,8 @@ static void add(const char *scene, int preset, const char *output, const void *b
 {
     if (n_got >= MAX_LINES)
         return;
-    snprintf(got[n_got].key, sizeof got[n_got].key, "%s %s %s", scene, num_preset_name(preset), output);
+    snprintf(got[n_got].key, sizeof got[n_got].key, "%s %s %s", scene, num_preset_name(preset),
+             output);
     got[n_got].hash = fnv1a(bytes, n);
     n_got++;
 }
@@ -211,10 +212,12 @@ int main(int argc, char **argv)
             perror(argv[2]);
             return 2;
         }
-        fprintf(f, "# 64-bit FNV-1a of every image of tests/numerics/test_num_hashes.c, made on x86-64;\n"
-                   "# armhf and aarch64 must give the same bits. Regenerate after an intended change:\n"
-                   "#   <build>/test_num_hashes --write <source>/tests/numerics/hashes.txt\n"
-                   "# scene preset output hash\n");
+        fprintf(
+            f,
+            "# 64-bit FNV-1a of every image of tests/numerics/test_num_hashes.c, made on x86-64;\n"
+            "# armhf and aarch64 must give the same bits. Regenerate after an intended change:\n"
+            "#   <build>/test_num_hashes --write <source>/tests/numerics/hashes.txt\n"
+            "# scene preset output hash\n");
         for (int i = 0; i < n_got; i++)
             fprintf(f, "%s %016llx\n", got[i].key, (unsigned long long)got[i].hash);
         fclose(f);

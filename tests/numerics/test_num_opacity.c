@@ -177,13 +177,17 @@ static void test_tiny_opacity(void)
                 hi = as_colour ? 1 - floor_t : 1 - 0.5 * (1 - want);
             }
             for (int i = 0; i < 8 * 8 * 3; i++)
-                num_expect(&c, p, img[i], img[i] < lo ? lo : img[i] > hi ? hi : img[i], tol,
-                           "step %g order %d %s pixel %d (exact %.6g, bounds [%.6g, %.6g])",
+                num_expect(&c, p, img[i],
+                           img[i] < lo   ? lo
+                           : img[i] > hi ? hi
+                                         : img[i],
+                           tol, "step %g order %d %s pixel %d (exact %.6g, bounds [%.6g, %.6g])",
                            s.render.step_vox, (k >> 1) & 1, as_colour ? "colour" : "transmittance",
                            i / 3, want, lo, hi);
             if (!(k & 2))
-                printf("tiny opacity %-8s step %-9g %-13s got %.6g exact %.6g\n", num_preset_name(p),
-                       s.render.step_vox, as_colour ? "colour" : "transmittance", img[0], want);
+                printf("tiny opacity %-8s step %-9g %-13s got %.6g exact %.6g\n",
+                       num_preset_name(p), s.render.step_vox,
+                       as_colour ? "colour" : "transmittance", img[0], want);
         }
     num_case_end(&c);
     vl_volume_destroy(v);
@@ -229,7 +233,8 @@ static void test_steps(void)
                             memcpy(s.render.background, bg, sizeof bg);
                             s.transfer.unit_vox = units[u];
                             s.transfer.n_points = 1;
-                            s.transfer.points[0] = (vl_tf_point){100, col[0], col[1], col[2], alphas[a]};
+                            s.transfer.points[0] = (vl_tf_point){100, col[0], col[1], col[2],
+                                                                 alphas[a]};
                             CHECK(num_render(v, &s, img) == 0);
                             num_check_range(&c, p, img, SIDE * SIDE * 3);
                             vl_camera cam;
@@ -243,8 +248,10 @@ static void test_steps(void)
                                     for (int ch = 0; ch < 3; ch++)
                                         num_expect(&c, p, img[(py * SIDE + px) * 3 + ch],
                                                    col[ch] * (1 - T) + bg[ch] * T, tol,
-                                                   "spacing %d view %d step %g alpha %g unit %g pixel %u,%u",
-                                                   sp, view, steps[st], alphas[a], units[u], px, py);
+                                                   "spacing %d view %d step %g alpha %g unit %g "
+                                                   "pixel %u,%u",
+                                                   sp, view, steps[st], alphas[a], units[u], px,
+                                                   py);
                                 }
                         }
         vl_volume_destroy(v);

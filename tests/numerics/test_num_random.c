@@ -75,8 +75,12 @@ static void test_nearest(void)
         double rho_max = 0;
         for (int i = 0; i < tf.n_points; i++)
             rho_max = fmax(rho_max, -log1p(-tf.points[i].opacity) / tf.unit_vox);
-        num_field f = {{dims[0], dims[1], dims[2]}, {sp[0], sp[1], sp[2]}, values, &tf,
-                       VL_NEAREST, tf.unit_vox};
+        num_field f = {{dims[0], dims[1], dims[2]},
+                       {sp[0], sp[1], sp[2]},
+                       values,
+                       &tf,
+                       VL_NEAREST,
+                       tf.unit_vox};
         for (int p = 0; p < NUM_PRESETS; p++) {
             vl_scene s;
             num_scene(&s, SIDE, SIDE, p);
@@ -175,9 +179,11 @@ static void test_trilinear(void)
                     if (num_clip(cam.box, o, d, cam.t_min, &t0, &t1)) {
                         num_ray r;
                         long pieces = (long)ceil((t1 - t0) * 64);
-                        num_integrate_steps(&u.field, o, d, t0, t1, 0.125, s.render.background, dv, &r, D);
+                        num_integrate_steps(&u.field, o, d, t0, t1, 0.125, s.render.background, dv,
+                                            &r, D);
                         num_integrate_fine(&u.field, o, d, t0, t1, pieces, s.render.background, F);
-                        num_integrate_fine(&u.field, o, d, t0, t1, 2 * pieces, s.render.background, F2);
+                        num_integrate_fine(&u.field, o, d, t0, t1, 2 * pieces, s.render.background,
+                                           F2);
                         bound = r.bound;
                         segs = (double)r.segments;
                         for (int ch = 0; ch < 3; ch++) {
@@ -189,12 +195,14 @@ static void test_trilinear(void)
                     for (int ch = 0; ch < 3; ch++) {
                         double got = img[(py * SIDE + px) * 3 + ch];
                         double tol_same = num_tol_round(p, segs) + bound + u.rho_max / 65536;
-                        num_expect(&c, p, got, D[ch], tol_same, "same samples, volume %d pixel %u,%u", vol, px, py);
+                        num_expect(&c, p, got, D[ch], tol_same,
+                                   "same samples, volume %d pixel %u,%u", vol, px, py);
                         /* the 1/255 promise of high covers the fixed-point part, not the step */
                         if (p == 2 && tol_same > NUM_ONE_255)
                             tol_same = NUM_ONE_255;
                         double tol_fine = tol_same + fabs(D[ch] - F[ch]) + fabs(F[ch] - F2[ch]);
-                        num_expect_uncapped(&cf, p, got, F[ch], tol_fine, "fine reference, volume %d pixel %u,%u", vol, px, py);
+                        num_expect_uncapped(&cf, p, got, F[ch], tol_fine,
+                                            "fine reference, volume %d pixel %u,%u", vol, px, py);
                     }
                 }
         }

@@ -13,14 +13,14 @@
 
 static int failures;
 
-#define CHECK(cond, ...)                                                                   \
-    do {                                                                                   \
-        if (!(cond)) {                                                                     \
-            failures++;                                                                    \
-            fprintf(stderr, "%s:%d: ", __FILE__, __LINE__);                                \
-            fprintf(stderr, __VA_ARGS__);                                                  \
-            fprintf(stderr, "\n");                                                         \
-        }                                                                                  \
+#define CHECK(cond, ...)                                                                           \
+    do {                                                                                           \
+        if (!(cond)) {                                                                             \
+            failures++;                                                                            \
+            fprintf(stderr, "%s:%d: ", __FILE__, __LINE__);                                        \
+            fprintf(stderr, __VA_ARGS__);                                                          \
+            fprintf(stderr, "\n");                                                                 \
+        }                                                                                          \
     } while (0)
 
 /* ---- helpers -------------------------------------------------------------------- */
@@ -118,8 +118,8 @@ static double emission(double c, double alpha, double len_vox, double unit_vox)
 
 /* Every pixel of a homogeneous volume against c (1 - (1 - a)^(L / unit)) + T bg, with L
  * the pixel ray's path through the box in voxels. Returns the largest error. */
-static double check_homogeneous_image(const vl_scene *s, const vl_raw_volume *v,
-                                      const double c[3], double a, double expect_len_vox)
+static double check_homogeneous_image(const vl_scene *s, const vl_raw_volume *v, const double c[3],
+                                      double a, double expect_len_vox)
 {
     size_t n = (size_t)s->render.width * s->render.height;
     float *img = malloc(n * 3 * sizeof *img);
@@ -302,7 +302,8 @@ static void test_background(void)
         CHECK(fabs(T - want_T) <= 1e-15, "transmittance %g, not %g", T, want_T);
         o[0] = -1; /* misses the box */
         vl_reference_ray(r, o, d, -HUGE_VAL, rgb, &T, NULL);
-        CHECK(T == 1 && rgb[0] == 0.2 && rgb[1] == 0.4 && rgb[2] == 0.6, "a miss is the background");
+        CHECK(T == 1 && rgb[0] == 0.2 && rgb[1] == 0.4 && rgb[2] == 0.6,
+              "a miss is the background");
         vl_reference_destroy(r);
     }
     free(v.data);
@@ -341,8 +342,8 @@ static void test_layers(void)
             double TB = aB >= 1 ? 0 : pow(1 - aB, L);
             for (int k = 0; k < 3; k++) {
                 double want = emission(cB[k], aB, L, 1) + TB * emission(cA[k], aA, L, 1);
-                CHECK(fabs(rgb[k] - want) <= 1e-12, "step layers %g/%g tilt %d: %.15g vs %.15g",
-                      aA, aB, tilt, rgb[k], want);
+                CHECK(fabs(rgb[k] - want) <= 1e-12, "step layers %g/%g tilt %d: %.15g vs %.15g", aA,
+                      aB, tilt, rgb[k], want);
             }
         }
         vl_reference_destroy(r);
@@ -359,8 +360,8 @@ static void test_layers(void)
         vl_reference_ray(r, o, d, -HUGE_VAL, rgb, NULL, NULL);
         double want = 0.7 * -expm1(-tau);
         /* Gauss on an analytic rho: the error is far below the 1e-5 ground-truth budget */
-        CHECK(fabs(rgb[0] - want) <= 1e-10, "ramp layers %g/%g: %.15g vs %.15g (tau %g)", aA,
-              aB, rgb[0], want, tau);
+        CHECK(fabs(rgb[0] - want) <= 1e-10, "ramp layers %g/%g: %.15g vs %.15g (tau %g)", aA, aB,
+              rgb[0], want, tau);
         vl_reference_destroy(r);
     }
     free(v.data);
@@ -388,7 +389,8 @@ static double brute_value(const vl_raw_volume *v, const double p[3])
     double sum = 0;
     for (int k = 0; k < 8; k++) {
         int x = k & 1 ? i1[0] : i0[0], y = k & 2 ? i1[1] : i0[1], z = k & 4 ? i1[2] : i0[2];
-        double w = (k & 1 ? f[0] : 1 - f[0]) * (k & 2 ? f[1] : 1 - f[1]) * (k & 4 ? f[2] : 1 - f[2]);
+        double w = (k & 1 ? f[0] : 1 - f[0]) * (k & 2 ? f[1] : 1 - f[1]) *
+                   (k & 4 ? f[2] : 1 - f[2]);
         sum += w * vl_raw_volume_value(v, x + (size_t)v->dims[0] * (y + (size_t)v->dims[1] * z));
     }
     return sum;
@@ -428,11 +430,15 @@ static void test_brute(void)
     vl_raw_volume v = make_volume(9, 7, 11, 1, 1, 1, VL_F32, field_smooth, NULL);
     vl_scene s;
     scene_basic(&s, 4, 4);
-    vl_tf_point smooth[] = {{0.2, 0, 0, 0, 0},     {0.35, 1, 0.2, 0, 0.4},
-                            {0.5, 0.2, 1, 0.3, 0.05}, {0.7, 0.1, 0.3, 1, 0.6},
+    vl_tf_point smooth[] = {{0.2, 0, 0, 0, 0},
+                            {0.35, 1, 0.2, 0, 0.4},
+                            {0.5, 0.2, 1, 0.3, 0.05},
+                            {0.7, 0.1, 0.3, 1, 0.6},
                             {0.9, 1, 1, 1, 0.95}};
-    vl_tf_point stepped[] = {{0.3, 0, 0, 0, 0},    {0.45, 1, 0.2, 0, 0.3},
-                             {0.45, 0, 0.5, 1, 0.02}, {0.6, 0.5, 1, 0.3, 0.2},
+    vl_tf_point stepped[] = {{0.3, 0, 0, 0, 0},
+                             {0.45, 1, 0.2, 0, 0.3},
+                             {0.45, 0, 0.5, 1, 0.02},
+                             {0.6, 0.5, 1, 0.3, 0.2},
                              {0.75, 1, 1, 0, 1}};
     struct {
         const vl_tf_point *p;
@@ -501,8 +507,10 @@ static void test_opaque(void)
     vl_scene s;
     scene_basic(&s, 4, 4);
     s.render.background[0] = s.render.background[1] = s.render.background[2] = 0.5;
-    vl_tf_point p[] = {{0, 0.1, 0.2, 0.3, 0}, {9, 0.2, 0.4, 0.1, 0.05},
-                       {10, 0.9, 0.1, 0.6, 1}, {15, 0.3, 0.3, 0.3, 1}};
+    vl_tf_point p[] = {{0, 0.1, 0.2, 0.3, 0},
+                       {9, 0.2, 0.4, 0.1, 0.05},
+                       {10, 0.9, 0.1, 0.6, 1},
+                       {15, 0.3, 0.3, 0.3, 1}};
     tf_set(&s, 4, p, 1.0);
     vl_reference *r = make_ref(&s, &v, 0);
     /* from +z: the entry (value 15, clamped shell) is opaque: colour 0.3 exactly */
@@ -578,8 +586,10 @@ static void ml_scene(vl_scene *s, uint32_t w, uint32_t h)
     s->camera.elevation_deg = 20;
     s->render.background[2] = 0.25;
     /* ramps, a kink, a step and high opacity, per 2 voxels */
-    static const vl_tf_point p[] = {{60, 0, 0, 0, 0},      {100, 1, 0.3, 0, 0.2},
-                                    {140, 0.2, 1, 0.2, 0.05}, {140, 0.2, 0.2, 1, 0.5},
+    static const vl_tf_point p[] = {{60, 0, 0, 0, 0},
+                                    {100, 1, 0.3, 0, 0.2},
+                                    {140, 0.2, 1, 0.2, 0.05},
+                                    {140, 0.2, 0.2, 1, 0.5},
                                     {200, 1, 1, 1, 0.98}};
     tf_set(s, 5, p, 2.0);
 }
@@ -638,7 +648,8 @@ static void test_convergence(void)
             double ms, d = render_diff(&s, &v, h, h / 2, &ms);
             double dd = pixel_diff(&s, &v, h, h / 2);
             printf("%s, substep %g -> %g voxel: max change %.3g in the float image, %.3g in "
-                   "double (%.0f ms)\n", trilinear ? "trilinear" : "nearest", h, h / 2, d, dd, ms);
+                   "double (%.0f ms)\n",
+                   trilinear ? "trilinear" : "nearest", h, h / 2, d, dd, ms);
             if (h <= VL_REFERENCE_SUBSTEP_VOX)
                 CHECK(dd < 1e-7, "substep %g: halving changes a pixel by %g", h, dd);
             if (h <= VL_REFERENCE_SUBSTEP_VOX)
@@ -723,18 +734,21 @@ static int bench(const char *path)
         return 1;
     vl_scene s;
     scene_basic(&s, 256, 256);
-    vl_tf_point p[] = {{500, 0, 0, 0, 0},        {900, 0.9, 0.6, 0.4, 0.08},
-                       {1100, 0.9, 0.5, 0.4, 0.02}, {1300, 1, 1, 1, 0.3},
+    vl_tf_point p[] = {{500, 0, 0, 0, 0},
+                       {900, 0.9, 0.6, 0.4, 0.08},
+                       {1100, 0.9, 0.5, 0.4, 0.02},
+                       {1300, 1, 1, 1, 0.3},
                        {3926, 1, 1, 1, 0.9}};
     tf_set(&s, 5, p, 1.0);
     for (int persp = 0; persp < 2; persp++) {
         s.camera.projection = persp ? VL_PERSPECTIVE : VL_ORTHOGRAPHIC;
         s.camera.azimuth_deg = persp ? 40 : 0;
         s.camera.elevation_deg = persp ? -20 : 90;
-        double ms, d = render_diff(&s, &v, VL_REFERENCE_SUBSTEP_VOX, VL_REFERENCE_SUBSTEP_VOX / 2, &ms);
+        double ms,
+            d = render_diff(&s, &v, VL_REFERENCE_SUBSTEP_VOX, VL_REFERENCE_SUBSTEP_VOX / 2, &ms);
         printf("headsq 256x256 %s: %.0f ms at substep %g; halving changes it by %.3g "
-               "(float image), %.3g (double)\n", persp ? "perspective" : "orthographic", ms,
-               VL_REFERENCE_SUBSTEP_VOX, d,
+               "(float image), %.3g (double)\n",
+               persp ? "perspective" : "orthographic", ms, VL_REFERENCE_SUBSTEP_VOX, d,
                pixel_diff(&s, &v, VL_REFERENCE_SUBSTEP_VOX, VL_REFERENCE_SUBSTEP_VOX / 2));
         d = render_diff(&s, &v, 2 * VL_REFERENCE_SUBSTEP_VOX, VL_REFERENCE_SUBSTEP_VOX, &ms);
         printf("  substep %g -> %g: %.3g (float), %.3g (double) (%.0f ms at %g)\n",

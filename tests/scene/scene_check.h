@@ -9,22 +9,22 @@
 
 static int check_failures;
 
-#define CHECK(cond)                                                                  \
-    do {                                                                             \
-        if (!(cond)) {                                                               \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond); \
-            check_failures++;                                                        \
-        }                                                                            \
+#define CHECK(cond)                                                                                \
+    do {                                                                                           \
+        if (!(cond)) {                                                                             \
+            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);               \
+            check_failures++;                                                                      \
+        }                                                                                          \
     } while (0)
 
-#define CHECK_EQ_DBL(a, b)                                                          \
-    do {                                                                            \
-        double a_ = (a), b_ = (b);                                                  \
-        if (!(a_ == b_)) {                                                          \
-            fprintf(stderr, "%s:%d: %s = %.17g, expected %.17g\n", __FILE__, __LINE__, \
-                    #a, a_, b_);                                                    \
-            check_failures++;                                                       \
-        }                                                                           \
+#define CHECK_EQ_DBL(a, b)                                                                         \
+    do {                                                                                           \
+        double a_ = (a), b_ = (b);                                                                 \
+        if (!(a_ == b_)) {                                                                         \
+            fprintf(stderr, "%s:%d: %s = %.17g, expected %.17g\n", __FILE__, __LINE__, #a, a_,     \
+                    b_);                                                                           \
+            check_failures++;                                                                      \
+        }                                                                                          \
     } while (0)
 
 /* Parses a NUL-terminated scene under the name "t.scene". */

@@ -25,7 +25,8 @@ static int apply_sets(const char *text, vl_scene *s)
         p += 6;
         while (*p == ' ')
             p++;
-        for (int quoted = 0; *p && (quoted || (*p != '\n' && *p != '\\')) && k + 1 < sizeof set; p++) {
+        for (int quoted = 0; *p && (quoted || (*p != '\n' && *p != '\\')) && k + 1 < sizeof set;
+             p++) {
             if (*p == '\'') {
                 quoted = !quoted;
                 continue;
@@ -75,7 +76,7 @@ int main(int argc, char **argv)
             sets += apply_sets(body + 1, &s);
             *end = '\n';
         }
-        p = end + 4;  /* past the closing fence */
+        p = end + 4; /* past the closing fence */
     }
     /* The sh example replaces the five points by three, then appends one. */
     CHECK(blocks >= 1 && sets >= 5);

@@ -35,7 +35,8 @@ static void test_structure(void)
            "t.scene:2: [transfer] unknown key 'points'");
     EXPECT("# header comment\nwidth = 3\n[render]\n", VL_ERR_FORMAT,
            "t.scene:2: key 'width' outside a section");
-    EXPECT("[render]\nwidth 3\n", VL_ERR_FORMAT, "t.scene:2: expected 'key = value', got 'width 3'");
+    EXPECT("[render]\nwidth 3\n", VL_ERR_FORMAT,
+           "t.scene:2: expected 'key = value', got 'width 3'");
     EXPECT("[render]\n= 3\n", VL_ERR_FORMAT, "t.scene:2: [render] missing key before '='");
     EXPECT("[render]\nwidth =\n", VL_ERR_FORMAT, "t.scene:2: [render] width: missing value");
     EXPECT("[render]\nwidth =   # only a comment\n", VL_ERR_FORMAT,
@@ -69,11 +70,15 @@ static void test_structure(void)
 
 static void test_numbers(void)
 {
-    EXPECT("[render]\nstep = 0.5x\n", VL_ERR_FORMAT, "t.scene:2: [render] step: '0.5x' is not a number");
-    EXPECT("[render]\nstep = 0x10\n", VL_ERR_FORMAT, "t.scene:2: [render] step: '0x10' is not a number");
+    EXPECT("[render]\nstep = 0.5x\n", VL_ERR_FORMAT,
+           "t.scene:2: [render] step: '0.5x' is not a number");
+    EXPECT("[render]\nstep = 0x10\n", VL_ERR_FORMAT,
+           "t.scene:2: [render] step: '0x10' is not a number");
     EXPECT("[render]\nstep = .\n", VL_ERR_FORMAT, "t.scene:2: [render] step: '.' is not a number");
-    EXPECT("[render]\nstep = 1e\n", VL_ERR_FORMAT, "t.scene:2: [render] step: '1e' is not a number");
-    EXPECT("[render]\nstep = 0.5 0.6\n", VL_ERR_FORMAT, "t.scene:2: [render] step: expected 1 value, got 2");
+    EXPECT("[render]\nstep = 1e\n", VL_ERR_FORMAT,
+           "t.scene:2: [render] step: '1e' is not a number");
+    EXPECT("[render]\nstep = 0.5 0.6\n", VL_ERR_FORMAT,
+           "t.scene:2: [render] step: expected 1 value, got 2");
     EXPECT("[camera]\nazimuth = nan\n", VL_ERR_FORMAT,
            "t.scene:2: [camera] azimuth: 'nan' is not a finite number");
     EXPECT("[camera]\nazimuth = -inf\n", VL_ERR_FORMAT,
@@ -82,11 +87,15 @@ static void test_numbers(void)
            "t.scene:2: [camera] elevation: 'Infinity' is not a finite number");
     EXPECT("[camera]\nelevation = 1e999\n", VL_ERR_RANGE,
            "t.scene:2: [camera] elevation: '1e999' is not a finite number");
-    EXPECT("[render]\nwidth = 12.0\n", VL_ERR_FORMAT, "t.scene:2: [render] width: '12.0' is not an integer");
-    EXPECT("[render]\nwidth = 12px\n", VL_ERR_FORMAT, "t.scene:2: [render] width: '12px' is not an integer");
-    EXPECT("[render]\nwidth = +12\n", VL_ERR_FORMAT, "t.scene:2: [render] width: '+12' is not an integer");
+    EXPECT("[render]\nwidth = 12.0\n", VL_ERR_FORMAT,
+           "t.scene:2: [render] width: '12.0' is not an integer");
+    EXPECT("[render]\nwidth = 12px\n", VL_ERR_FORMAT,
+           "t.scene:2: [render] width: '12px' is not an integer");
+    EXPECT("[render]\nwidth = +12\n", VL_ERR_FORMAT,
+           "t.scene:2: [render] width: '+12' is not an integer");
     EXPECT("[volume]\nbyte_skip = 18446744073709551616\n", VL_ERR_RANGE,
-           "t.scene:2: [volume] byte_skip: '18446744073709551616' is not a non-negative 64-bit integer");
+           "t.scene:2: [volume] byte_skip: '18446744073709551616' is not a non-negative 64-bit "
+           "integer");
     EXPECT("[volume]\nbyte_skip = -1\n", VL_ERR_RANGE,
            "t.scene:2: [volume] byte_skip: '-1' is not a non-negative 64-bit integer");
 }
@@ -95,52 +104,85 @@ static void test_ranges(void)
 {
     EXPECT("[render]\n\nstep = 0\n", VL_ERR_RANGE,
            "t.scene:3: [render] step: '0' is not in 1/1024..1024 voxels");
-    EXPECT("[render]\nstep = 1025\n", VL_ERR_RANGE, "[render] step: '1025' is not in 1/1024..1024 voxels");
-    EXPECT("[render]\nstep = 0.0009765\n", VL_ERR_RANGE, "step: '0.0009765' is not in 1/1024..1024");
-    EXPECT("[render]\nwidth = 0\n", VL_ERR_RANGE, "t.scene:2: [render] width: '0' is not in 1..16384 pixels");
-    EXPECT("[render]\nheight = 16385\n", VL_ERR_RANGE, "t.scene:2: [render] height: '16385' is not in 1..16384");
-    EXPECT("[render]\nwidth = 99999999999999999999999\n", VL_ERR_RANGE, "t.scene:2: [render] width: '9999");
-    EXPECT("[render]\ntile = 4097\n", VL_ERR_RANGE, "t.scene:2: [render] tile: '4097' is not in 1..4096");
+    EXPECT("[render]\nstep = 1025\n", VL_ERR_RANGE,
+           "[render] step: '1025' is not in 1/1024..1024 voxels");
+    EXPECT("[render]\nstep = 0.0009765\n", VL_ERR_RANGE,
+           "step: '0.0009765' is not in 1/1024..1024");
+    EXPECT("[render]\nwidth = 0\n", VL_ERR_RANGE,
+           "t.scene:2: [render] width: '0' is not in 1..16384 pixels");
+    EXPECT("[render]\nheight = 16385\n", VL_ERR_RANGE,
+           "t.scene:2: [render] height: '16385' is not in 1..16384");
+    EXPECT("[render]\nwidth = 99999999999999999999999\n", VL_ERR_RANGE,
+           "t.scene:2: [render] width: '9999");
+    EXPECT("[render]\ntile = 4097\n", VL_ERR_RANGE,
+           "t.scene:2: [render] tile: '4097' is not in 1..4096");
     EXPECT("[render]\ntile = 0\n", VL_ERR_RANGE, "t.scene:2: [render] tile: '0' is not in 1..4096");
-    EXPECT("[render]\nthreads = 257\n", VL_ERR_RANGE, "t.scene:2: [render] threads: '257' is not in 0..256");
-    EXPECT("[render]\ntermination = 1\n", VL_ERR_RANGE, "t.scene:2: [render] termination: '1' is not in 0..1, 1 excluded");
-    EXPECT("[render]\ntermination = -0.1\n", VL_ERR_RANGE, "t.scene:2: [render] termination: '-0.1' is not");
-    EXPECT("[render]\nbackground = 0 1.5 0\n", VL_ERR_RANGE, "t.scene:2: [render] background: '1.5' is not in 0..1");
-    EXPECT("[render]\nbackground = 0 1\n", VL_ERR_FORMAT, "t.scene:2: [render] background: expected 3 values, got 2");
+    EXPECT("[render]\nthreads = 257\n", VL_ERR_RANGE,
+           "t.scene:2: [render] threads: '257' is not in 0..256");
+    EXPECT("[render]\ntermination = 1\n", VL_ERR_RANGE,
+           "t.scene:2: [render] termination: '1' is not in 0..1, 1 excluded");
+    EXPECT("[render]\ntermination = -0.1\n", VL_ERR_RANGE,
+           "t.scene:2: [render] termination: '-0.1' is not");
+    EXPECT("[render]\nbackground = 0 1.5 0\n", VL_ERR_RANGE,
+           "t.scene:2: [render] background: '1.5' is not in 0..1");
+    EXPECT("[render]\nbackground = 0 1\n", VL_ERR_FORMAT,
+           "t.scene:2: [render] background: expected 3 values, got 2");
     EXPECT("[render]\nformat = rgba\n", VL_ERR_FORMAT,
            "t.scene:2: [render] format: 'rgba' is not one of grey8, rgb888, rgb565, xrgb8888");
-    EXPECT("[render]\ndither = maybe\n", VL_ERR_FORMAT, "t.scene:2: [render] dither: 'maybe' is not one of");
-    EXPECT("[render]\ninterpolation = cubic\n", VL_ERR_FORMAT, "t.scene:2: [render] interpolation: 'cubic'");
-    EXPECT("[render]\norder = random\n", VL_ERR_FORMAT, "t.scene:2: [render] order: 'random' is not one of");
-    EXPECT("[camera]\nprojection = fisheye\n", VL_ERR_FORMAT, "t.scene:2: [camera] projection: 'fisheye'");
-    EXPECT("[camera]\nfov = 0\n", VL_ERR_RANGE, "t.scene:2: [camera] fov: '0' is not in 0.001..180 degrees");
-    EXPECT("[camera]\nfov = 180\n", VL_ERR_RANGE, "t.scene:2: [camera] fov: '180' is not in 0.001..180 degrees");
-    EXPECT("[camera]\ndistance = -1\n", VL_ERR_RANGE, "t.scene:2: [camera] distance: '-1' is not >= 0");
-    EXPECT("[camera]\ndistance = fits\n", VL_ERR_FORMAT, "t.scene:2: [camera] distance: 'fits' is not a number");
-    EXPECT("[camera]\npixel_size = 0\n", VL_ERR_RANGE, "t.scene:2: [camera] pixel_size: '0' is not in 1e-6..1e6 voxels per pixel");
-    EXPECT("[volume]\ndims = 10 0 10\n", VL_ERR_RANGE, "t.scene:2: [volume] dims: '0' is not in 1..16384");
-    EXPECT("[volume]\ndims = 10 10\n", VL_ERR_FORMAT, "t.scene:2: [volume] dims: expected 3 values, got 2");
-    EXPECT("[volume]\ndims = 10 10 10 10\n", VL_ERR_FORMAT, "t.scene:2: [volume] dims: expected 3 values, got 4");
-    EXPECT("[volume]\ndims = 10 -3 10\n", VL_ERR_RANGE, "t.scene:2: [volume] dims: '-3' is not in 1..16384");
-    EXPECT("[volume]\nspacing = 1 1 0\n", VL_ERR_RANGE, "t.scene:2: [volume] spacing: '0' is not in 1e-9..1e9 physical units");
-    EXPECT("[volume]\nspacing = 1 nan 1\n", VL_ERR_FORMAT, "t.scene:2: [volume] spacing: 'nan' is not a finite number");
-    EXPECT("[volume]\ntype = uint12\n", VL_ERR_FORMAT, "t.scene:2: [volume] type: 'uint12' is not a sample type");
-    EXPECT("[volume]\nendian = middle\n", VL_ERR_FORMAT, "t.scene:2: [volume] endian: 'middle' is not one of little, big");
-    EXPECT("[transfer]\nunit = 0\n", VL_ERR_RANGE, "t.scene:2: [transfer] unit: '0' is not in 1/1024..1e6 voxels");
+    EXPECT("[render]\ndither = maybe\n", VL_ERR_FORMAT,
+           "t.scene:2: [render] dither: 'maybe' is not one of");
+    EXPECT("[render]\ninterpolation = cubic\n", VL_ERR_FORMAT,
+           "t.scene:2: [render] interpolation: 'cubic'");
+    EXPECT("[render]\norder = random\n", VL_ERR_FORMAT,
+           "t.scene:2: [render] order: 'random' is not one of");
+    EXPECT("[camera]\nprojection = fisheye\n", VL_ERR_FORMAT,
+           "t.scene:2: [camera] projection: 'fisheye'");
+    EXPECT("[camera]\nfov = 0\n", VL_ERR_RANGE,
+           "t.scene:2: [camera] fov: '0' is not in 0.001..180 degrees");
+    EXPECT("[camera]\nfov = 180\n", VL_ERR_RANGE,
+           "t.scene:2: [camera] fov: '180' is not in 0.001..180 degrees");
+    EXPECT("[camera]\ndistance = -1\n", VL_ERR_RANGE,
+           "t.scene:2: [camera] distance: '-1' is not >= 0");
+    EXPECT("[camera]\ndistance = fits\n", VL_ERR_FORMAT,
+           "t.scene:2: [camera] distance: 'fits' is not a number");
+    EXPECT("[camera]\npixel_size = 0\n", VL_ERR_RANGE,
+           "t.scene:2: [camera] pixel_size: '0' is not in 1e-6..1e6 voxels per pixel");
+    EXPECT("[volume]\ndims = 10 0 10\n", VL_ERR_RANGE,
+           "t.scene:2: [volume] dims: '0' is not in 1..16384");
+    EXPECT("[volume]\ndims = 10 10\n", VL_ERR_FORMAT,
+           "t.scene:2: [volume] dims: expected 3 values, got 2");
+    EXPECT("[volume]\ndims = 10 10 10 10\n", VL_ERR_FORMAT,
+           "t.scene:2: [volume] dims: expected 3 values, got 4");
+    EXPECT("[volume]\ndims = 10 -3 10\n", VL_ERR_RANGE,
+           "t.scene:2: [volume] dims: '-3' is not in 1..16384");
+    EXPECT("[volume]\nspacing = 1 1 0\n", VL_ERR_RANGE,
+           "t.scene:2: [volume] spacing: '0' is not in 1e-9..1e9 physical units");
+    EXPECT("[volume]\nspacing = 1 nan 1\n", VL_ERR_FORMAT,
+           "t.scene:2: [volume] spacing: 'nan' is not a finite number");
+    EXPECT("[volume]\ntype = uint12\n", VL_ERR_FORMAT,
+           "t.scene:2: [volume] type: 'uint12' is not a sample type");
+    EXPECT("[volume]\nendian = middle\n", VL_ERR_FORMAT,
+           "t.scene:2: [volume] endian: 'middle' is not one of little, big");
+    EXPECT("[transfer]\nunit = 0\n", VL_ERR_RANGE,
+           "t.scene:2: [transfer] unit: '0' is not in 1/1024..1e6 voxels");
 }
 
 static void test_points(void)
 {
     EXPECT("[transfer]\npoint = 0 0 0 0\n", VL_ERR_FORMAT,
            "t.scene:2: [transfer] point: expected 5 values (VALUE R G B OPACITY), got 4");
-    EXPECT("[transfer]\npoint = 0 0 0 0 0 0\n", VL_ERR_FORMAT, "t.scene:2: [transfer] point: expected 5 values");
-    EXPECT("[transfer]\npoint = 0 0 1.01 0 0\n", VL_ERR_RANGE, "t.scene:2: [transfer] point: G '1.01' is not in 0..1");
+    EXPECT("[transfer]\npoint = 0 0 0 0 0 0\n", VL_ERR_FORMAT,
+           "t.scene:2: [transfer] point: expected 5 values");
+    EXPECT("[transfer]\npoint = 0 0 1.01 0 0\n", VL_ERR_RANGE,
+           "t.scene:2: [transfer] point: G '1.01' is not in 0..1");
     EXPECT("[transfer]\npoint = 0 0 0 0 -0.5\n", VL_ERR_RANGE,
            "t.scene:2: [transfer] point: opacity '-0.5' is not in 0..1");
     EXPECT("[transfer]\npoint = nan 0 0 0 0\n", VL_ERR_FORMAT,
            "t.scene:2: [transfer] point: value 'nan' is not a finite number");
-    EXPECT("[transfer]\npoint = 1 0.5x 0 0 0\n", VL_ERR_FORMAT, "t.scene:2: [transfer] point: R '0.5x' is not a number");
-    EXPECT("[transfer]\npoint = 10 0 0 0 0\npoint = 10 1 1 1 1\n# c\npoint = 9.5 0 0 0 0\n", VL_ERR_FORMAT,
+    EXPECT("[transfer]\npoint = 1 0.5x 0 0 0\n", VL_ERR_FORMAT,
+           "t.scene:2: [transfer] point: R '0.5x' is not a number");
+    EXPECT("[transfer]\npoint = 10 0 0 0 0\npoint = 10 1 1 1 1\n# c\npoint = 9.5 0 0 0 0\n",
+           VL_ERR_FORMAT,
            "t.scene:5: [transfer] point: value 9.5 is below the previous point's 10 "
            "(values must not decrease)");
     /* One point too many. */

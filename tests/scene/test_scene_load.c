@@ -33,8 +33,7 @@ int main(int argc, char **argv)
     write_file(path, bad, strlen(bad));
     CHECK(vl_scene_load(path, &s, &err) == VL_ERR_RANGE);
     char expect[1300];
-    snprintf(expect, sizeof expect, "%s:4: [render] step: '0' is not in 1/1024..1024 voxels",
-             path);
+    snprintf(expect, sizeof expect, "%s:4: [render] step: '0' is not in 1/1024..1024 voxels", path);
     CHECK(strcmp(err.msg, expect) == 0);
 
     snprintf(path, sizeof path, "%s/scene_load_missing.scene", dir);

@@ -9,8 +9,8 @@ static void expect_fail(vl_scene *s, const char *set, int code, const char *msg,
     int rc = vl_scene_override(s, set, &err);
     if (rc >= 0 || (code && rc != code) || !strstr(err.msg, msg) ||
         memcmp(&before, s, sizeof before) != 0) {
-        fprintf(stderr, "test_scene_override.c:%d: '%s': rc %d, message '%s', want '%s'%s\n",
-                line, set, rc, err.msg, msg,
+        fprintf(stderr, "test_scene_override.c:%d: '%s': rc %d, message '%s', want '%s'%s\n", line,
+                set, rc, err.msg, msg,
                 memcmp(&before, s, sizeof before) ? ", and the scene changed" : "");
         check_failures++;
     }
@@ -57,17 +57,23 @@ static void test_errors(void)
 {
     vl_scene s;
     vl_scene_defaults(&s);
-    EXPECT_FAIL(&s, "render.step=0", VL_ERR_RANGE, "--set: [render] step: '0' is not in 1/1024..1024 voxels");
-    EXPECT_FAIL(&s, "render.step=0.5x", VL_ERR_FORMAT, "--set: [render] step: '0.5x' is not a number");
-    EXPECT_FAIL(&s, "render.step=nan", VL_ERR_FORMAT, "--set: [render] step: 'nan' is not a finite number");
+    EXPECT_FAIL(&s, "render.step=0", VL_ERR_RANGE,
+                "--set: [render] step: '0' is not in 1/1024..1024 voxels");
+    EXPECT_FAIL(&s, "render.step=0.5x", VL_ERR_FORMAT,
+                "--set: [render] step: '0.5x' is not a number");
+    EXPECT_FAIL(&s, "render.step=nan", VL_ERR_FORMAT,
+                "--set: [render] step: 'nan' is not a finite number");
     EXPECT_FAIL(&s, "render.step=", VL_ERR_FORMAT, "--set: [render] step: missing value");
     EXPECT_FAIL(&s, "render.stepp=1", VL_ERR_FORMAT, "--set: [render] unknown key 'stepp'");
     EXPECT_FAIL(&s, "lights.step=1", VL_ERR_FORMAT, "--set: unknown section [lights]");
     EXPECT_FAIL(&s, "step=1", VL_ERR_FORMAT, "--set: expected 'section.key=value', got 'step=1'");
     EXPECT_FAIL(&s, "render.step", VL_ERR_FORMAT, "--set: expected 'section.key=value'");
-    EXPECT_FAIL(&s, "render.background=0 0", VL_ERR_FORMAT, "--set: [render] background: expected 3 values, got 2");
-    EXPECT_FAIL(&s, "volume.dims=1 2 3 4", VL_ERR_FORMAT, "--set: [volume] dims: expected 3 values");
-    EXPECT_FAIL(&s, "camera.fov=180", VL_ERR_RANGE, "--set: [camera] fov: '180' is not in 0.001..180");
+    EXPECT_FAIL(&s, "render.background=0 0", VL_ERR_FORMAT,
+                "--set: [render] background: expected 3 values, got 2");
+    EXPECT_FAIL(&s, "volume.dims=1 2 3 4", VL_ERR_FORMAT,
+                "--set: [volume] dims: expected 3 values");
+    EXPECT_FAIL(&s, "camera.fov=180", VL_ERR_RANGE,
+                "--set: [camera] fov: '180' is not in 0.001..180");
     /* No line number: the message names --set only. */
     vl_err err;
     CHECK(vl_scene_override(&s, "render.tile=0", &err) == VL_ERR_RANGE);
@@ -88,7 +94,8 @@ static void test_points(void)
     CHECK_EQ_DBL(s.transfer.points[2].opacity, 0.5);
     EXPECT_FAIL(&s, "transfer.point=15 0 0 0 0", VL_ERR_FORMAT,
                 "--set: [transfer] point: value 15 is below the previous point's 20");
-    EXPECT_FAIL(&s, "transfer.point=25 0 0 2 0", VL_ERR_RANGE, "--set: [transfer] point: B '2' is not in 0..1");
+    EXPECT_FAIL(&s, "transfer.point=25 0 0 2 0", VL_ERR_RANGE,
+                "--set: [transfer] point: B '2' is not in 0..1");
 
     /* points replaces the whole list. */
     CHECK(ov(&s, "transfer.points=5 0 0 0 0; 6 0.5 0.5 0.5 0.25 ;7 1 1 1 1") == 0);
@@ -105,8 +112,9 @@ static void test_points(void)
                 "--set: [transfer] points: point 2: value 4 is below the previous point's 5");
     EXPECT_FAIL(&s, "transfer.points=5 0 0 0 0; 6 0 0 0", VL_ERR_FORMAT,
                 "--set: [transfer] points: point 2: expected 5 values");
-    EXPECT_FAIL(&s, "transfer.points=5 0 0 0 0;", VL_ERR_FORMAT,
-                "--set: [transfer] points: point 2: expected 5 values (VALUE R G B OPACITY), got 0");
+    EXPECT_FAIL(
+        &s, "transfer.points=5 0 0 0 0;", VL_ERR_FORMAT,
+        "--set: [transfer] points: point 2: expected 5 values (VALUE R G B OPACITY), got 0");
     EXPECT_FAIL(&s, "transfer.points=5 0 0 0 x", VL_ERR_FORMAT,
                 "--set: [transfer] points: point 1: opacity 'x' is not a number");
     /* An empty list clears the points. */
@@ -125,16 +133,18 @@ static void test_points(void)
     for (int i = 0; i <= VL_TF_MAX_POINTS; i++)
         n += (size_t)snprintf(list + n, sizeof list - n, "%s%d 0 0 0 0", i ? ";" : "", i);
     CHECK(n < sizeof list);
-    EXPECT_FAIL(&s, list, VL_ERR_RANGE, "--set: [transfer] points: point 257: more than 256 points");
+    EXPECT_FAIL(&s, list, VL_ERR_RANGE,
+                "--set: [transfer] points: point 257: more than 256 points");
 }
 
 /* An override and the same key in a file end in the same struct. */
 static void test_same_as_file(void)
 {
     static const char *const keys[][2] = {
-        {"render.step", "0.125"}, {"render.format", "grey8"}, {"camera.azimuth", "-45.5"},
-        {"camera.pixel_size", "0.5"}, {"volume.type", "int16"}, {"volume.byte_skip", "12"},
-        {"transfer.unit", "4"}, {"transfer.point", "3 0.5 0.5 0.5 0.5"},
+        {"render.step", "0.125"},    {"render.format", "grey8"},
+        {"camera.azimuth", "-45.5"}, {"camera.pixel_size", "0.5"},
+        {"volume.type", "int16"},    {"volume.byte_skip", "12"},
+        {"transfer.unit", "4"},      {"transfer.point", "3 0.5 0.5 0.5 0.5"},
         {"render.termination", "0"}, {"volume.spacing", "1 2 3"},
     };
     for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {

@@ -2,43 +2,42 @@
 #include <math.h>
 #include "scene_check.h"
 
-static const char full_scene[] =
-    "# a scene that sets every key\n"
-    "[volume]\n"
-    "file = data/head 1.raw\n"
-    "dims = 256 128 64\n"
-    "type = uint16\n"
-    "endian = big\n"
-    "spacing = 0.5 0.5 1.25\n"
-    "byte_skip = 4096\n"
-    "\n"
-    "[transfer]\n"
-    "unit = 2.5\n"
-    "point = 0 0 0 0 0\n"
-    "point = 100 1 0.5 0.25 0.125\n"
-    "point = 100 0 1 0 1\n"
-    "point = 4095.5 1 1 1 1\n"
-    "\n"
-    "[camera]\n"
-    "projection = perspective\n"
-    "azimuth = -30\n"
-    "elevation = 400\n"
-    "distance = 512.5\n"
-    "fov = 45\n"
-    "pixel_size = 0.75\n"
-    "\n"
-    "[render]\n"
-    "width = 640\n"
-    "height = 480\n"
-    "step = 0.25\n"
-    "interpolation = nearest\n"
-    "order = back-to-front\n"
-    "termination = 0.01\n"
-    "tile = 64\n"
-    "threads = 4\n"
-    "format = rgb565\n"
-    "dither = yes\n"
-    "background = 0.1 0.2 1\n";
+static const char full_scene[] = "# a scene that sets every key\n"
+                                 "[volume]\n"
+                                 "file = data/head 1.raw\n"
+                                 "dims = 256 128 64\n"
+                                 "type = uint16\n"
+                                 "endian = big\n"
+                                 "spacing = 0.5 0.5 1.25\n"
+                                 "byte_skip = 4096\n"
+                                 "\n"
+                                 "[transfer]\n"
+                                 "unit = 2.5\n"
+                                 "point = 0 0 0 0 0\n"
+                                 "point = 100 1 0.5 0.25 0.125\n"
+                                 "point = 100 0 1 0 1\n"
+                                 "point = 4095.5 1 1 1 1\n"
+                                 "\n"
+                                 "[camera]\n"
+                                 "projection = perspective\n"
+                                 "azimuth = -30\n"
+                                 "elevation = 400\n"
+                                 "distance = 512.5\n"
+                                 "fov = 45\n"
+                                 "pixel_size = 0.75\n"
+                                 "\n"
+                                 "[render]\n"
+                                 "width = 640\n"
+                                 "height = 480\n"
+                                 "step = 0.25\n"
+                                 "interpolation = nearest\n"
+                                 "order = back-to-front\n"
+                                 "termination = 0.01\n"
+                                 "tile = 64\n"
+                                 "threads = 4\n"
+                                 "format = rgb565\n"
+                                 "dither = yes\n"
+                                 "background = 0.1 0.2 1\n";
 
 static void test_every_key(void)
 {
@@ -67,7 +66,7 @@ static void test_every_key(void)
     CHECK_EQ_DBL(s.transfer.points[1].g, 0.5);
     CHECK_EQ_DBL(s.transfer.points[1].b, 0.25);
     CHECK_EQ_DBL(s.transfer.points[1].opacity, 0.125);
-    CHECK_EQ_DBL(s.transfer.points[2].value, 100);  /* a step: equal values kept in order */
+    CHECK_EQ_DBL(s.transfer.points[2].value, 100); /* a step: equal values kept in order */
     CHECK_EQ_DBL(s.transfer.points[2].g, 1);
     CHECK_EQ_DBL(s.transfer.points[3].value, 4095.5);
 
@@ -97,7 +96,7 @@ static void test_defaults(void)
 {
     vl_scene s, d;
     vl_err err;
-    memset(&s, 0x5a, sizeof s);  /* parsing must not depend on what *out held */
+    memset(&s, 0x5a, sizeof s); /* parsing must not depend on what *out held */
     CHECK(parse_str("", &s, &err) == 0);
     vl_scene_defaults(&d);
     CHECK(memcmp(&s, &d, sizeof s) == 0);
@@ -127,13 +126,12 @@ static void test_comments_and_whitespace(void)
 {
     vl_scene s;
     vl_err err;
-    const char *text =
-        "\xEF\xBB\xBF# leading byte order mark is skipped\r\n"
-        "   [ render ]   # trailing comment on a header\r\n"
-        "\twidth=100\r\n"
-        "height   =   50    # trailing comment\n"
-        "  step = 0.125#x\n";   /* no space before '#': not a comment */
-    CHECK(parse_str(text, &s, &err) < 0);  /* "0.125#x" is trailing garbage */
+    const char *text = "\xEF\xBB\xBF# leading byte order mark is skipped\r\n"
+                       "   [ render ]   # trailing comment on a header\r\n"
+                       "\twidth=100\r\n"
+                       "height   =   50    # trailing comment\n"
+                       "  step = 0.125#x\n"; /* no space before '#': not a comment */
+    CHECK(parse_str(text, &s, &err) < 0);    /* "0.125#x" is trailing garbage */
     CHECK(strstr(err.msg, "t.scene:5: [render] step: '0.125#x' is not a number") != NULL);
 
     text = "\xEF\xBB\xBF# leading byte order mark is skipped\r\n"
@@ -147,7 +145,7 @@ static void test_comments_and_whitespace(void)
            "type = unsigned   short\n"
            "[camera]\n"
            "distance = fit\n"
-           "pixel_size=fit";   /* no final newline */
+           "pixel_size=fit"; /* no final newline */
     int rc = parse_str(text, &s, &err);
     CHECK(rc == 0);
     if (rc)
@@ -163,17 +161,27 @@ static void test_comments_and_whitespace(void)
 
 static void test_value_spellings(void)
 {
-    static const struct { const char *text; int dither; } dithers[] = {
-        {"0", 0}, {"1", 1}, {"on", 1}, {"off", 0}, {"true", 1}, {"false", 0},
-        {"yes", 1}, {"no", 0},
+    static const struct {
+        const char *text;
+        int dither;
+    } dithers[] = {
+        {"0", 0}, {"1", 1}, {"on", 1}, {"off", 0}, {"true", 1}, {"false", 0}, {"yes", 1}, {"no", 0},
     };
-    static const struct { const char *text; vl_sample_type type; } types[] = {
-        {"uint8", VL_U8}, {"int8", VL_S8}, {"uint16", VL_U16}, {"int16", VL_S16},
+    static const struct {
+        const char *text;
+        vl_sample_type type;
+    } types[] = {
+        {"uint8", VL_U8},   {"int8", VL_S8},   {"uint16", VL_U16},  {"int16", VL_S16},
         {"uint32", VL_U32}, {"int32", VL_S32}, {"float32", VL_F32}, {"float64", VL_F64},
-        {"uchar", VL_U8}, {"short", VL_S16}, {"double", VL_F64}, {"unsigned int", VL_U32},
+        {"uchar", VL_U8},   {"short", VL_S16}, {"double", VL_F64},  {"unsigned int", VL_U32},
     };
-    static const struct { const char *text; vl_format format; } formats[] = {
-        {"grey8", VL_GREY8}, {"rgb888", VL_RGB888}, {"rgb565", VL_RGB565},
+    static const struct {
+        const char *text;
+        vl_format format;
+    } formats[] = {
+        {"grey8", VL_GREY8},
+        {"rgb888", VL_RGB888},
+        {"rgb565", VL_RGB565},
         {"xrgb8888", VL_XRGB8888},
     };
     char text[256];
@@ -211,8 +219,8 @@ static void test_value_spellings(void)
     CHECK(parse_str("[render]\nstep = 1024\ntile = 1\nthreads = 0\n"
                     "termination = 0.99999\nbackground = 0 0 0\n",
                     &s, &err) == 0);
-    CHECK(parse_str("[volume]\ndims = 1 1 16384\nbyte_skip = 18446744073709551615\n", &s,
-                    &err) == 0);
+    CHECK(parse_str("[volume]\ndims = 1 1 16384\nbyte_skip = 18446744073709551615\n", &s, &err) ==
+          0);
     CHECK(s.volume.byte_skip == UINT64_MAX);
     CHECK(parse_str("[camera]\nfov = 179.9\n[transfer]\nunit = 0.0009765625\n", &s, &err) == 0);
     /* the limits of src/vl_limits.h are accepted, just past them refused */

@@ -16,10 +16,19 @@ static const char seed_scene[] =
 
 /* Pieces a mutation may splice in: the grammar's own characters and words. */
 static const char *const pieces[] = {
-    "[", "]", "=", "#", " ", "\t", "\n", "\r\n", ";", ".", "-", "+", "e", "e+999", "0", "1",
-    "nan", "inf", "fit", "0x1p3", "[render]", "[volume]", "[transfer]", "[camera]",
-    "point = ", "step = ", "width = ", "file = ", "dims = ", "99999999999999999999",
-    "1e-400", "-0", "\xEF\xBB\xBF", "\0", "\xff", "=====", "[[]]",
+    "[",        "]",          "=",
+    "#",        " ",          "\t",
+    "\n",       "\r\n",       ";",
+    ".",        "-",          "+",
+    "e",        "e+999",      "0",
+    "1",        "nan",        "inf",
+    "fit",      "0x1p3",      "[render]",
+    "[volume]", "[transfer]", "[camera]",
+    "point = ", "step = ",    "width = ",
+    "file = ",  "dims = ",    "99999999999999999999",
+    "1e-400",   "-0",         "\xEF\xBB\xBF",
+    "\0",       "\xff",       "=====",
+    "[[]]",
 };
 
 static uint64_t state = 12345;
@@ -36,11 +45,11 @@ static void mutate(char *buf, size_t *len, size_t cap)
     size_t n = *len;
     size_t at = n ? rnd((uint32_t)n + 1) : 0;
     switch (rnd(6)) {
-    case 0:  /* flip a byte */
+    case 0: /* flip a byte */
         if (n)
             buf[at % n] = (char)rnd(256);
         break;
-    case 1:  /* delete a run */
+    case 1: /* delete a run */
         if (n) {
             size_t k = 1 + rnd(16);
             at %= n;
@@ -50,7 +59,7 @@ static void mutate(char *buf, size_t *len, size_t cap)
             n -= k;
         }
         break;
-    case 2: {  /* insert a piece of the grammar */
+    case 2: { /* insert a piece of the grammar */
         const char *p = pieces[rnd(sizeof pieces / sizeof pieces[0])];
         size_t k = *p ? strlen(p) : 1;
         if (n + k <= cap) {
@@ -60,7 +69,7 @@ static void mutate(char *buf, size_t *len, size_t cap)
         }
         break;
     }
-    case 3: {  /* duplicate a run elsewhere */
+    case 3: { /* duplicate a run elsewhere */
         size_t k = 1 + rnd(64);
         if (n && n + k <= cap) {
             size_t from = rnd((uint32_t)n);
@@ -72,10 +81,10 @@ static void mutate(char *buf, size_t *len, size_t cap)
         }
         break;
     }
-    case 4:  /* truncate */
+    case 4: /* truncate */
         n = at;
         break;
-    default:  /* a digit for a digit: keeps syntax, moves values */
+    default: /* a digit for a digit: keeps syntax, moves values */
         for (size_t i = 0; i < n; i++)
             if (buf[i] >= '0' && buf[i] <= '9' && rnd(8) == 0)
                 buf[i] = (char)('0' + rnd(10));
@@ -117,11 +126,11 @@ int main(void)
         vl_scene back;
         int n = vl_scene_format(&s, text, sizeof text);
         if (n == VL_ERR_UNSUPPORTED)
-            continue;  /* a path the writer cannot express */
+            continue; /* a path the writer cannot express */
         if (n < 0 || vl_scene_parse(text, (size_t)n, "back", &back, &err) != 0 ||
             memcmp(&s, &back, sizeof s) != 0) {
-            fprintf(stderr, "round %d: accepted scene does not round-trip (%d, %s)\n", round,
-                    n, err.msg);
+            fprintf(stderr, "round %d: accepted scene does not round-trip (%d, %s)\n", round, n,
+                    err.msg);
             check_failures++;
         }
     }

@@ -16,7 +16,7 @@ static uint64_t rnd(void)
 
 static double rnd_unit(void)
 {
-    return (double)(rnd() >> 11) / 9007199254740992.0;  /* [0, 1), all 53 bits used */
+    return (double)(rnd() >> 11) / 9007199254740992.0; /* [0, 1), all 53 bits used */
 }
 
 static uint32_t rnd_in(uint32_t lo, uint32_t hi)
@@ -28,9 +28,12 @@ static uint32_t rnd_in(uint32_t lo, uint32_t hi)
 static double rnd_01(void)
 {
     switch (rnd() % 4) {
-    case 0: return 0;
-    case 1: return 1;
-    default: return rnd_unit();
+    case 0:
+        return 0;
+    case 1:
+        return 1;
+    default:
+        return rnd_unit();
     }
 }
 
@@ -55,7 +58,7 @@ static void random_scene(vl_scene *s)
     s->transfer.n_points = (int)rnd_in(0, VL_TF_MAX_POINTS);
     double v = -1000 + rnd_unit() * 100;
     for (int i = 0; i < s->transfer.n_points; i++) {
-        if (rnd() % 8)  /* sometimes an equal value: a step */
+        if (rnd() % 8) /* sometimes an equal value: a step */
             v += rnd_unit() * 50;
         vl_tf_point *p = &s->transfer.points[i];
         p->value = v;
@@ -128,14 +131,35 @@ static void test_defaults_round_trip(void)
                     &s, &err) == 0);
     CHECK(vl_scene_format(&s, text, sizeof text) > 0);
     static const char *const lines[] = {
-        "[volume]\n", "\nfile = a.raw\n", "\ndims = 1 2 3\n", "\ntype = int8\n",
-        "\nendian = little\n", "\nspacing = 1 1 1\n", "\nbyte_skip = 0\n", "[transfer]\n",
-        "\nunit = 1\n", "\npoint = 0 0 0 0 0\n", "[camera]\n", "\nprojection = orthographic\n",
-        "\nazimuth = 0\n", "\nelevation = 0\n", "\ndistance = 5\n", "\nfov = 30\n",
-        "\npixel_size = 2\n", "[render]\n", "\nwidth = 256\n", "\nheight = 256\n",
-        "\nstep = 0.125\n", "\ninterpolation = trilinear\n", "\norder = front-to-back\n",
-        "\ntermination = 0.002\n", "\ntile = 32\n", "\nthreads = 0\n", "\nformat = rgb888\n",
-        "\ndither = off\n", "\nbackground = 0 0 0\n",
+        "[volume]\n",
+        "\nfile = a.raw\n",
+        "\ndims = 1 2 3\n",
+        "\ntype = int8\n",
+        "\nendian = little\n",
+        "\nspacing = 1 1 1\n",
+        "\nbyte_skip = 0\n",
+        "[transfer]\n",
+        "\nunit = 1\n",
+        "\npoint = 0 0 0 0 0\n",
+        "[camera]\n",
+        "\nprojection = orthographic\n",
+        "\nazimuth = 0\n",
+        "\nelevation = 0\n",
+        "\ndistance = 5\n",
+        "\nfov = 30\n",
+        "\npixel_size = 2\n",
+        "[render]\n",
+        "\nwidth = 256\n",
+        "\nheight = 256\n",
+        "\nstep = 0.125\n",
+        "\ninterpolation = trilinear\n",
+        "\norder = front-to-back\n",
+        "\ntermination = 0.002\n",
+        "\ntile = 32\n",
+        "\nthreads = 0\n",
+        "\nformat = rgb888\n",
+        "\ndither = off\n",
+        "\nbackground = 0 0 0\n",
     };
     for (size_t i = 0; i < sizeof lines / sizeof lines[0]; i++)
         if (!strstr(text, lines[i])) {

@@ -12,7 +12,10 @@
 enum { W = 24, H = 10, D = 5 };
 static char dir[512];
 
-static uint16_t value(uint32_t x, uint32_t y, uint32_t z) { return (uint16_t)(x * 977u + y * 131u + z * 4099u); }
+static uint16_t value(uint32_t x, uint32_t y, uint32_t z)
+{
+    return (uint16_t)(x * 977u + y * 131u + z * 4099u);
+}
 
 /* Writes slices first..first+D-1 as big-endian uint16 files dir/s%03d.raw. */
 static void write_series(int first)
@@ -39,7 +42,8 @@ static vl_file_source *open_series(double rate, int loop)
     uint32_t xy[2] = {W, H};
     vl_file_source *fs = NULL;
     vl_err err;
-    int rc = vl_file_source_open_series(&fs, pattern, 1, D, xy, VL_U16, VL_ENDIAN_BIG, NULL, &cfg, &err);
+    int rc = vl_file_source_open_series(&fs, pattern, 1, D, xy, VL_U16, VL_ENDIAN_BIG, NULL, &cfg,
+                                        &err);
     CHECK(rc == 0, "open series: %s", err.msg);
     return fs;
 }
@@ -94,7 +98,7 @@ static void test_pacing_and_loop(void)
     vl_volume *v;
     vl_slice_inbox *ib;
     setup(&v, &ib);
-    vl_file_source *fs = open_series(10, 0);      /* one slice every 100 ms */
+    vl_file_source *fs = open_series(10, 0); /* one slice every 100 ms */
     uint64_t t0 = 5000000;
     CHECK(vl_file_source_pump(fs, ib, t0) == 1, "first slice at once");
     CHECK_EQ_U64(vl_file_source_wait_us(fs, t0), 100000, "next due in 100 ms");
@@ -146,13 +150,16 @@ static void test_bad_files_counted(void)
     vl_err err;
     vl_file_source_config loop0 = {0, 1};
     uint32_t xy[2] = {W, H};
-    CHECK(vl_file_source_open_series(&fs, "x%d", 0, D, xy, VL_U8, VL_ENDIAN_LITTLE, NULL,
-                                     &loop0, &err) == VL_ERR_ARG, "looping needs a rate");
+    CHECK(vl_file_source_open_series(&fs, "x%d", 0, D, xy, VL_U8, VL_ENDIAN_LITTLE, NULL, &loop0,
+                                     &err) == VL_ERR_ARG,
+          "looping needs a rate");
     vl_file_source_config once = {0, 0};
-    CHECK(vl_file_source_open_series(&fs, "x%s", 0, D, xy, VL_U8, VL_ENDIAN_LITTLE, NULL,
-                                     &once, &err) == VL_ERR_ARG, "pattern with %%s refused");
-    CHECK(vl_file_source_open_series(&fs, "x%d%d", 0, D, xy, VL_U8, VL_ENDIAN_LITTLE, NULL,
-                                     &once, &err) == VL_ERR_ARG, "two conversions refused");
+    CHECK(vl_file_source_open_series(&fs, "x%s", 0, D, xy, VL_U8, VL_ENDIAN_LITTLE, NULL, &once,
+                                     &err) == VL_ERR_ARG,
+          "pattern with %%s refused");
+    CHECK(vl_file_source_open_series(&fs, "x%d%d", 0, D, xy, VL_U8, VL_ENDIAN_LITTLE, NULL, &once,
+                                     &err) == VL_ERR_ARG,
+          "two conversions refused");
     vl_slice_inbox_destroy(ib);
     vl_volume_destroy(v);
 }

@@ -101,7 +101,8 @@ int main(void)
     vl_err err;
     vl_file_source *fs = NULL;
     CHECK(vl_file_source_open_series(&fs, pattern, 1, D, xy, VL_U16, VL_ENDIAN_LITTLE, sp, &cfg,
-                                     &err) == 0, "series: %s", err.msg);
+                                     &err) == 0,
+          "series: %s", err.msg);
     if (fs) {
         stream(fs, series_out, "series quarter.1..93");
         vl_file_source_close(fs);

@@ -90,7 +90,8 @@ static void test_drop_counters(void)
     CHECK_EQ_U64(c.dropped_by[VL_DROP_GAP], 2, "no new gap after resync");
     char line[512];
     vl_slice_inbox_format_counters(&c, line, sizeof line);
-    CHECK(strstr(line, "dropped 6 (gap 2, size 1, z 1, overflow 1, corrupt 1)") != NULL, "%s", line);
+    CHECK(strstr(line, "dropped 6 (gap 2, size 1, z 1, overflow 1, corrupt 1)") != NULL, "%s",
+          line);
     vl_slice_inbox_destroy(ib);
     vl_volume_destroy(v);
 }
@@ -114,7 +115,7 @@ static void *feed(void *arg)
         /* a full inbox drops (and counts) the slice: the render loop fell behind */
         vl_slice_inbox_put(f->ib, (uint32_t)(i % D), (uint64_t)i, px, sizeof px, vl_fw_now_us());
         if (i % 4 == 0)
-            usleep(10);     /* mostly keep up, so copies and commits overlap */
+            usleep(10); /* mostly keep up, so copies and commits overlap */
     }
     __atomic_store_n(&f->done, 1, __ATOMIC_RELEASE);
     return NULL;

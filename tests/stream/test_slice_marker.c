@@ -14,10 +14,11 @@ static void round_trip(unsigned bpp)
     vl_marker_write(row, W, bpp, &m, h);
     CHECK(vl_marker_read(row, W, bpp, h, &got) == 0, "bpp %u: valid", bpp);
     CHECK(got.z == 17 && got.seq == 123456789u && got.depth == 93, "bpp %u: fields", bpp);
-    CHECK(vl_marker_read(row, W, bpp, h ^ 1, &got) == VL_MARKER_BAD, "bpp %u: payload changed", bpp);
-    row[5 * bpp] ^= 0x40;   /* a bit of z flipped */
+    CHECK(vl_marker_read(row, W, bpp, h ^ 1, &got) == VL_MARKER_BAD, "bpp %u: payload changed",
+          bpp);
+    row[5 * bpp] ^= 0x40; /* a bit of z flipped */
     CHECK(vl_marker_read(row, W, bpp, h, &got) == VL_MARKER_BAD, "bpp %u: damaged marker", bpp);
-    memset(row, 0x80, sizeof row);   /* a test pattern, not ours */
+    memset(row, 0x80, sizeof row); /* a test pattern, not ours */
     CHECK(vl_marker_read(row, W, bpp, h, &got) == VL_MARKER_NONE, "bpp %u: no marker", bpp);
     CHECK(vl_marker_read(row, VL_MARKER_BYTES - 1, bpp, h, &got) == VL_MARKER_NONE,
           "bpp %u: too narrow", bpp);

@@ -51,7 +51,11 @@ static int parse_size(const char *s, uint32_t *w, uint32_t *h)
 }
 
 static volatile sig_atomic_t stop;
-static void on_term(int sig) { (void)sig; stop = 1; }
+static void on_term(int sig)
+{
+    (void)sig;
+    stop = 1;
+}
 
 static int draw(int argc, char **argv)
 {
@@ -139,8 +143,8 @@ static FILE *open_ppm(const char *path, unsigned *w, unsigned *h)
 {
     FILE *f = fopen(path, "rb");
     unsigned maxval;
-    if (f && (fscanf(f, "P6 %u %u %u", w, h, &maxval) != 3 || maxval != 255 ||
-              fgetc(f) == EOF || !*w || !*h)) {
+    if (f && (fscanf(f, "P6 %u %u %u", w, h, &maxval) != 3 || maxval != 255 || fgetc(f) == EOF ||
+              !*w || !*h)) {
         fclose(f);
         f = NULL;
     }
@@ -212,12 +216,12 @@ static int check(int argc, char **argv)
     fclose(f);
     free(image);
     if (wrong) {
-        printf("FAIL %ld of %u pixels differ (first at %ld,%ld), screen %ux%u\n", wrong,
-               sw * sh, first_x, first_y, sw, sh);
+        printf("FAIL %ld of %u pixels differ (first at %ld,%ld), screen %ux%u\n", wrong, sw * sh,
+               first_x, first_y, sw, sh);
         return 1;
     }
-    printf("PASS %u pixels equal, screen %ux%u, frame at %llu,%llu %llux%llu\n", sw * sh, sw,
-           sh, (unsigned long long)px0, (unsigned long long)py0, (unsigned long long)pw,
+    printf("PASS %u pixels equal, screen %ux%u, frame at %llu,%llu %llux%llu\n", sw * sh, sw, sh,
+           (unsigned long long)px0, (unsigned long long)py0, (unsigned long long)pw,
            (unsigned long long)ph);
     return 0;
 }

@@ -135,29 +135,45 @@ int main(int argc, char **argv)
     const char *seq_arg = NULL, *expect = NULL;
     int cmd = -1;
     for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--") && i + 1 < argc) { cmd = i + 1; break; }
-        if (i + 1 >= argc) break;
-        if (!strcmp(argv[i], "--sim")) simdir = argv[++i];
-        else if (!strcmp(argv[i], "--a")) line_a = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--b")) line_b = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--button")) line_button = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--seq")) seq_arg = argv[++i];
-        else if (!strcmp(argv[i], "--free-us")) free_us = atol(argv[++i]);
-        else if (!strcmp(argv[i], "--expect")) expect = argv[++i];
-        else if (!strcmp(argv[i], "--knob")) knob = atoi(argv[++i]);
+        if (!strcmp(argv[i], "--") && i + 1 < argc) {
+            cmd = i + 1;
+            break;
+        }
+        if (i + 1 >= argc)
+            break;
+        if (!strcmp(argv[i], "--sim"))
+            simdir = argv[++i];
+        else if (!strcmp(argv[i], "--a"))
+            line_a = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--b"))
+            line_b = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--button"))
+            line_button = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--seq"))
+            seq_arg = argv[++i];
+        else if (!strcmp(argv[i], "--free-us"))
+            free_us = atol(argv[++i]);
+        else if (!strcmp(argv[i], "--expect"))
+            expect = argv[++i];
+        else if (!strcmp(argv[i], "--knob"))
+            knob = atoi(argv[++i]);
     }
     long want_turn = 0, want_press = 0, want_release = 0;
     if (!simdir || !seq_arg || !expect || cmd < 0 ||
-        sscanf(expect, "turn=%ld press=%ld release=%ld", &want_turn, &want_press, &want_release) != 3) {
-        fprintf(stderr, "usage: %s --sim DIR --a N --b N [--button N] --seq SEQ "
-                        "--expect \"turn=T press=P release=R\" -- COMMAND...\n", argv[0]);
+        sscanf(expect, "turn=%ld press=%ld release=%ld", &want_turn, &want_press, &want_release) !=
+            3) {
+        fprintf(stderr,
+                "usage: %s --sim DIR --a N --b N [--button N] --seq SEQ "
+                "--expect \"turn=T press=P release=R\" -- COMMAND...\n",
+                argv[0]);
         return 2;
     }
     char *seq = load_seq(seq_arg);
     if (!seq)
         return 2;
     /* Rest: encoder at 00, button low, before the command requests the lines. */
-    if (set_pull(line_a, 0) || set_pull(line_b, 0) || (line_button >= 0 && set_pull(line_button, 0)))
+    if (set_pull(line_a, 0) || set_pull(line_b, 0) ||
+        (line_button >= 0 && set_pull(line_button, 0)))
         return 2;
     signal(SIGPIPE, SIG_IGN);
     int pfd[2];
@@ -199,8 +215,10 @@ int main(int argc, char **argv)
                 set_pull(second, second == line_a ? next & 2 : next & 1);
             } else {
                 last_dir = step == 1 ? 1 : -1;
-                if (diff & 2) set_pull(line_a, next & 2);
-                if (diff & 1) set_pull(line_b, next & 1);
+                if (diff & 2)
+                    set_pull(line_a, next & 2);
+                if (diff & 1)
+                    set_pull(line_b, next & 1);
             }
             state = next;
             transitions++;
@@ -208,7 +226,8 @@ int main(int argc, char **argv)
                 usleep((useconds_t)free_us);
                 pump(0, -1, -1, NULL);
             } else if (!pump(3000, (state >> 1) & 1, state & 1, NULL)) {
-                printf("gpio_play: no levels line for state %d (transition %d)\n", state, transitions);
+                printf("gpio_play: no levels line for state %d (transition %d)\n", state,
+                       transitions);
                 if (++lockstep_misses > 3)
                     failures++;
             }

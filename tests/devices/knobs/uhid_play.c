@@ -242,7 +242,8 @@ static int play_report(const char *spec, int lineno)
     }
     char expect[MAX_EXPECT][64];
     int n_expect = 0;
-    for (char *tok = strtok(expect_text, ";"); tok && n_expect < MAX_EXPECT; tok = strtok(NULL, ";")) {
+    for (char *tok = strtok(expect_text, ";"); tok && n_expect < MAX_EXPECT;
+         tok = strtok(NULL, ";")) {
         norm_expect(tok, expect[n_expect], sizeof expect[0]);
         if (expect[n_expect][0])
             n_expect++;
@@ -258,7 +259,8 @@ static int play_report(const char *spec, int lineno)
     while (got < n_expect) {
         const char *l = next_line(5000);
         if (!l) {
-            printf("uhid_play: FAIL script line %d: expected '%s', got nothing\n", lineno, expect[got]);
+            printf("uhid_play: FAIL script line %d: expected '%s', got nothing\n", lineno,
+                   expect[got]);
             failures++;
             return 0;
         }
@@ -266,7 +268,8 @@ static int play_report(const char *spec, int lineno)
         if (!event_of(l, e, sizeof e))
             continue;
         if (strcmp(e, expect[got])) {
-            printf("uhid_play: FAIL script line %d: expected '%s', got '%s'\n", lineno, expect[got], e);
+            printf("uhid_play: FAIL script line %d: expected '%s', got '%s'\n", lineno, expect[got],
+                   e);
             failures++;
         }
         got++;
@@ -279,17 +282,34 @@ int main(int argc, char **argv)
     const char *rdesc_path = NULL, *script_path = NULL;
     int cmd = -1, just_run = 0;
     for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--") && i + 1 < argc) { cmd = i + 1; break; }
-        if (!strcmp(argv[i], "--just-run")) { just_run = 1; continue; }
-        if (i + 1 >= argc) break;
-        if (!strcmp(argv[i], "--rdesc")) rdesc_path = argv[++i];
-        else if (!strcmp(argv[i], "--script")) script_path = argv[++i];
-        else if (!strcmp(argv[i], "--vid")) vid = (unsigned)strtoul(argv[++i], NULL, 16);
-        else if (!strcmp(argv[i], "--pid")) pid = (unsigned)strtoul(argv[++i], NULL, 16);
-        else if (!strcmp(argv[i], "--bus")) { i++; bus = !strcmp(argv[i], "bt") ? 0x05 : 0x03; }
+        if (!strcmp(argv[i], "--") && i + 1 < argc) {
+            cmd = i + 1;
+            break;
+        }
+        if (!strcmp(argv[i], "--just-run")) {
+            just_run = 1;
+            continue;
+        }
+        if (i + 1 >= argc)
+            break;
+        if (!strcmp(argv[i], "--rdesc"))
+            rdesc_path = argv[++i];
+        else if (!strcmp(argv[i], "--script"))
+            script_path = argv[++i];
+        else if (!strcmp(argv[i], "--vid"))
+            vid = (unsigned)strtoul(argv[++i], NULL, 16);
+        else if (!strcmp(argv[i], "--pid"))
+            pid = (unsigned)strtoul(argv[++i], NULL, 16);
+        else if (!strcmp(argv[i], "--bus")) {
+            i++;
+            bus = !strcmp(argv[i], "bt") ? 0x05 : 0x03;
+        }
     }
     if (!rdesc_path || (!script_path && !just_run) || cmd < 0) {
-        fprintf(stderr, "usage: %s --rdesc FILE --vid HEX --pid HEX [--bus usb|bt] --script FILE -- COMMAND...\n", argv[0]);
+        fprintf(stderr,
+                "usage: %s --rdesc FILE --vid HEX --pid HEX [--bus usb|bt] --script FILE -- "
+                "COMMAND...\n",
+                argv[0]);
         return 2;
     }
     if (load_rdesc(rdesc_path)) {
@@ -372,7 +392,8 @@ int main(int argc, char **argv)
         } else if (!strncmp(s, "REPLUG", 6)) {
             create_device();
             if (wait_notice("# hid attached", 15000)) {
-                printf("uhid_play: FAIL script line %d: the device was not picked up again\n", lineno);
+                printf("uhid_play: FAIL script line %d: the device was not picked up again\n",
+                       lineno);
                 failures++;
                 break;
             }
