@@ -22,6 +22,7 @@
 #include "kiosk_events.h"
 #include "knobs_dev.h"
 #include "v4l2_util.h"
+#include "watchdog.h"
 #include "vl_error.h"
 #include "vl_io.h"
 
@@ -740,10 +741,16 @@ static int run_real(app *a)
     }
     uint64_t limit = a->o.seconds > 0 ? a->start_us + (uint64_t)(a->o.seconds * 1e6) : NONE;
     int said_done = 0;
+    /* under systemd's watchdog the loop itself pings, so a hung loop is restarted */
+    uint64_t wd_us = vl_watchdog_ready(), wd_next = wd_us ? vl_fw_now_us() : NONE;
     for (;;) {
         uint64_t now = vl_fw_now_us();
         if (now >= limit || done_frames(a))
             break;
+        if (now >= wd_next) {
+            vl_watchdog_ping();
+            wd_next = now + wd_us;
+        }
         uint64_t first = atomic_exchange(&a->first_arrival_us, NONE);
         if (first != NONE)
             vl_kiosk_note_slices(a->kiosk, first);
@@ -763,6 +770,7 @@ static int run_real(app *a)
         uint64_t next = next_script_us(a), d = vl_kiosk_deadline(a->kiosk);
         next = d < next ? d : next;
         next = limit < next ? limit : next;
+        next = wd_next < next ? wd_next : next;
         /* a live device's stall shows on the overlay when it starts */
         uint64_t last = atomic_load(&a->last_slice_us);
         if (a->v4l2 && last != NONE && last + STALL_US > now && last + STALL_US < next)
@@ -794,6 +802,7 @@ static int run_real(app *a)
                 break;
         }
     }
+    vl_watchdog_stopping();
     if (a->source_thread_running) {
         ring(a->stop_fd);
         pthread_join(a->source_thread, NULL);
