@@ -504,8 +504,9 @@ static void *source_main(void *arg)
                 ring(a->wake_fd);
                 timeout_ms = -1;
             } else {
+                /* all sent: pump once more at once, which reports the end */
                 uint64_t w = vl_file_source_wait_us(a->fs, vl_fw_now_us());
-                timeout_ms = w == UINT64_MAX ? -1 : (int)((w + 999) / 1000);
+                timeout_ms = w == UINT64_MAX ? 0 : (int)((w + 999) / 1000);
             }
         } else if (!a->v4l2) {
             /* the device was absent at start: try again with back-off */

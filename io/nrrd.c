@@ -1026,16 +1026,43 @@ static int nrrd_read_source(nrrd_header *h, const nrrd_source *src, size_t want,
     "(allow it with [volume] data_files = anywhere in the scene, "                                 \
     "--set volume.data_files=anywhere, or voxlum info --data-files anywhere)"
 
+/* Whether a relative path climbs above its start by its ".." components alone (so it
+ * leaves the folder whether or not what it names exists). */
+static int nrrd_path_climbs_out(const char *p)
+{
+    int depth = 0;
+    while (*p) {
+        const char *end = strchr(p, '/');
+        size_t n = end ? (size_t)(end - p) : strlen(p);
+        if (n == 2 && p[0] == '.' && p[1] == '.') {
+            if (--depth < 0)
+                return 1;
+        } else if (n && !(n == 1 && p[0] == '.')) {
+            depth++;
+        }
+        p += n;
+        if (*p == '/')
+            p++;
+    }
+    return 0;
+}
+
 /* A header is often a file from elsewhere: `data file: /etc/shadow` or ../../ must not make
  * us read (and show the size of) a file the user never named. Resolved with realpath, so a
- * symbolic link out of the folder counts as leaving it. A file that does not exist is left
- * to the open, which says so. */
+ * symbolic link out of the folder counts as leaving it; ".." past the folder is refused
+ * before that, even when what it names does not exist. Any other missing file is left to
+ * the open, which says so. */
 static int nrrd_check_data_place(nrrd_header *h, const char *as_written, const char *path)
 {
     if (as_written[0] == '/')
         return vl_fail(h->err, VL_ERR_ARG,
                        "%s: data file %s is an absolute path; voxlum reads "
                        "data files only in the header's folder or below it " NRRD_ALLOW_HINT,
+                       h->name, as_written);
+    if (nrrd_path_climbs_out(as_written))
+        return vl_fail(h->err, VL_ERR_ARG,
+                       "%s: data file %s leaves the header's folder; "
+                       "voxlum reads data files only there or below it " NRRD_ALLOW_HINT,
                        h->name, as_written);
     char *dir = realpath(h->dir[0] ? h->dir : ".", NULL);
     char *file = realpath(path, NULL);
