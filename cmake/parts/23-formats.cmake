@@ -6,8 +6,11 @@ endif()
 
 # nifti_clib: Debian's libnifti2-dev (also built for armhf and arm64), NIfTI-1 and -2.
 find_path(NIFTI_INCLUDE_DIR nifti2_io.h PATH_SUFFIXES nifti)
-find_library(NIFTI2_LIBRARY nifti2)
-find_library(ZNZ_LIBRARY znz)
+# Cross builds: Debian's libnifti2-dev cannot be installed for two architectures at once,
+# so they take its (architecture-independent) headers from the host's package and link
+# the target's runtime libraries (libnifti2-2, libznz3: .ci/multiarch-formats.txt) by name.
+find_library(NIFTI2_LIBRARY NAMES nifti2 libnifti2.so.2)
+find_library(ZNZ_LIBRARY NAMES znz libznz.so.3)
 if(NOT NIFTI_INCLUDE_DIR OR NOT NIFTI2_LIBRARY OR NOT ZNZ_LIBRARY)
   message(FATAL_ERROR "nifti_clib not found (install libnifti2-dev)")
 endif()
