@@ -119,10 +119,11 @@ int vl_volume_file_format(const char *path, vl_file_format *out, vl_err *err)
 int vl_dicom_load(const char *path, vl_raw_volume *out, vl_err *err)
 {
     memset(out, 0, sizeof *out);
-    return vl_fail(err, VL_ERR_UNSUPPORTED,
-                   "%s: DICOM: this voxlum was built without the "
-                   "DICOM reader (cmake -DVL_DICOM=ON); convert the series on a desktop with "
-                   "voxlum convert",
-                   path);
+    return vl_fail(
+        err, VL_ERR_UNSUPPORTED,
+        "%s: DICOM (a series directory or slice file): this voxlum was built without the "
+        "DICOM reader (cmake -DVL_DICOM=ON); convert the series on a desktop with "
+        "voxlum convert",
+        path);
 }
 #endif
