@@ -6,7 +6,7 @@ if(VL_FUZZ AND NOT VL_CORE_ONLY)
   target_sources(voxlum_nrrd_fuzz PRIVATE ${CMAKE_SOURCE_DIR}/io/formats.c
                  ${CMAKE_SOURCE_DIR}/io/formats_open.c ${CMAKE_SOURCE_DIR}/io/nifti.c
                  ${CMAKE_SOURCE_DIR}/io/metaimage.c ${CMAKE_SOURCE_DIR}/io/orient.c
-                 ${CMAKE_SOURCE_DIR}/io/rescale.c)
+                 ${CMAKE_SOURCE_DIR}/io/rescale.c ${CMAKE_SOURCE_DIR}/io/scene_check.c)
   target_include_directories(voxlum_nrrd_fuzz PRIVATE ${NIFTI_INCLUDE_DIR})
   target_link_libraries(voxlum_nrrd_fuzz PUBLIC ${NIFTI2_LIBRARY} ${ZNZ_LIBRARY})
   add_executable(fuzz_metaimage ${CMAKE_SOURCE_DIR}/fuzz/fuzz_metaimage.c)

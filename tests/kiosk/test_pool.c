@@ -28,6 +28,7 @@ static void item(void *ctx, uint32_t i, uint32_t worker)
     volatile unsigned x = 0;
     for (unsigned k = 0; k < (i % 7) * 200; k++)
         x += k;
+    (void)x;
 }
 
 static int check_run(vl_pool *p, uint32_t n, uint32_t max_workers)
