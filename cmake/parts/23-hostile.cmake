@@ -17,7 +17,9 @@ endif()
 if(TARGET voxlum)
   # Under ASan the address space cannot be limited (its shadow memory is reserved up
   # front), so the memory limit applies to the unsanitized build only.
-  if(VL_SANITIZE)
+  # No memory limit under the sanitizers (their shadow memory) nor under qemu-user, which
+  # reserves a 32-bit guest's whole address space up front.
+  if(VL_SANITIZE OR CMAKE_CROSSCOMPILING)
     set(VL_HOSTILE_MEM_KB 0)
   else()
     set(VL_HOSTILE_MEM_KB 4000000)
