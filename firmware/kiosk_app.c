@@ -640,6 +640,12 @@ static int done_frames(const app *a)
     return a->o.frames > 0 && vl_kiosk_get_counters(a->kiosk).frames >= (uint64_t)a->o.frames;
 }
 
+/* Both clocks' loops say once that a file source has ended (tests wait for the line). */
+static void say_source_ended(void)
+{
+    fprintf(stderr, "%s: source: the file has sent its last slice; showing what arrived\n", prog);
+}
+
 /* The simulation: the clock jumps to what happens next; a frame takes its real time. */
 static void run_virtual(app *a)
 {
@@ -654,10 +660,7 @@ static void run_virtual(app *a)
             if (n == VL_ERR_NO_DATA) {
                 source_done = 1;
                 atomic_store(&a->source_done, 1);
-                fprintf(stderr,
-                        "%s: source: the file has sent its last slice; showing what "
-                        "arrived\n",
-                        prog);
+                say_source_ended();
             }
         }
         feed_script(a, now);
@@ -757,10 +760,7 @@ static int run_real(app *a)
             vl_kiosk_note_slices(a->kiosk, first);
         if (atomic_load(&a->source_done) && !said_done) {
             said_done = 1;
-            fprintf(stderr,
-                    "%s: source: the file has sent its last slice; showing what "
-                    "arrived\n",
-                    prog);
+            say_source_ended();
         }
         feed_script(a, now);
         source_state(a, now);
