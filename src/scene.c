@@ -29,6 +29,16 @@ void vl_scene_defaults(vl_scene *s)
     s->render.precision = VL_PRECISION_HIGH;
     s->render.skip_empty = 1;
     s->render.simd = 1;
+
+    s->effects.ambient = 0.3;
+    s->effects.diffuse = 0.7;
+    s->effects.specular = 0.2;
+    s->effects.shininess = 20.0;
+    s->effects.albedo = 0.5;
+    s->effects.light_direction[2] = -1.0;
+    s->effects.light_color[0] = s->effects.light_color[1] = s->effects.light_color[2] = 1.0;
+    s->effects.gradient_bits = 8;
+    s->effects.light_grid = 2;
 }
 
 const char *vl_format_name(vl_format f)

@@ -77,11 +77,33 @@ typedef struct {
                                  * default) the widest, VL_SIMD_AVX2 at most 8 lanes */
 } vl_scene_render;
 
+/* Optical effects beyond emission-absorption ([effects]); all off by default, and a
+ * scene with none of them on renders with the emission-absorption loops unchanged. */
+typedef struct {
+    int shading;          /* Blinn-Phong lighting of the sample colour; default 0 (off) */
+    double ambient;       /* default 0.3 */
+    double diffuse;       /* default 0.7 */
+    double specular;      /* default 0.2 */
+    double shininess;     /* Blinn-Phong exponent; default 20 */
+    int gradient_opacity; /* opacity scaled by the gradient magnitude; default 0 (off) */
+    int scattering;       /* Blinn's single scattering of a directional light; default 0 (off) */
+    double albedo;        /* 0..1; default 0.5 */
+    double anisotropy;    /* Henyey-Greenstein g, -1..1 exclusive; default 0 */
+    /* The direction in which the light travels, camera frame (x right, y up, z from the
+     * scene towards the eye); default 0 0 -1, a headlight. Need not be normalised. */
+    double light_direction[3];
+    double light_color[3]; /* irradiance; may exceed 1; default 1 1 1 */
+    /* Accuracy/time settings of the effects (swept by `voxlum accuracy`): */
+    uint32_t gradient_bits; /* precision of the quantised gradient components */
+    uint32_t light_grid;    /* voxels per light-volume cell along each axis (1, 2, 4) */
+} vl_scene_effects;
+
 typedef struct {
     vl_scene_volume volume;
     vl_scene_transfer transfer;
     vl_scene_camera camera;
     vl_scene_render render;
+    vl_scene_effects effects;
 } vl_scene;
 
 /* Every default, documented above, in one place. */
