@@ -17,7 +17,9 @@
  * docs/architecture.md.
  */
 
-/* vl_sample_chunk_fn: see raycast.h. */
+/* vl_sample_chunk_fn: see raycast.h. The voxel layouts a chunk sampler reads
+ * (vl_voxels): a 16-bit volume's rows, an 8-bit volume's z-pairs, its bytes. */
+typedef enum { VL_LAYOUT_ROWS16, VL_LAYOUT_ZPAIRS, VL_LAYOUT_ROWS8, VL_LAYOUT_COUNT } vl_layout;
 
 /* The rays of pixels px .. px + lanes - 1 of row py, as vl_setup_ray_plain makes them (cut
  * to the cover), for a frame with lanes_ok set; a bit per pixel whose ray hits the box
@@ -47,10 +49,9 @@ typedef struct {
     int (*available)(void);
     /* The widest vector it uses, in bits (render.simd = VL_SIMD_AVX2 takes 256 at most). */
     unsigned vector_bits;
-    /* Chunk samplers per sampler kind (vl_sampler) and voxel layout: [0] the 16-bit
-     * rows, [1] an 8-bit volume's z-pairs (vl_voxels.zpair). Both or neither: where
-     * NULL, the loops sample one at a time in C, compositing as they go. */
-    vl_sample_chunk_fn *chunk[VL_SAMPLER_COUNT][2];
+    /* Chunk samplers per sampler kind (vl_sampler) and voxel layout (vl_layout). All or
+     * none: where NULL, the loops sample one at a time in C, compositing as they go. */
+    vl_sample_chunk_fn *chunk[VL_SAMPLER_COUNT][VL_LAYOUT_COUNT];
     vl_setup_ray_fn *setup_ray;     /* never NULL */
     vl_setup_lanes setup_lanes[2];  /* widest first; the row's tail takes the next */
     vl_cover_brick_fn *cover_brick; /* never NULL */

@@ -88,6 +88,25 @@ AVX2 void gather_rows(const vl_voxels *v, __m256i index, __m256i rows[4])
     }
 }
 
+/* The same from an 8-bit volume's bytes: 16 bits at each (the voxel's byte and its
+ * x-neighbour's), spread into gather_rows' form, each byte times 256 (its q16). */
+AVX2 void gather_rows8(const vl_voxels *v, __m256i index, __m256i rows[4])
+{
+    const uint8_t *q = v->u8;
+    size_t sy = v->stride_y, sz = v->stride_z, off[4] = {0, sy, sz, sy + sz};
+    uint32_t at[8];
+    _mm256_storeu_si256((__m256i *)(void *)at, index);
+    const __m256i low = _mm256_set1_epi32(0xff), high = _mm256_set1_epi32(0xff00);
+    for (int r = 0; r < 4; r++) {
+        uint16_t g[8];
+        for (int l = 0; l < 8; l++)
+            memcpy(&g[l], q + at[l] + off[r], 2);
+        __m256i pair = _mm256_cvtepu16_epi32(_mm_loadu_si128((const __m128i *)(const void *)g));
+        rows[r] = _mm256_or_si256(_mm256_slli_epi32(_mm256_and_si256(pair, low), 8),
+                                  _mm256_slli_epi32(_mm256_and_si256(pair, high), 16));
+    }
+}
+
 /*
  * The same from the z-pairs (vl_voxels.zpair) for eight samples: bytes 0 1 2 3 of the
  * 32 bits at a row are voxels (x, z), (x, z + 1), (x + 1, z), (x + 1, z + 1), so two
@@ -142,7 +161,8 @@ AVX2 void zpair_lerp_x_q15(const vl_voxels *v, __m256i at, __m256i wx, __m256i l
 /* The samples at p + j d, j = base .. base + 7, into out[0..7]; the offsets j d from the
  * table c when given (the shared direction of an orthographic view), else computed. */
 AVX2 __m256i sample8_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                          const vl_chunk_steps *c, int base, int q8, int zpair, uint32_t *out)
+                          const vl_chunk_steps *c, int base, int q8, vl_layout layout,
+                          uint32_t *out)
 {
     __m256i w[3], f[3], at;
     if (c) {
@@ -167,12 +187,14 @@ AVX2 __m256i sample8_avx2(const vl_voxels *v, const int64_t p[3], const int64_t 
     for (int a = 0; a < 3; a++)
         w[a] = q8 ? _mm256_srli_epi32(f[a], 24) : _mm256_srli_epi32(f[a], VL_WEIGHT_SHIFT);
     __m256i lx[4];
-    if (zpair && !q8) {
+    if (layout == VL_LAYOUT_ZPAIRS && !q8) {
         zpair_lerp_x_q15(v, at, w[0], lx);
     } else {
         __m256i lo16 = _mm256_set1_epi32(0xffff), g[4];
-        if (zpair)
+        if (layout == VL_LAYOUT_ZPAIRS)
             zpair_rows(v, at, g);
+        else if (layout == VL_LAYOUT_ROWS8)
+            gather_rows8(v, at, g);
         else
             gather_rows(v, at, g);
         for (int r = 0; r < 4; r++)
@@ -194,31 +216,34 @@ AVX2 uint32_t max8(__m256i v)
 
 /* VL_CHUNK samples from p on, eight at a time, and the largest value of each eight. */
 AVX2 void sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                            const vl_chunk_steps *steps, int q8, int zpair, uint32_t out[VL_CHUNK],
+                            const vl_chunk_steps *steps, int q8, vl_layout layout,
+                            uint32_t out[VL_CHUNK],
                             uint32_t top[VL_CHUNK / 8])
 {
     /* two loops, so that each is compiled for its own kind of offsets */
     if (steps->valid && steps->d[0] == d[0] && steps->d[1] == d[1] && steps->d[2] == d[2]) {
         for (int base = 0; base < VL_CHUNK; base += 8)
-            top[base / 8] = max8(sample8_avx2(v, p, d, steps, base, q8, zpair, out + base));
+            top[base / 8] = max8(sample8_avx2(v, p, d, steps, base, q8, layout, out + base));
     } else {
         for (int base = 0; base < VL_CHUNK; base += 8)
-            top[base / 8] = max8(sample8_avx2(v, p, d, NULL, base, q8, zpair, out + base));
+            top[base / 8] = max8(sample8_avx2(v, p, d, NULL, base, q8, layout, out + base));
     }
 }
 
 /* Out of line, so that the loops calling them need no AVX2 themselves. */
-#define SAMPLE_CHUNK(NAME, Q8, ZPAIR)                                                              \
+#define SAMPLE_CHUNK(NAME, Q8, LAYOUT)                                                              \
     __attribute__((target("avx2"), noinline)) void NAME(                                           \
         const vl_voxels *v, const int64_t p[3], const int64_t d[3], const vl_chunk_steps *steps,   \
         uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])                                        \
     {                                                                                              \
-        sample_chunk_avx2(v, p, d, steps, Q8, ZPAIR, out, top);                                    \
+        sample_chunk_avx2(v, p, d, steps, Q8, LAYOUT, out, top);                                    \
     }
-SAMPLE_CHUNK(vl_avx2_chunk_q15, 0, 0)
-SAMPLE_CHUNK(vl_avx2_chunk_q8, 1, 0)
-SAMPLE_CHUNK(vl_avx2_chunk_q15_zpair, 0, 1)
-SAMPLE_CHUNK(vl_avx2_chunk_q8_zpair, 1, 1)
+SAMPLE_CHUNK(vl_avx2_chunk_q15, 0, VL_LAYOUT_ROWS16)
+SAMPLE_CHUNK(vl_avx2_chunk_q8, 1, VL_LAYOUT_ROWS16)
+SAMPLE_CHUNK(vl_avx2_chunk_q15_zpair, 0, VL_LAYOUT_ZPAIRS)
+SAMPLE_CHUNK(vl_avx2_chunk_q8_zpair, 1, VL_LAYOUT_ZPAIRS)
+SAMPLE_CHUNK(vl_avx2_chunk_q15_bytes, 0, VL_LAYOUT_ROWS8)
+SAMPLE_CHUNK(vl_avx2_chunk_q8_bytes, 1, VL_LAYOUT_ROWS8)
 
 /* ---- ray set-up ------------------------------------------------------------------------ */
 
@@ -417,8 +442,10 @@ const vl_backend vl_backend_avx2 = {
     .name = "avx2",
     .available = avx2_available,
     .vector_bits = 256,
-    .chunk = {[VL_SAMPLE_TRILINEAR] = {vl_avx2_chunk_q15, vl_avx2_chunk_q15_zpair},
-              [VL_SAMPLE_TRILINEAR_Q8] = {vl_avx2_chunk_q8, vl_avx2_chunk_q8_zpair}},
+    .chunk = {[VL_SAMPLE_TRILINEAR] = {vl_avx2_chunk_q15, vl_avx2_chunk_q15_zpair,
+                                       vl_avx2_chunk_q15_bytes},
+              [VL_SAMPLE_TRILINEAR_Q8] = {vl_avx2_chunk_q8, vl_avx2_chunk_q8_zpair,
+                                          vl_avx2_chunk_q8_bytes}},
     .setup_ray = vl_avx2_setup_ray,
     .setup_lanes = {{4, vl_avx2_setup4}},
     .cover_brick = vl_avx2_cover_brick,

@@ -11,7 +11,7 @@
 /*
  * A chunk in one call on CPUs with AVX-512 (F, DQ, BW): sample8_avx2's values on sixteen
  * lanes (the same bits: its arithmetic, except the Q15 lerps along x, done by an exact
- * equivalent), for the z-pairs only, which are what dense 8-bit data reads. Nearly
+ * equivalent), for 8-bit data (its z-pairs, or its bytes by four gathers). Nearly
  * half the instructions of two 8-lane calls, yet only 2-4 % faster: the loop around the
  * sampler and the loads take as long.
  */
@@ -25,10 +25,11 @@ AVX512 __m512i lerp16(__m512i a, __m512i b, __m512i w, int q8)
     return _mm512_add_epi32(a, q8 ? _mm512_srai_epi32(t, 8) : _mm512_srai_epi32(t, 15));
 }
 
-/* The chunk's samples from p on, from the z-pairs, with the offsets from the table c
- * (an orthographic view's) or computed; the largest of each eight into top. */
+/* The chunk's samples from p on, from the z-pairs or (bytes) an 8-bit volume's bytes,
+ * with the offsets from the table c (an orthographic view's) or computed; the largest of
+ * each eight into top. */
 AVX512 void chunk16_avx512(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                           const vl_chunk_steps *c, int q8, uint32_t out[VL_CHUNK],
+                           const vl_chunk_steps *c, int q8, int bytes, uint32_t out[VL_CHUNK],
                            uint32_t top[VL_CHUNK / 8])
 {
     __m512i w[3], at;
@@ -83,7 +84,16 @@ AVX512 void chunk16_avx512(const vl_voxels *v, const int64_t p[3], const int64_t
     const __m512i wpair = _mm512_or_si512(
         _mm512_slli_epi32(w[0], 16),
         _mm512_and_si512(_mm512_sub_epi32(_mm512_setzero_si512(), w[0]), lo16));
-    for (int y = 0; y < 2; y++) {
+    for (int y = 0; y < (bytes ? 4 : 0); y++) {
+        /* from the bytes: 32 bits at each of the four rows, the voxel's byte and its
+         * x-neighbour's the low two, each times 256 its q16 */
+        const size_t off[4] = {0, v->stride_y, v->stride_z, v->stride_y + v->stride_z};
+        __m512i row = _mm512_i32gather_epi32(_mm512_add_epi32(at, _mm512_set1_epi32((int)off[y])),
+                                             (const void *)v->u8, 1);
+        x0[y] = _mm512_slli_epi32(_mm512_and_si512(row, _mm512_set1_epi32(0xff)), 8);
+        x1[y] = _mm512_and_si512(row, _mm512_set1_epi32(0xff00));
+    }
+    for (int y = 0; y < (bytes ? 0 : 2); y++) {
         __m512i row = _mm512_i32gather_epi32(at, (const void *)v->zpair, 2);
         at = _mm512_add_epi32(at, _mm512_set1_epi32((int)v->stride_y));
         if (!q8) {
@@ -105,7 +115,7 @@ AVX512 void chunk16_avx512(const vl_voxels *v, const int64_t p[3], const int64_t
         x0[2 + y] = _mm512_and_si512(zhi, lo16);
         x1[2 + y] = _mm512_srli_epi32(zhi, 16);
     }
-    if (q8)
+    if (q8 || bytes)
         for (int k = 0; k < 4; k++)
             lx[k] = lerp16(x0[k], x1[k], w[0], q8);
     __m512i val = lerp16(lerp16(lx[0], lx[1], w[1], q8), lerp16(lx[2], lx[3], w[1], q8), w[2], q8);
@@ -114,7 +124,7 @@ AVX512 void chunk16_avx512(const vl_voxels *v, const int64_t p[3], const int64_t
     top[1] = _mm512_mask_reduce_max_epu32(0xff00, val);
 }
 
-#define SAMPLE_CHUNK16(NAME, Q8)                                                                   \
+#define SAMPLE_CHUNK16(NAME, Q8, BYTES)                                                                   \
     __attribute__((target("avx512f,avx512dq,avx512bw"), noinline)) static void NAME(               \
         const vl_voxels *v, const int64_t p[3], const int64_t d[3], const vl_chunk_steps *steps,   \
         uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])                                        \
@@ -122,12 +132,14 @@ AVX512 void chunk16_avx512(const vl_voxels *v, const int64_t p[3], const int64_t
         int shared = steps->valid && steps->d[0] == d[0] && steps->d[1] == d[1] &&                 \
                      steps->d[2] == d[2];                                                          \
         if (shared) /* two calls, so that each is compiled for its own kind of offsets */          \
-            chunk16_avx512(v, p, d, steps, Q8, out, top);                                          \
+            chunk16_avx512(v, p, d, steps, Q8, BYTES, out, top);                                   \
         else                                                                                       \
-            chunk16_avx512(v, p, d, NULL, Q8, out, top);                                           \
+            chunk16_avx512(v, p, d, NULL, Q8, BYTES, out, top);                                    \
     }
-SAMPLE_CHUNK16(sample16_q15_zpair, 0)
-SAMPLE_CHUNK16(sample16_q8_zpair, 1)
+SAMPLE_CHUNK16(sample16_q15_zpair, 0, 0)
+SAMPLE_CHUNK16(sample16_q8_zpair, 1, 0)
+SAMPLE_CHUNK16(sample16_q15_bytes, 0, 1)
+SAMPLE_CHUNK16(sample16_q8_bytes, 1, 1)
 
 /* ---- ray set-up ------------------------------------------------------------------------ */
 
@@ -248,8 +260,8 @@ const vl_backend vl_backend_avx512 = {
     .name = "avx512",
     .available = avx512_available,
     .vector_bits = 512,
-    .chunk = {[VL_SAMPLE_TRILINEAR] = {vl_avx2_chunk_q15, sample16_q15_zpair},
-              [VL_SAMPLE_TRILINEAR_Q8] = {vl_avx2_chunk_q8, sample16_q8_zpair}},
+    .chunk = {[VL_SAMPLE_TRILINEAR] = {vl_avx2_chunk_q15, sample16_q15_zpair, sample16_q15_bytes},
+              [VL_SAMPLE_TRILINEAR_Q8] = {vl_avx2_chunk_q8, sample16_q8_zpair, sample16_q8_bytes}},
     .setup_ray = vl_avx2_setup_ray,
     .setup_lanes = {{8, setup8_avx512}, {4, vl_avx2_setup4}},
     .cover_brick = vl_avx2_cover_brick,

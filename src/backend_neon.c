@@ -41,14 +41,16 @@ ALWAYS_INLINE uint32_t pair_at(const uint8_t *voxel, size_t off)
 }
 
 /* The four rows that trilinear samples read (at z: y, y + 1; at z + 1: y, y + 1), for
- * four samples at indices at; off holds the rows' byte offsets. Each lane's voxel
- * address is found once and the rows are read at offsets from it. */
-ALWAYS_INLINE void rows4(const uint16_t *q, uint32x4_t at, const size_t off[4], uint32x4_t row[4])
+ * four samples at indices at of voxels `size` bytes each (2, or 1 for an 8-bit volume's
+ * bytes) from q; off holds the rows' byte offsets. Each lane's voxel address is found
+ * once and the rows are read at offsets from it. */
+ALWAYS_INLINE void rows4(const uint8_t *q, size_t size, uint32x4_t at, const size_t off[4],
+                         uint32x4_t row[4])
 {
-    const uint8_t *v0 = (const uint8_t *)(q + vgetq_lane_u32(at, 0));
-    const uint8_t *v1 = (const uint8_t *)(q + vgetq_lane_u32(at, 1));
-    const uint8_t *v2 = (const uint8_t *)(q + vgetq_lane_u32(at, 2));
-    const uint8_t *v3 = (const uint8_t *)(q + vgetq_lane_u32(at, 3));
+    const uint8_t *v0 = q + size * vgetq_lane_u32(at, 0);
+    const uint8_t *v1 = q + size * vgetq_lane_u32(at, 1);
+    const uint8_t *v2 = q + size * vgetq_lane_u32(at, 2);
+    const uint8_t *v3 = q + size * vgetq_lane_u32(at, 3);
     /* written out: a loop over the rows is left rolled, through the stack */
 #define VL_NEON_ROW(r)                                                                             \
     row[r] = vsetq_lane_u32(                                                                       \
@@ -81,18 +83,33 @@ ALWAYS_INLINE int32x4_t lerp_row4(uint32x4_t row, int32x4_t w, int q8)
     return lerp4(a, b, w, q8);
 }
 
-/* Four samples at clamped indices at_v with positions' low words f: sample()'s trilinear. */
+/* Rows of bytes as rows4 reads them (the voxel's byte and its x-neighbour's the low two
+ * of each lane, the rest past them) in 16-bit rows' form, each byte times 256 (its q16). */
+ALWAYS_INLINE uint32x4_t widen_row4(uint32x4_t row)
+{
+    uint32x4_t a = vshlq_n_u32(vandq_u32(row, vdupq_n_u32(0xff)), 8);
+    return vorrq_u32(a, vshlq_n_u32(vandq_u32(row, vdupq_n_u32(0xff00)), 16));
+}
+
+/* Four samples at clamped indices at_v with positions' low words f: sample()'s trilinear,
+ * from the bytes of an 8-bit volume or the 16-bit rows (bytes: constant per sampler). */
 ALWAYS_INLINE uint32x4_t trilinear4(const vl_voxels *v, uint32x4_t at_v, const uint32x4_t f[3],
-                                    int q8)
+                                    int q8, int bytes)
 {
     int32x4_t w[3];
     for (int a = 0; a < 3; a++)
         w[a] = vreinterpretq_s32_u32(q8 ? vshrq_n_u32(f[a], 24)
                                         : vshrq_n_u32(f[a], VL_WEIGHT_SHIFT));
-    size_t sy = v->stride_y * 2, sz = v->stride_z * 2;
+    size_t size = bytes ? 1 : 2, sy = v->stride_y * size, sz = v->stride_z * size;
     const size_t off[4] = {0, sy, sz, sz + sy};
     uint32x4_t row[4];
-    rows4(v->q16, at_v, off, row);
+    if (bytes) {
+        rows4(v->u8, 1, at_v, off, row);
+        for (int r = 0; r < 4; r++)
+            row[r] = widen_row4(row[r]);
+    } else {
+        rows4((const uint8_t *)(const void *)v->q16, 2, at_v, off, row);
+    }
     int32x4_t a0 = lerp_row4(row[0], w[0], q8), a1 = lerp_row4(row[1], w[0], q8);
     int32x4_t b0 = lerp_row4(row[2], w[0], q8), b1 = lerp_row4(row[3], w[0], q8);
     int32x4_t val = lerp4(lerp4(a0, a1, w[1], q8), lerp4(b0, b1, w[1], q8), w[2], q8);
@@ -116,7 +133,7 @@ ALWAYS_INLINE uint32_t max4(uint32x4_t x)
  * same reasoning as the AVX2 sampler's voxel_index_shared).
  */
 ALWAYS_INLINE void chunk_shared(const vl_voxels *v, const int64_t p[3], const vl_chunk_steps *c,
-                                int q8, uint32_t out[VL_CHUNK])
+                                int q8, int bytes, uint32_t out[VL_CHUNK])
 {
     const uint32_t stride[3] = {1, (uint32_t)v->stride_y, (uint32_t)v->stride_z};
     uint32_t p_at = 0;
@@ -133,7 +150,7 @@ ALWAYS_INLINE void chunk_shared(const vl_voxels *v, const int64_t p[3], const vl
             /* a carry lane is all ones (-1): subtracting it times the stride adds it */
             at = vmlsq_n_u32(at, vcltq_u32(f[a], lo[a]), stride[a]);
         }
-        vst1q_u32(out + base, trilinear4(v, vminq_u32(at, last), f, q8));
+        vst1q_u32(out + base, trilinear4(v, vminq_u32(at, last), f, q8, bytes));
     }
 }
 
@@ -158,19 +175,19 @@ ALWAYS_INLINE void chunk_any(const vl_voxels *v, const int64_t p[3], const int64
         }
         uint32x4_t at = vmlaq_n_u32(vmlaq_n_u32(hi[0], hi[1], (uint32_t)v->stride_y), hi[2],
                                     (uint32_t)v->stride_z);
-        vst1q_u32(out + base, trilinear4(v, vminq_u32(at, last), f, q8));
+        vst1q_u32(out + base, trilinear4(v, vminq_u32(at, last), f, q8, bytes));
     }
 }
 
 ALWAYS_INLINE void sample_chunk(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
-                                const vl_chunk_steps *steps, int q8, uint32_t out[VL_CHUNK],
-                                uint32_t top[VL_CHUNK / 8])
+                                const vl_chunk_steps *steps, int q8, int bytes,
+                                uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])
 {
     /* two calls, so that each is compiled for its own kind of offsets */
     if (steps->valid && steps->d[0] == d[0] && steps->d[1] == d[1] && steps->d[2] == d[2])
-        chunk_shared(v, p, steps, q8, out);
+        chunk_shared(v, p, steps, q8, bytes, out);
     else
-        chunk_any(v, p, d, q8, out);
+        chunk_any(v, p, d, q8, bytes, out);
     for (int h = 0; h < VL_CHUNK / 8; h++)
         top[h] = max4(vmaxq_u32(vld1q_u32(out + 8 * h), vld1q_u32(out + 8 * h + 4)));
 }
@@ -181,24 +198,40 @@ void vl_neon_sample_chunk_q15(const vl_voxels *v, const int64_t p[3], const int6
                               const vl_chunk_steps *steps, uint32_t out[VL_CHUNK],
                               uint32_t top[VL_CHUNK / 8])
 {
-    sample_chunk(v, p, d, steps, 0, out, top);
+    sample_chunk(v, p, d, steps, 0, 0, out, top);
 }
 
 void vl_neon_sample_chunk_q8(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
                              const vl_chunk_steps *steps, uint32_t out[VL_CHUNK],
                              uint32_t top[VL_CHUNK / 8])
 {
-    sample_chunk(v, p, d, steps, 1, out, top);
+    sample_chunk(v, p, d, steps, 1, 0, out, top);
+}
+
+void vl_neon_sample_chunk_q15_bytes(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                                    const vl_chunk_steps *steps, uint32_t out[VL_CHUNK],
+                                    uint32_t top[VL_CHUNK / 8])
+{
+    sample_chunk(v, p, d, steps, 0, 1, out, top);
+}
+
+void vl_neon_sample_chunk_q8_bytes(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                                   const vl_chunk_steps *steps, uint32_t out[VL_CHUNK],
+                                   uint32_t top[VL_CHUNK / 8])
+{
+    sample_chunk(v, p, d, steps, 1, 1, out, top);
 }
 /* The table (backend.h): the chunk samplers; set-up and cover as the scalar backend's.
- * The z-pair slot takes the rows sampler too: the z-pairs are made only on CPUs with
- * gathers, and the 16-bit rows hold the same values. */
+ * The z-pair slot takes the bytes sampler: the z-pairs are made only on CPUs with
+ * gathers, and the bytes hold the same values. */
 const vl_backend vl_backend_neon = {
     .name = "neon",
     .available = vl_neon_available,
     .vector_bits = 128,
-    .chunk = {[VL_SAMPLE_TRILINEAR] = {vl_neon_sample_chunk_q15, vl_neon_sample_chunk_q15},
-              [VL_SAMPLE_TRILINEAR_Q8] = {vl_neon_sample_chunk_q8, vl_neon_sample_chunk_q8}},
+    .chunk = {[VL_SAMPLE_TRILINEAR] = {vl_neon_sample_chunk_q15, vl_neon_sample_chunk_q15_bytes,
+                                       vl_neon_sample_chunk_q15_bytes},
+              [VL_SAMPLE_TRILINEAR_Q8] = {vl_neon_sample_chunk_q8, vl_neon_sample_chunk_q8_bytes,
+                                          vl_neon_sample_chunk_q8_bytes}},
     .setup_ray = vl_scalar_setup_ray,
     .cover_brick = vl_scalar_cover_brick,
 };

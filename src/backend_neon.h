@@ -25,7 +25,7 @@ void vl_neon_set_available(int has_neon);
 
 /*
  * The trilinear values of the VL_CHUNK samples p + j d (j = 0 .. VL_CHUNK - 1) from the
- * 16-bit voxels, into out, and the largest value of each eight into top: the scalar
+ * 16-bit voxels (the _bytes ones: from an 8-bit volume's bytes), into out, and the largest value of each eight into top: the scalar
  * sampler's arithmetic lane by lane, with Q15 weights (VL_SAMPLE_TRILINEAR) or Q8 ones
  * (VL_SAMPLE_TRILINEAR_Q8), so the same bits. steps, when valid for d, gives the offsets
  * j d (an orthographic view's shared direction); else they are computed. Samples past
@@ -38,5 +38,11 @@ void vl_neon_sample_chunk_q15(const vl_voxels *v, const int64_t p[3], const int6
 void vl_neon_sample_chunk_q8(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
                              const vl_chunk_steps *steps, uint32_t out[VL_CHUNK],
                              uint32_t top[VL_CHUNK / 8]);
+void vl_neon_sample_chunk_q15_bytes(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                                    const vl_chunk_steps *steps, uint32_t out[VL_CHUNK],
+                                    uint32_t top[VL_CHUNK / 8]);
+void vl_neon_sample_chunk_q8_bytes(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
+                                   const vl_chunk_steps *steps, uint32_t out[VL_CHUNK],
+                                   uint32_t top[VL_CHUNK / 8]);
 
 #endif

@@ -8,7 +8,8 @@
 
 #if defined(__x86_64__) && !defined(VL_NO_AVX2)
 #define VL_HAVE_AVX2 1
-vl_sample_chunk_fn vl_avx2_chunk_q15, vl_avx2_chunk_q8;
+vl_sample_chunk_fn vl_avx2_chunk_q15, vl_avx2_chunk_q8, vl_avx2_chunk_q15_zpair,
+    vl_avx2_chunk_q8_zpair, vl_avx2_chunk_q15_bytes, vl_avx2_chunk_q8_bytes;
 vl_setup_ray_fn vl_avx2_setup_ray;
 vl_setup_lanes_fn vl_avx2_setup4;
 vl_cover_brick_fn vl_avx2_cover_brick;

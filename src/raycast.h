@@ -71,7 +71,8 @@ typedef struct {
     uint32_t t_stop_q30;          /* front-to-back stops once transmittance is at or below this */
     uint32_t invisible_below_q16; /* values below this are invisible (0 when not skipping) */
     uint32_t background_q30[3];
-    vl_sample_chunk_fn *chunk[2]; /* the backend's chunk sampler: [0] rows, [1] z-pairs */
+    vl_sample_chunk_fn *chunk[2]; /* the backend's chunk sampler: [0] the rows (bytes or
+                                   * 16 bits, as the volume has them), [1] z-pairs */
 } vl_loop_ctx;
 
 /* Where the shells compositor keeps a pixel between shells. */

@@ -39,7 +39,7 @@ ALWAYS_INLINE void ray_back(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state 
 
 /* VL_CHUNK samples from p on, by the frame's backend (when the loop is chunked: then 1),
  * or not at all (0). The backend's sampler for the layout the ray reads: the z-pairs
- * where there are any and the direction suits them, else the 16-bit rows. */
+ * where there are any and the direction suits them, else the rows. */
 ALWAYS_INLINE int chunk_values(const vl_loop_ctx *ctx, const int64_t p[3], const int64_t d[3],
                                int chunked, uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])
 {

@@ -234,8 +234,9 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
     r->loop = loops->ray;
     r->group_loop = loops->group;
     r->shells = rs->algorithm == VL_SHELLS ? loops->shells : NULL;
-    r->ctx.chunk[0] = r->backend->chunk[kind.sampler][0];
-    r->ctx.chunk[1] = r->backend->chunk[kind.sampler][1];
+    r->ctx.chunk[0] =
+        r->backend->chunk[kind.sampler][r->ctx.vox.u8 ? VL_LAYOUT_ROWS8 : VL_LAYOUT_ROWS16];
+    r->ctx.chunk[1] = r->backend->chunk[kind.sampler][VL_LAYOUT_ZPAIRS];
     r->ctx.tf = r->tf;
     r->ctx.preint = r->preint;
     r->ctx.t_stop_q30 = (uint32_t)(rs->termination * VL_ONE_Q30);

@@ -1,5 +1,5 @@
 /* Internal: one sample of the volume in C, integer only (trilinear in Q15 or Q8 weights,
- * or nearest), from the 16-bit voxels or an 8-bit volume's z-pairs. The loops inline it;
+ * or nearest), from the 16-bit voxels, an 8-bit volume's bytes or its z-pairs. The loops inline it;
  * the backends' chunk samplers give the same bits. */
 #ifndef VL_SAMPLE_H
 #define VL_SAMPLE_H
@@ -43,12 +43,19 @@ ALWAYS_INLINE uint32_t sample(const vl_voxels *v, const int64_t p[3], vl_sampler
         size_t ix = (size_t)((p[0] + VL_ROUND_NEAREST_Q32) >> 32);
         size_t iy = (size_t)((p[1] + VL_ROUND_NEAREST_Q32) >> 32);
         size_t iz = (size_t)((p[2] + VL_ROUND_NEAREST_Q32) >> 32);
-        return v->q16[ix + iy * v->stride_y + iz * v->stride_z];
+        return vl_voxels_q16(v, ix + iy * v->stride_y + iz * v->stride_z);
     }
     size_t ix = (size_t)(p[0] >> 32), iy = (size_t)(p[1] >> 32), iz = (size_t)(p[2] >> 32);
-    const uint16_t *a = v->q16 + ix + iy * v->stride_y + iz * v->stride_z;
-    const uint16_t *b = a + v->stride_z;
-    size_t sy = v->stride_y;
+    size_t i = ix + iy * v->stride_y + iz * v->stride_z, sy = v->stride_y, sz = v->stride_z;
+    /* one test of the width per sample (the same for the whole frame, so predicted), then
+     * the eight voxels from the bytes as q16 (byte times 256) or from the 16-bit rows */
+    if (v->u8) {
+        const uint8_t *a = v->u8 + i, *b = a + sz;
+        const int32_t c0[4] = {a[0] << 8, a[1] << 8, a[sy] << 8, a[sy + 1] << 8};
+        const int32_t c1[4] = {b[0] << 8, b[1] << 8, b[sy] << 8, b[sy + 1] << 8};
+        return trilinear(c0, c1, p, s);
+    }
+    const uint16_t *a = v->q16 + i, *b = a + sz;
     const int32_t c0[4] = {a[0], a[1], a[sy], a[sy + 1]}, c1[4] = {b[0], b[1], b[sy], b[sy + 1]};
     return trilinear(c0, c1, p, s);
 }
@@ -69,7 +76,7 @@ ALWAYS_INLINE int zpairs_suit(const int64_t d[3])
 /* sample() for trilinear samplers, reading an 8-bit volume's z-pairs where it has them
  * and a ray with step d reads them (the same bytes: a q16 there is its byte times 256).
  * A partial segment's sample is then read from the lines the chunks around it read, not
- * from the 16-bit copy the SIMD sampler leaves cold: its first load was a cache miss per
+ * from the bytes the SIMD sampler leaves cold: its first load was a cache miss per
  * ray, 5 % of the time. */
 ALWAYS_INLINE uint32_t sample_near_chunks(const vl_voxels *v, const int64_t p[3],
                                           const int64_t d[3], vl_sampler s)

@@ -1,4 +1,5 @@
-/* The volume: 16-bit quantised voxels in a padded array, written one slice at a time. */
+/* The volume: quantised voxels in a padded array (bytes for 8-bit values, else 16 bits),
+ * written one slice at a time. */
 #include <string.h>
 #include <math.h>
 #include "volume.h"
@@ -10,14 +11,18 @@
 
 #define VL_VOLUME_MAX_DIM VL_MAX_DIM
 #define VL_VOLUME_MAX_PADDED VL_MAX_PADDED_VOXELS
+/* Bytes past an 8-bit volume's last voxel: a sampler's 32-bit read at the last byte. */
+#define VL_VOXEL_SLACK 8
 
 struct vl_volume {
     uint32_t dims[3];
     double spacing[3];
     vl_value_map map;
-    uint16_t *q16;   /* padded: (dims[0]+2) x (dims[1]+2) x (dims[2]+2) */
+    uint16_t *q16;   /* padded: (dims[0]+2) x (dims[1]+2) x (dims[2]+2); NULL for 8-bit */
+    uint8_t *u8;     /* the same for 8-bit values (q16 = byte << 8), else NULL */
     uint16_t *zpair; /* NULL, or the z-pairs of 8-bit values (see vl_voxels) */
     size_t stride_y, stride_z;
+    size_t padded; /* voxels in the padded array */
     uint64_t *slice_generation; /* dims[2] */
     uint16_t *brick_min, *brick_max;
     uint32_t bricks[3];
@@ -103,12 +108,21 @@ int vl_volume_create(vl_volume **out, const uint32_t dims[3], const double spaci
     vl_volume *v = vl_calloc(1, sizeof *v);
     if (!v)
         goto fail;
-    v->q16 = vl_calloc((size_t)padded, sizeof *v->q16);
-    if (!v->q16)
+    v->padded = (size_t)padded;
+    v->stride_y = (size_t)dims[0] + 2;
+    v->stride_z = (size_t)plane;
+    memcpy(v->dims, dims, sizeof v->dims);
+    /* 8-bit values (every q16 a multiple of 256) one byte a voxel; the samplers read 32
+     * bits at a voxel's byte, so a few bytes of slack past the last */
+    if (map.shift >= 8)
+        v->u8 = vl_calloc((size_t)padded + VL_VOXEL_SLACK, 1);
+    else
+        v->q16 = vl_calloc((size_t)padded, sizeof *v->q16);
+    if (!v->u8 && !v->q16)
         goto fail_volume;
-    /* 8-bit values (every q16 a multiple of 256) for a CPU with the SIMD sampler; without
-     * the memory for them the sampler reads the 16-bit voxels instead (the same bits) */
-    if (map.shift >= 8 && vl_cpu_gathers())
+    /* the z-pairs where the CPU's sampler gathers them; without the memory for them the
+     * sampler reads the bytes instead (the same bits) */
+    if (v->u8 && vl_cpu_gathers())
         v->zpair = vl_calloc((size_t)padded, sizeof *v->zpair);
     v->slice_generation = vl_calloc(dims[2], sizeof *v->slice_generation);
     if (!v->slice_generation)
@@ -123,11 +137,8 @@ int vl_volume_create(vl_volume **out, const uint32_t dims[3], const double spaci
     v->brick_max = vl_calloc(n_bricks, sizeof *v->brick_max);
     if (!v->brick_min || !v->brick_max)
         goto fail_bricks;
-    memcpy(v->dims, dims, sizeof v->dims);
     memcpy(v->spacing, spacing, sizeof v->spacing);
     v->map = map;
-    v->stride_y = (size_t)dims[0] + 2;
-    v->stride_z = (size_t)plane;
     *out = v;
     return VL_OK;
 
@@ -137,6 +148,7 @@ fail_bricks:
     vl_free(v->slice_generation);
 fail_voxels:
     vl_free(v->zpair);
+    vl_free(v->u8);
     vl_free(v->q16);
 fail_volume:
     vl_free(v);
@@ -152,6 +164,7 @@ void vl_volume_destroy(vl_volume *v)
     vl_free(v->brick_max);
     vl_free(v->slice_generation);
     vl_free(v->zpair);
+    vl_free(v->u8);
     vl_free(v->q16);
     vl_free(v);
 }
@@ -165,18 +178,20 @@ static void update_brick(vl_volume *v, uint32_t bx, uint32_t by, uint32_t bz)
         if (hi[a] > v->dims[a] + 1)
             hi[a] = v->dims[a] + 1;
     }
-    uint16_t mn = 65535, mx = 0;
+    vl_voxels vox = vl_volume_voxels(v);
+    uint32_t mn = 65535, mx = 0;
     for (uint32_t z = lo[2]; z <= hi[2]; z++)
         for (uint32_t y = lo[1]; y <= hi[1]; y++) {
-            const uint16_t *row = v->q16 + z * v->stride_z + y * v->stride_y;
+            size_t row = z * v->stride_z + y * v->stride_y;
             for (uint32_t x = lo[0]; x <= hi[0]; x++) {
-                mn = row[x] < mn ? row[x] : mn;
-                mx = row[x] > mx ? row[x] : mx;
+                uint32_t q = vl_voxels_q16(&vox, row + x);
+                mn = q < mn ? q : mn;
+                mx = q > mx ? q : mx;
             }
         }
     size_t i = bx + (size_t)v->bricks[0] * (by + (size_t)v->bricks[1] * bz);
-    v->brick_min[i] = mn;
-    v->brick_max[i] = mx;
+    v->brick_min[i] = (uint16_t)mn;
+    v->brick_max[i] = (uint16_t)mx;
 }
 
 /* Recomputes the bricks that contain padded slice plane zp. */
@@ -206,10 +221,10 @@ static void update_zpairs(vl_volume *v, uint32_t z0, uint32_t z1)
 {
     size_t plane = v->stride_z;
     for (uint32_t z = z0; z <= z1; z++) {
-        const uint16_t *q = v->q16 + z * plane, *next = z <= v->dims[2] ? q + plane : q;
+        const uint8_t *q = v->u8 + z * plane, *next = z <= v->dims[2] ? q + plane : q;
         uint16_t *w = v->zpair + z * plane;
         for (size_t i = 0; i < plane; i++)
-            w[i] = (uint16_t)(q[i] >> 8 | (next[i] & 0xff00));
+            w[i] = (uint16_t)(q[i] | next[i] << 8);
     }
 }
 
@@ -251,37 +266,56 @@ static uint16_t quantise(const vl_value_map *m, double v, uint64_t *clamped)
     return q > 0 ? 65535 : 0; /* NaN clamps to 0 */
 }
 
+/* Padded voxel i set to q16 value q (a multiple of 256 in an 8-bit volume). */
+static void put_voxel(vl_volume *v, size_t i, uint32_t q)
+{
+    if (v->u8)
+        v->u8[i] = (uint8_t)(q >> 8);
+    else
+        v->q16[i] = (uint16_t)q;
+}
+
+/* Copies n voxels from padded index from to padded index to. */
+static void copy_voxels(vl_volume *v, size_t to, size_t from, size_t n)
+{
+    if (v->u8)
+        memcpy(v->u8 + to, v->u8 + from, n);
+    else
+        memcpy(v->q16 + to, v->q16 + from, n * sizeof *v->q16);
+}
+
 /* Copies the edge voxels of row/slice z into the padding around it. */
 static void pad_slice(vl_volume *v, uint32_t zp)
 {
-    uint16_t *s = v->q16 + zp * v->stride_z;
+    vl_voxels vox = vl_volume_voxels(v);
+    size_t s = zp * v->stride_z;
     uint32_t nx = v->dims[0], ny = v->dims[1];
     for (uint32_t y = 1; y <= ny; y++) {
-        uint16_t *row = s + y * v->stride_y;
-        row[0] = row[1];
-        row[nx + 1] = row[nx];
+        size_t row = s + y * v->stride_y;
+        put_voxel(v, row, vl_voxels_q16(&vox, row + 1));
+        put_voxel(v, row + nx + 1, vl_voxels_q16(&vox, row + nx));
     }
-    memcpy(s, s + v->stride_y, v->stride_y * sizeof *s);
-    memcpy(s + (ny + 1) * v->stride_y, s + ny * v->stride_y, v->stride_y * sizeof *s);
+    copy_voxels(v, s, s + v->stride_y, v->stride_y);
+    copy_voxels(v, s + (ny + 1) * v->stride_y, s + ny * v->stride_y, v->stride_y);
 }
 
 static void store_slice(vl_volume *v, uint32_t z, const void *pixels, vl_sample_type type)
 {
     uint32_t nx = v->dims[0], ny = v->dims[1];
     uint32_t zp = z + 1;
-    uint16_t *s = v->q16 + zp * v->stride_z;
+    size_t s = zp * v->stride_z;
     for (uint32_t y = 0; y < ny; y++) {
-        uint16_t *row = s + (y + 1) * v->stride_y + 1;
-        size_t base = (size_t)y * nx;
+        size_t row = s + (y + 1) * v->stride_y + 1, base = (size_t)y * nx;
         for (uint32_t x = 0; x < nx; x++)
-            row[x] = quantise(&v->map, sample_value(pixels, type, base + x),
-                              &v->counters.samples_clamped);
+            put_voxel(v, row + x,
+                      quantise(&v->map, sample_value(pixels, type, base + x),
+                               &v->counters.samples_clamped));
     }
     pad_slice(v, zp);
     if (z == 0)
-        memcpy(v->q16, s, v->stride_z * sizeof *s);
+        copy_voxels(v, 0, s, v->stride_z);
     if (z == v->dims[2] - 1)
-        memcpy(v->q16 + (zp + 1) * v->stride_z, s, v->stride_z * sizeof *s);
+        copy_voxels(v, s + v->stride_z, s, v->stride_z);
     v->slice_generation[z]++;
 }
 
@@ -351,6 +385,7 @@ vl_voxels vl_volume_voxels(const vl_volume *v)
 {
     vl_voxels x;
     x.q16 = v->q16;
+    x.u8 = v->u8;
     x.zpair = v->zpair;
     x.stride_y = v->stride_y;
     x.stride_z = v->stride_z;
@@ -366,4 +401,34 @@ vl_bricks vl_volume_bricks(const vl_volume *v)
     b.max_q16 = v->brick_max;
     memcpy(b.n, v->bricks, sizeof b.n);
     return b;
+}
+
+double vl_volume_bytes_per_voxel(const vl_volume *v)
+{
+    return (double)vl_volume_resident_bytes(v) /
+           ((double)v->dims[0] * (double)v->dims[1] * (double)v->dims[2]);
+}
+
+size_t vl_volume_resident_bytes(const vl_volume *v)
+{
+    size_t bricks = (size_t)v->bricks[0] * v->bricks[1] * v->bricks[2];
+    size_t bytes = v->u8 ? v->padded + VL_VOXEL_SLACK : v->padded * sizeof *v->q16;
+    return bytes + (v->zpair ? v->padded * sizeof *v->zpair : 0) +
+           2 * bricks * sizeof *v->brick_min + v->dims[2] * sizeof *v->slice_generation;
+}
+
+int vl_volume_set_zpairs(vl_volume *v, int on)
+{
+    if (!on || !v->u8 || !vl_cpu_gathers()) {
+        vl_free(v->zpair);
+        v->zpair = NULL;
+        return VL_OK;
+    }
+    if (v->zpair)
+        return VL_OK;
+    v->zpair = vl_calloc(v->padded, sizeof *v->zpair);
+    if (!v->zpair)
+        return VL_ERR_NOMEM;
+    update_zpairs(v, 0, v->dims[2] + 1);
+    return VL_OK;
 }

@@ -19,16 +19,19 @@ static uint32_t lerp_ref(int32_t a, int32_t b, int32_t w, int q8)
 static uint32_t sample_ref(const vl_voxels *v, const int64_t p[3], int q8)
 {
     size_t ix = (size_t)(p[0] >> 32), iy = (size_t)(p[1] >> 32), iz = (size_t)(p[2] >> 32);
-    const uint16_t *a = v->q16 + ix + iy * v->stride_y + iz * v->stride_z, *b = a + v->stride_z;
-    size_t sy = v->stride_y;
+    size_t i = ix + iy * v->stride_y + iz * v->stride_z, sy = v->stride_y, sz = v->stride_z;
+    int32_t a[4], b[4];
+    for (int k = 0; k < 4; k++) { /* rows (x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1) */
+        size_t at = i + (k & 1) + (k >> 1) * sy;
+        a[k] = (int32_t)vl_voxels_q16(v, at);
+        b[k] = (int32_t)vl_voxels_q16(v, at + sz);
+    }
     int32_t w[3];
     for (int k = 0; k < 3; k++)
         w[k] = q8 ? (int32_t)(((uint64_t)p[k] >> 24) & 0xff)
                   : (int32_t)(((uint64_t)p[k] >> VL_WEIGHT_SHIFT) & 0x7fff);
-    int32_t a0 = (int32_t)lerp_ref(a[0], a[1], w[0], q8),
-            a1 = (int32_t)lerp_ref(a[sy], a[sy + 1], w[0], q8);
-    int32_t b0 = (int32_t)lerp_ref(b[0], b[1], w[0], q8),
-            b1 = (int32_t)lerp_ref(b[sy], b[sy + 1], w[0], q8);
+    int32_t a0 = (int32_t)lerp_ref(a[0], a[1], w[0], q8), a1 = (int32_t)lerp_ref(a[2], a[3], w[0], q8);
+    int32_t b0 = (int32_t)lerp_ref(b[0], b[1], w[0], q8), b1 = (int32_t)lerp_ref(b[2], b[3], w[0], q8);
     return lerp_ref((int32_t)lerp_ref(a0, a1, w[1], q8), (int32_t)lerp_ref(b0, b1, w[1], q8), w[2],
                     q8);
 }
@@ -88,7 +91,10 @@ static int compare_chunk(const vl_voxels *v, const int64_t p[3], const int64_t d
     for (int shared = 0; shared < 2; shared++) {
         uint32_t got[VL_CHUNK], top[VL_CHUNK / 8];
         steps.valid = shared;
-        (q8 ? vl_neon_sample_chunk_q8 : vl_neon_sample_chunk_q15)(v, p, d, &steps, got, top);
+        vl_sample_chunk_fn *fn = v->u8 ? (q8 ? vl_neon_sample_chunk_q8_bytes
+                                             : vl_neon_sample_chunk_q15_bytes)
+                                       : (q8 ? vl_neon_sample_chunk_q8 : vl_neon_sample_chunk_q15);
+        fn(v, p, d, &steps, got, top);
         for (int j = 0; j < inside; j++)
             if (got[j] != want[j]) {
                 fprintf(stderr, "sample %d (%s, %s offsets) is %u, scalar %u\n", j,
@@ -107,17 +113,25 @@ static int compare_chunk(const vl_voxels *v, const int64_t p[3], const int64_t d
     return inside;
 }
 
-static void check_chunks(const uint32_t dims[3], int pattern)
+/* bytes: an 8-bit volume (one byte a voxel, read by the _bytes samplers) */
+static void check_chunks(const uint32_t dims[3], int pattern, int bytes)
 {
     size_t n = (size_t)dims[0] * dims[1] * dims[2];
     uint16_t *data = malloc(n * sizeof *data);
-    for (size_t i = 0; i < n; i++) /* 0: random, 1: 0 and 65535 (the largest differences) */
+    uint8_t *data8 = malloc(n);
+    for (size_t i = 0; i < n; i++) { /* 0: random, 1: 0 and the largest (the largest steps) */
         data[i] = pattern ? (uint16_t)((i + i / dims[0]) % 2 ? 65535 : 0) : (uint16_t)next_random();
+        data8[i] = (uint8_t)(data[i] >> 8);
+    }
     vl_volume *vol = NULL;
     const double spacing[3] = {1, 1, 1};
-    CHECK(vl_volume_create(&vol, dims, spacing, vl_value_map_for_range(VL_U16, 0, 65535)) == 0);
-    CHECK(vl_volume_put_all(vol, data, VL_U16) == 0);
+    CHECK(vl_volume_create(&vol, dims, spacing,
+                           bytes ? vl_value_map_for_range(VL_U8, 0, 255)
+                                 : vl_value_map_for_range(VL_U16, 0, 65535)) == 0);
+    CHECK(vl_volume_put_all(vol, bytes ? (const void *)data8 : (const void *)data,
+                            bytes ? VL_U8 : VL_U16) == 0);
     vl_voxels v = vl_volume_voxels(vol);
+    CHECK(bytes ? v.u8 != NULL && v.q16 == NULL : v.q16 != NULL && v.u8 == NULL);
     long compared = 0, full = 0;
     for (int trial = 0; trial < 4000; trial++) {
         int64_t p[3], d[3];
@@ -143,6 +157,7 @@ static void check_chunks(const uint32_t dims[3], int pattern)
     CHECK(full > 800);
     vl_volume_destroy(vol);
     free(data);
+    free(data8);
 }
 
 /* Whole frames: the SIMD path (NEON here) against the scalar one, every preset, both
@@ -224,10 +239,12 @@ int main(void)
     if (!vl_neon_available())
         TEST_DONE();
     const uint32_t small[3] = {5, 4, 6}, odd[3] = {37, 23, 19};
-    check_chunks(small, 0);
-    check_chunks(small, 1);
-    check_chunks(odd, 0);
-    check_chunks(odd, 1);
+    for (int bytes = 0; bytes < 2; bytes++) {
+        check_chunks(small, 0, bytes);
+        check_chunks(small, 1, bytes);
+        check_chunks(odd, 0, bytes);
+        check_chunks(odd, 1, bytes);
+    }
     check_frames(1);
     check_frames(0);
     TEST_DONE();

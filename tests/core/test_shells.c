@@ -38,14 +38,14 @@ static int lit_channels(const float *img)
     return n;
 }
 
-/* An allocator that refuses the second block of one size (a volume's z-pairs are as
- * large as its 16-bit voxels, allocated right after them). */
+/* An allocator that refuses the first block of one size (an 8-bit volume's z-pairs,
+ * two bytes a voxel, the only block of that size it asks for). */
 static size_t refused_size;
 static int refused_seen;
 
 static void *refusing_calloc(size_t n, size_t size)
 {
-    if (n * size == refused_size && refused_seen++ == 1)
+    if (n * size == refused_size && refused_seen++ == 0)
         return NULL;
     return calloc(n, size);
 }
@@ -184,15 +184,15 @@ int main(void)
     CHECK(skipped < all / 2);
 
     /* Without the memory for z-pairs a volume still works, and renders the same bits:
-     * the sampler reads the 16-bit voxels. */
+     * the sampler reads the bytes. */
     vl_voxels vx = vl_volume_voxels(w);
-    refused_size = vx.stride_z * (dims[2] + 2) * sizeof *vx.q16;
+    refused_size = vx.stride_z * (dims[2] + 2) * sizeof *vx.zpair;
     vl_allocator refusing = {refusing_calloc, free};
     vl_set_allocator(&refusing);
     vl_volume *u = NULL;
     CHECK(vl_volume_create(&u, dims, spacing, vl_value_map_for_range(VL_U8, 0, 255)) == 0);
     vl_set_allocator(NULL);
-    CHECK(refused_seen == (vl_cpu_avx2() ? 2 : 1));
+    CHECK(refused_seen == (vl_cpu_avx2() ? 1 : 0));
     vl_volume_put_all(u, data, VL_U8);
     CHECK(vl_volume_voxels(u).zpair == NULL);
     vl_renderer *ru = NULL;
