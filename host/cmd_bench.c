@@ -100,17 +100,21 @@ int vl_cmd_bench(int argc, char **argv)
             "{\"scene\": \"%s\", \"width\": %u, \"height\": %u, \"threads\": %u, \"frames\": %ld, "
             "\"median_ms\": %.3f, \"min_ms\": %.3f, \"max_ms\": %.3f, \"samples\": %llu, "
             "\"nominal_samples\": %llu, \"samples_per_s\": %.0f, \"nominal_samples_per_s\": "
-            "%.0f}\n",
+            "%.0f, \"volume_bytes\": %zu, \"resident_bytes_per_voxel\": %.4f, "
+            "\"renderer_bytes\": %zu}\n",
             scene_path, s->render.width, s->render.height, t, frames, med, lo, hi,
             (unsigned long long)samples, (unsigned long long)nominal, samples / (med * 1e-3),
-            nominal / (med * 1e-3));
+            nominal / (med * 1e-3), vl_volume_resident_bytes(cs.volume),
+            vl_volume_bytes_per_voxel(cs.volume), vl_renderer_working_bytes(r));
     else
         printf("scene %s  %ux%u  threads %u  frames %ld\n"
                "frame_ms median %.3f min %.3f max %.3f\n"
-               "samples %llu per frame (%.1f M/s); nominal %llu (%.1f M/s)\n",
+               "samples %llu per frame (%.1f M/s); nominal %llu (%.1f M/s)\n"
+               "memory: volume %.1f MB (%.3f bytes per voxel), renderer %.1f MB\n",
                scene_path, s->render.width, s->render.height, t, frames, med, lo, hi,
                (unsigned long long)samples, samples / (med * 1e3), (unsigned long long)nominal,
-               nominal / (med * 1e3));
+               nominal / (med * 1e3), vl_volume_resident_bytes(cs.volume) / 1e6,
+               vl_volume_bytes_per_voxel(cs.volume), vl_renderer_working_bytes(r) / 1e6);
     rc = 0;
 done:
     free(ms);

@@ -160,6 +160,35 @@ static void vl_info_print_orientation(const vl_orientation *o)
                o->origin_lps_mm[1], o->origin_lps_mm[2]);
 }
 
+/* The panel size the memory line speaks of: the kiosk's usual 800 x 480. */
+#define VL_INFO_PANEL_W 800
+#define VL_INFO_PANEL_H 480
+
+/* What rendering the volume holds in memory: the renderer's own layout of it (made here
+ * empty, so nothing is touched) and its working memory for a panel-sized image. */
+static void vl_info_print_memory(const vl_raw_volume *v)
+{
+    vl_value_map map = vl_value_map_for_range(v->type, v->data_min, v->data_max);
+    vl_volume *vol = NULL;
+    vl_renderer *r = NULL;
+    int rc = vl_volume_create(&vol, v->dims, v->spacing, map);
+    if (!rc)
+        rc = vl_renderer_create(&r, vol, VL_INFO_PANEL_W, VL_INFO_PANEL_H);
+    if (rc) {
+        printf("memory: cannot hold it here: %s\n", vl_strerror(rc));
+    } else {
+        vl_voxels x = vl_volume_voxels(vol);
+        printf("memory: %.3f resident bytes per voxel (%.1f MB; %s%s); renderer working "
+               "memory %.1f MB at %ux%u\n",
+               vl_volume_bytes_per_voxel(vol), vl_volume_resident_bytes(vol) / 1e6,
+               x.u8 ? "one byte a voxel" : "two bytes a voxel",
+               x.zpair ? ", and z-pairs for this CPU's sampler" : "",
+               vl_renderer_working_bytes(r) / 1e6, VL_INFO_PANEL_W, VL_INFO_PANEL_H);
+    }
+    vl_renderer_destroy(r);
+    vl_volume_destroy(vol);
+}
+
 static void vl_info_print(const char *path, vl_file_format format, const vl_raw_volume *v)
 {
     printf("file: %s\n", path);
@@ -173,6 +202,7 @@ static void vl_info_print(const char *path, vl_file_format format, const vl_raw_
     printf("box: %.10g %.10g %.10g\n", v->dims[0] * v->spacing[0], v->dims[1] * v->spacing[1],
            v->dims[2] * v->spacing[2]);
     vl_info_print_orientation(&v->orient);
+    vl_info_print_memory(v);
     printf("units: transfer-function values are in data units (the range above); opacities "
            "are per unit distance, in voxels (transfer unit_vox)\n");
 }

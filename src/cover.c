@@ -29,6 +29,10 @@ int vl_cover_init(vl_cover *c, size_t bricks, uint32_t max_width, uint32_t max_h
     c->bands_cap = (max_height + COVER - 1) / COVER;
     c->first = vl_calloc(c->bands_cap + 1, sizeof *c->first);
     c->band = vl_calloc(c->bands_cap, sizeof *c->band);
+    c->bytes = (size_t)cover_stride(max_width) * ((max_height + COVER - 1) / COVER) *
+                   sizeof *c->blocks +
+               bricks * sizeof *c->items + c->pairs_cap * sizeof *c->pairs +
+               (c->bands_cap + 1) * sizeof *c->first + c->bands_cap * sizeof *c->band;
     return c->blocks && c->items && c->pairs && c->first && c->band ? 0 : -1;
 }
 
@@ -40,6 +44,11 @@ void vl_cover_free(vl_cover *c)
     vl_free(c->first);
     vl_free(c->band);
     memset(c, 0, sizeof *c);
+}
+
+size_t vl_cover_bytes(const vl_cover *c)
+{
+    return c->bytes;
 }
 
 /* Item it's brick taken in by the blocks i0 .. i1, j0 .. j1 (within its footprint). */

@@ -71,6 +71,7 @@ typedef struct {
     uint32_t *first;             /* per band, its first pair; one more for the end */
     atomic_int *band;            /* per band: 0 to fill, 1 being filled, 2 filled */
     size_t pairs_cap, bands_cap;
+    size_t bytes; /* what vl_cover_init allocated */
     /* this frame's input (see vl_cover_input) */
     const vl_camera *cam;
     uint32_t width, height, tile, tiles_y;
@@ -84,6 +85,8 @@ typedef struct {
  * 0, or -1 without memory (then vl_cover_free it all the same). */
 int vl_cover_init(vl_cover *c, size_t bricks, uint32_t max_width, uint32_t max_height);
 void vl_cover_free(vl_cover *c);
+/* The bytes vl_cover_init allocated. */
+size_t vl_cover_bytes(const vl_cover *c);
 /* The frame's cover, on only for orthographic views where at most half the bricks are
  * visible; its blocks are filled here or band by band by vl_cover_bands. */
 void vl_cover_prepare(vl_cover *c, const vl_cover_input *in);

@@ -130,6 +130,18 @@ int vl_renderer_create(vl_renderer **out, const vl_volume *vol, uint32_t max_wid
     return VL_OK;
 }
 
+size_t vl_renderer_working_bytes(const vl_renderer *r)
+{
+    vl_bricks b = vl_volume_bricks(r->vol);
+    size_t pixels = (size_t)r->max_width * r->max_height;
+    size_t bricks = (size_t)b.n[0] * b.n[1] * b.n[2];
+    size_t work = r->n_work * (sizeof *r->work + r->work_pixels * (sizeof *r->work[0].rays +
+                                                                   sizeof *r->work[0].state));
+    return sizeof *r + pixels * sizeof *r->accum + sizeof *r->tf +
+           (size_t)VL_PREINT_SIZE * VL_PREINT_SIZE * sizeof *r->preint +
+           sizeof *r->preint_scratch + vl_skip_bytes(bricks) + vl_cover_bytes(&r->cover) + work;
+}
+
 void vl_renderer_destroy(vl_renderer *r)
 {
     if (!r)

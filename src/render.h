@@ -47,6 +47,10 @@ size_t vl_format_bytes_per_pixel(vl_format f);
  * for grey8, RGB for the others (rgb565 shown at its 5/6/5-bit levels). */
 void vl_pixels_to_u8(const void *pixels, vl_format f, size_t n, uint8_t *out);
 
+/* The bytes the renderer holds (accumulators, tables, skipping, cover, the working sets
+ * of its threads), the volume not counted. */
+size_t vl_renderer_working_bytes(const vl_renderer *r);
+
 /* Nominal sample count of the prepared frame: every sample every ray would take
  * without early termination (for samples-per-second figures). */
 uint64_t vl_renderer_nominal_samples(const vl_renderer *r);

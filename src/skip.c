@@ -16,6 +16,11 @@ int vl_skip_init(vl_skip *k, size_t bricks)
     return k->empty && k->empty_prev && k->skip && k->scratch && k->visible_prefix ? 0 : -1;
 }
 
+size_t vl_skip_bytes(size_t bricks)
+{
+    return 4 * bricks + (VL_TF_ENTRIES + 1) * sizeof(uint32_t);
+}
+
 void vl_skip_free(vl_skip *k)
 {
     vl_free(k->empty);

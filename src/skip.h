@@ -21,6 +21,8 @@ typedef struct {
 /* The memory for `bricks` bricks: 0, or -1 without memory (then vl_skip_free it). */
 int vl_skip_init(vl_skip *k, size_t bricks);
 void vl_skip_free(vl_skip *k);
+/* The bytes vl_skip_init allocates for `bricks` bricks. */
+size_t vl_skip_bytes(size_t bricks);
 /* The marks and distances (k->skip) for bricks b under table tf as compositor m reads it
  * (every brick visible unless enabled); returns the value below which every sample is
  * invisible (0 when not skipping). */
