@@ -80,6 +80,75 @@ static int out_of(double v, double lo, double hi)
     return !(v >= lo && v <= hi);
 }
 
+/* The [effects] ranges of the parser; a key name, and its value in *v, or NULL. */
+static const char *effects_out_of_range(const vl_scene_effects *e, double *v)
+{
+    const double *d = e->light_direction;
+    if (out_of(e->ambient, 0, VL_EFFECT_WEIGHT_MAX))
+        return *v = e->ambient, "[effects] ambient";
+    if (out_of(e->diffuse, 0, VL_EFFECT_WEIGHT_MAX))
+        return *v = e->diffuse, "[effects] diffuse";
+    if (out_of(e->specular, 0, VL_EFFECT_WEIGHT_MAX))
+        return *v = e->specular, "[effects] specular";
+    if (out_of(e->shininess, VL_EFFECT_SHININESS_MIN, VL_EFFECT_SHININESS_MAX))
+        return *v = e->shininess, "[effects] shininess";
+    if (out_of(e->albedo, 0, 1))
+        return *v = e->albedo, "[effects] albedo";
+    if (!(e->anisotropy > -1 && e->anisotropy < 1))
+        return *v = e->anisotropy, "[effects] anisotropy";
+    for (int k = 0; k < 3; k++) {
+        if (out_of(d[k], -VL_EFFECT_DIRECTION_MAX, VL_EFFECT_DIRECTION_MAX))
+            return *v = d[k], "[effects] light_direction";
+        if (out_of(e->light_color[k], 0, VL_EFFECT_LIGHT_MAX))
+            return *v = e->light_color[k], "[effects] light_color";
+    }
+    *v = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (!(*v >= VL_EFFECT_DIRECTION_MIN_LEN))
+        return "[effects] light_direction's length";
+    if (e->gradient_bits < VL_EFFECT_GRADIENT_BITS_MIN ||
+        e->gradient_bits > VL_EFFECT_GRADIENT_BITS_MAX)
+        return *v = e->gradient_bits, "[effects] gradient_bits";
+    if (e->light_grid != 1 && e->light_grid != 2 && e->light_grid != 4)
+        return *v = e->light_grid, "[effects] light_grid";
+    return NULL;
+}
+
+/* The effects are defined for front-to-back trilinear ray casting only: the reference
+ * shades with the gradient of the trilinear field and integrates along rays, so any other
+ * path would measure something else. */
+int vl_scene_check_effects(const vl_scene *s, const char *name, vl_err *err)
+{
+    const vl_scene_effects *e = &s->effects;
+    const vl_scene_render *r = &s->render;
+    const char *need = NULL;
+    if (!e->shading && !e->scattering && !e->gradient_opacity)
+        return VL_OK;
+    if (e->gradient_opacity && !e->shading)
+        return vl_fail(err, VL_ERR_UNSUPPORTED,
+                       "%s: [effects] gradient_opacity needs shading = on (the gradient is "
+                       "computed for shading)",
+                       name);
+    if (e->scattering && s->camera.projection != VL_ORTHOGRAPHIC)
+        return vl_fail(err, VL_ERR_UNSUPPORTED,
+                       "%s: [effects] scattering needs camera.projection = orthographic", name);
+    if (r->algorithm != VL_RAYCAST)
+        need = "render.algorithm = raycast";
+    else if (r->order != VL_FRONT_TO_BACK)
+        need = "render.order = front-to-back";
+    else if (r->interpolation != VL_TRILINEAR)
+        need = "render.interpolation = trilinear";
+    else if (r->preintegrated)
+        need = "render.preintegrated = off";
+    else if (r->precision != VL_PRECISION_HIGH)
+        need = "render.precision = high";
+    if (need)
+        return vl_fail(err, VL_ERR_UNSUPPORTED,
+                       "%s: [effects] shading and scattering need %s "
+                       "(or switch the effects off)",
+                       name, need);
+    return VL_OK;
+}
+
 /* The parser's ranges again, for scenes made in code (the kiosk's knob mapping, tests):
  * the renderers rely on them whoever filled the struct. */
 int vl_scene_check_values(const vl_scene *s, const char *name, vl_err *err)
@@ -111,6 +180,8 @@ int vl_scene_check_values(const vl_scene *s, const char *name, vl_err *err)
         key = "[render] step", v = r->step_vox;
     else if (out_of(r->termination, 0, 1) || r->termination == 1)
         key = "[render] termination", v = r->termination;
+    else
+        key = effects_out_of_range(&s->effects, &v);
     if (key)
         return vl_fail(err, VL_ERR_RANGE, "%s: %s %g is outside its range (docs/scene-format.md)",
                        name, key, v);
@@ -151,5 +222,7 @@ int vl_scene_check_volume(const vl_scene *s, const vl_raw_volume *raw, const cha
         rc = check_camera(s, raw, name, err);
     if (rc == VL_OK)
         rc = check_render(s, name, err);
+    if (rc == VL_OK)
+        rc = vl_scene_check_effects(s, name, err);
     return rc;
 }

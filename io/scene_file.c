@@ -19,9 +19,10 @@ _Static_assert(VL_TF_MAX_POINTS == 256, "documented point limit");
 /* How much of an offending value an error message echoes. */
 #define ECHO "%.64s"
 
-enum { SEC_NONE = -1, SEC_VOLUME, SEC_TRANSFER, SEC_CAMERA, SEC_RENDER, SEC_COUNT };
+enum { SEC_NONE = -1, SEC_VOLUME, SEC_TRANSFER, SEC_CAMERA, SEC_RENDER, SEC_EFFECTS, SEC_COUNT };
 
-static const char *const section_names[SEC_COUNT] = {"volume", "transfer", "camera", "render"};
+static const char *const section_names[SEC_COUNT] = {"volume", "transfer", "camera", "render",
+                                                     "effects"};
 
 /* Where a value came from, for the "NAME:LINE: [section] key: " prefix of errors. */
 struct where {
@@ -171,6 +172,18 @@ static const drange R_UNIT_VOX = {VL_UNIT_VOX_MIN, VL_UNIT_VOX_MAX, 0, 0, "in 1/
 static const drange R_DATA = {-VL_DATA_ABS_MAX, VL_DATA_ABS_MAX, 0, 0, "in -1e38..1e38 data units"};
 static const drange R_SLOPE = {VL_SLOPE_MIN, VL_SLOPE_MAX, 0, 0, "in 1e-30..1e30"};
 static const drange R_ANGLE = {-VL_ANGLE_MAX_DEG, VL_ANGLE_MAX_DEG, 0, 0, "in -1e6..1e6 degrees"};
+/* [effects]; the reasons for each limit are in docs/scene-format.md. */
+_Static_assert(VL_EFFECT_SHININESS_MAX == 256 && VL_EFFECT_LIGHT_MAX == 16 &&
+                   VL_EFFECT_DIRECTION_MAX == 1e6 && VL_EFFECT_GRADIENT_BITS_MIN == 2 &&
+                   VL_EFFECT_GRADIENT_BITS_MAX == 8,
+               "[effects] range texts");
+static const drange R_WEIGHT = {0, VL_EFFECT_WEIGHT_MAX, 0, 0, "in 0..1"};
+static const drange R_SHININESS = {VL_EFFECT_SHININESS_MIN, VL_EFFECT_SHININESS_MAX, 0, 0,
+                                   "in 1..256"};
+static const drange R_ANISOTROPY = {-1, 1, 1, 1, "in -1..1, both excluded"};
+static const drange R_DIRECTION = {-VL_EFFECT_DIRECTION_MAX, VL_EFFECT_DIRECTION_MAX, 0, 0,
+                                   "in -1e6..1e6"};
+static const drange R_LIGHT = {0, VL_EFFECT_LIGHT_MAX, 0, 0, "in 0..16"};
 
 static int get_double_in(const struct where *w, const char *label, const char *tok, const drange *r,
                          double *out)
@@ -648,6 +661,91 @@ static int set_render_background(vl_scene *s, char *value, const struct where *w
     return get_triple(w, value, &R_UNIT, s->render.background);
 }
 
+/* ---- [effects] ---- */
+
+static int set_effects_shading(vl_scene *s, char *value, const struct where *w)
+{
+    return get_switch(w, value, &s->effects.shading);
+}
+
+static int set_effects_ambient(vl_scene *s, char *value, const struct where *w)
+{
+    return get_one_double(w, value, &R_WEIGHT, &s->effects.ambient);
+}
+
+static int set_effects_diffuse(vl_scene *s, char *value, const struct where *w)
+{
+    return get_one_double(w, value, &R_WEIGHT, &s->effects.diffuse);
+}
+
+static int set_effects_specular(vl_scene *s, char *value, const struct where *w)
+{
+    return get_one_double(w, value, &R_WEIGHT, &s->effects.specular);
+}
+
+static int set_effects_shininess(vl_scene *s, char *value, const struct where *w)
+{
+    return get_one_double(w, value, &R_SHININESS, &s->effects.shininess);
+}
+
+static int set_effects_gradient_opacity(vl_scene *s, char *value, const struct where *w)
+{
+    return get_switch(w, value, &s->effects.gradient_opacity);
+}
+
+static int set_effects_scattering(vl_scene *s, char *value, const struct where *w)
+{
+    return get_switch(w, value, &s->effects.scattering);
+}
+
+static int set_effects_albedo(vl_scene *s, char *value, const struct where *w)
+{
+    return get_one_double(w, value, &R_UNIT, &s->effects.albedo);
+}
+
+static int set_effects_anisotropy(vl_scene *s, char *value, const struct where *w)
+{
+    return get_one_double(w, value, &R_ANISOTROPY, &s->effects.anisotropy);
+}
+
+static int set_effects_light_direction(vl_scene *s, char *value, const struct where *w)
+{
+    double d[3] = {0, 0, 0};
+    int rc = get_triple(w, value, &R_DIRECTION, d);
+    if (rc)
+        return rc;
+    /* each component is at most 1e6, so the squares cannot overflow */
+    if (!(sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) >= VL_EFFECT_DIRECTION_MIN_LEN))
+        return fail(w, VL_ERR_RANGE,
+                    "%.17g %.17g %.17g is shorter than 1e-6 (a direction needs a non-zero "
+                    "vector)",
+                    d[0], d[1], d[2]);
+    memcpy(s->effects.light_direction, d, sizeof d);
+    return 0;
+}
+
+static int set_effects_light_color(vl_scene *s, char *value, const struct where *w)
+{
+    return get_triple(w, value, &R_LIGHT, s->effects.light_color);
+}
+
+static int set_effects_gradient_bits(vl_scene *s, char *value, const struct where *w)
+{
+    return get_one_u32(w, value, VL_EFFECT_GRADIENT_BITS_MIN, VL_EFFECT_GRADIENT_BITS_MAX,
+                       "in 2..8 bits", &s->effects.gradient_bits);
+}
+
+static int set_effects_light_grid(vl_scene *s, char *value, const struct where *w)
+{
+    uint32_t g = 0;
+    int rc = get_one_u32(w, value, 1, 4, "1, 2 or 4 voxels per cell", &g);
+    if (rc == 0 && g == 3)
+        return fail(w, VL_ERR_RANGE, "'3' is not 1, 2 or 4 voxels per cell");
+    if (rc == 0)
+        s->effects.light_grid = g;
+    return rc;
+}
+
 /* ---- the key table ---- */
 
 typedef int (*key_setter)(vl_scene *s, char *value, const struct where *w);
@@ -696,6 +794,19 @@ static const struct key_def {
     {SEC_RENDER, "preintegrated", set_render_preintegrated, 0},
     {SEC_RENDER, "skip", set_render_skip, 0},
     {SEC_RENDER, "simd", set_render_simd, 0},
+    {SEC_EFFECTS, "shading", set_effects_shading, 0},
+    {SEC_EFFECTS, "ambient", set_effects_ambient, 0},
+    {SEC_EFFECTS, "diffuse", set_effects_diffuse, 0},
+    {SEC_EFFECTS, "specular", set_effects_specular, 0},
+    {SEC_EFFECTS, "shininess", set_effects_shininess, 0},
+    {SEC_EFFECTS, "gradient_opacity", set_effects_gradient_opacity, 0},
+    {SEC_EFFECTS, "scattering", set_effects_scattering, 0},
+    {SEC_EFFECTS, "albedo", set_effects_albedo, 0},
+    {SEC_EFFECTS, "anisotropy", set_effects_anisotropy, 0},
+    {SEC_EFFECTS, "light_direction", set_effects_light_direction, 0},
+    {SEC_EFFECTS, "light_color", set_effects_light_color, 0},
+    {SEC_EFFECTS, "gradient_bits", set_effects_gradient_bits, 0},
+    {SEC_EFFECTS, "light_grid", set_effects_light_grid, 0},
 };
 #define N_KEYS ((int)(sizeof keys / sizeof keys[0]))
 
@@ -1037,6 +1148,22 @@ static void format_render(struct writer *o, const vl_scene_render *r)
         r->preintegrated ? "on" : "off", r->skip_empty ? "on" : "off", simd);
 }
 
+static void format_effects(struct writer *o, const vl_scene_effects *e)
+{
+    put(o, "\n[effects]\nshading = %s\n", e->shading ? "on" : "off");
+    put(o, "ambient = %.17g\ndiffuse = %.17g\nspecular = %.17g\nshininess = %.17g\n", e->ambient,
+        e->diffuse, e->specular, e->shininess);
+    put(o, "gradient_opacity = %s\n", e->gradient_opacity ? "on" : "off");
+    put(o, "scattering = %s\nalbedo = %.17g\nanisotropy = %.17g\n", e->scattering ? "on" : "off",
+        e->albedo, e->anisotropy);
+    put(o, "light_direction = %.17g %.17g %.17g\n", e->light_direction[0], e->light_direction[1],
+        e->light_direction[2]);
+    put(o, "light_color = %.17g %.17g %.17g\n", e->light_color[0], e->light_color[1],
+        e->light_color[2]);
+    put(o, "gradient_bits = %" PRIu32 "\nlight_grid = %" PRIu32 "\n", e->gradient_bits,
+        e->light_grid);
+}
+
 int vl_scene_format(const vl_scene *s, char *buf, size_t len)
 {
     struct writer o = {buf, buf ? len : 0, 0};
@@ -1050,6 +1177,7 @@ int vl_scene_format(const vl_scene *s, char *buf, size_t len)
     format_transfer(&o, &s->transfer);
     format_camera(&o, &s->camera);
     format_render(&o, &s->render);
+    format_effects(&o, &s->effects);
     if (o.pos > INT32_MAX)
         return VL_ERR_RANGE;
     if (!buf && len == 0)

@@ -85,6 +85,19 @@ int vl_scene_check_volume(const vl_scene *s, const vl_raw_volume *raw, const cha
 /* The scene's own numbers against the parser's ranges (part of vl_scene_check_volume),
  * for scenes filled in code. */
 int vl_scene_check_values(const vl_scene *s, const char *name, vl_err *err);
+/* The ranges of the [effects] keys (docs/scene-format.md says why each is what it is);
+ * the parser and vl_scene_check_values both hold scenes to them. */
+#define VL_EFFECT_WEIGHT_MAX 1.0      /* ambient, diffuse, specular: 0..1 */
+#define VL_EFFECT_SHININESS_MIN 1.0   /* Blinn-Phong exponent */
+#define VL_EFFECT_SHININESS_MAX 256.0 /* highlight half width 4.2 degrees */
+#define VL_EFFECT_LIGHT_MAX 16.0      /* light_color components: 0..16 */
+#define VL_EFFECT_DIRECTION_MAX 1e6   /* |light_direction component| */
+#define VL_EFFECT_DIRECTION_MIN_LEN 1e-6
+#define VL_EFFECT_GRADIENT_BITS_MIN 2u
+#define VL_EFFECT_GRADIENT_BITS_MAX 8u
+/* An effect that both renderers must agree on is supported in this scene's render settings;
+ * 0, or a negative error naming the key to change (part of vl_scene_check_volume). */
+int vl_scene_check_effects(const vl_scene *s, const char *name, vl_err *err);
 /* Sample i as a double, in data units. */
 double vl_raw_volume_value(const vl_raw_volume *v, size_t i);
 
