@@ -9,7 +9,7 @@
  * X(V, SMN, MN, SM, M, ORDER, CHUNKED, GREY, LOOPS): V, SMN and MN name the functions
  * (ftb<V>_<SMN>_<MN>, group<V>_..., shells<V>_...; btf_<SMN>_<MN> back to front: c for
  * chunked, g for grey); SM the sampler, M the compositor, ORDER FTB or BTF; LOOPS the
- * loops the kind has: RGS the ray, group and shells loops; RS no group (pre-integrated
+ * loops the kind has: RGS the ray, group and shells loops; RG no shells; RS no group (pre-integrated
  * segments span two samples, so they are taken one ray at a time); R the ray loop
  * alone (shells composite front to back only).
  *
@@ -27,6 +27,11 @@
     X(, near, MN, VL_SAMPLE_NEAREST, M, FTB, 0, 0, RGS)                                            \
     X(g, near, MN, VL_SAMPLE_NEAREST, M, FTB, 0, 1, RGS)
 #define VL_BTF(X, SMN, SM, MN, M) X(, SMN, MN, SM, M, BTF, 0, 0, R)
+/* The effects: front to back, one sample at a time (they need each sample's position),
+ * ray and group loops (RG). */
+#define VL_FTB_EFFECT(X, MN, M)                                                                    \
+    X(, tri, MN, VL_SAMPLE_TRILINEAR, M, FTB, 0, 0, RG)                                            \
+    X(, near, MN, VL_SAMPLE_NEAREST, M, FTB, 0, 0, RG)
 
 #define VL_LOOP_KINDS(X)                                                                           \
     VL_FTB_TRILINEAR(X, tri, VL_SAMPLE_TRILINEAR, q30, VL_COMPOSITE_Q30)                           \
@@ -46,6 +51,11 @@
     VL_BTF(X, near, VL_SAMPLE_NEAREST, q30, VL_COMPOSITE_Q30)                                      \
     VL_BTF(X, near, VL_SAMPLE_NEAREST, q15, VL_COMPOSITE_Q15)                                      \
     VL_BTF(X, near, VL_SAMPLE_NEAREST, q15fast, VL_COMPOSITE_Q15_FAST)                             \
-    VL_BTF(X, near, VL_SAMPLE_NEAREST, preint, VL_COMPOSITE_PREINT)
+    VL_BTF(X, near, VL_SAMPLE_NEAREST, preint, VL_COMPOSITE_PREINT)                                \
+    VL_FTB_EFFECT(X, shade, VL_COMPOSITE_SHADED)                                                   \
+    VL_FTB_EFFECT(X, shadegop, VL_COMPOSITE_SHADED_GOP)                                            \
+    VL_FTB_EFFECT(X, scatter, VL_COMPOSITE_SCATTER)                                                \
+    VL_FTB_EFFECT(X, shadescatter, VL_COMPOSITE_SHADED_SCATTER)                                    \
+    VL_FTB_EFFECT(X, shadegopscatter, VL_COMPOSITE_SHADED_GOP_SCATTER)
 
 #endif

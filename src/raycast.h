@@ -5,6 +5,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 #include "scene.h"
+#include "effects.h"
 #include "tf.h"
 #include "volume.h"
 
@@ -72,6 +73,7 @@ typedef struct {
     uint32_t invisible_below_q16; /* values below this are invisible (0 when not skipping) */
     uint32_t background_q30[3];
     vl_sample_chunk_fn *chunk[2]; /* the backend's chunk sampler: [0] rows, [1] z-pairs */
+    const vl_effects_frame *fx;   /* the effect compositors' constants */
 } vl_loop_ctx;
 
 /* Where the shells compositor keeps a pixel between shells. */
@@ -101,7 +103,14 @@ typedef enum {
     VL_COMPOSITE_Q30,
     VL_COMPOSITE_Q15,
     VL_COMPOSITE_Q15_FAST,
-    VL_COMPOSITE_PREINT
+    VL_COMPOSITE_PREINT,
+    /* the effects (composite.h), Q30 like VL_COMPOSITE_Q30: gradient shading (with the
+     * opacity scaled by the gradient magnitude: _GOP), single scattering, both */
+    VL_COMPOSITE_SHADED,
+    VL_COMPOSITE_SHADED_GOP,
+    VL_COMPOSITE_SCATTER,
+    VL_COMPOSITE_SHADED_SCATTER,
+    VL_COMPOSITE_SHADED_GOP_SCATTER
 } vl_compositor;
 
 /* A kind of sample loop: one entry of the list in loop_kinds.h. */
@@ -126,6 +135,7 @@ typedef struct {
     vl_ray_loop ray;
     vl_ray_group_loop group;
     vl_shell_loop shells;
+    const char *name; /* the kind's name: order, variant, sampler, compositor */
 } vl_loops;
 
 /* The loops of kind k; NULL for a kind the list does not have. */

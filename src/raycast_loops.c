@@ -18,7 +18,7 @@ ALWAYS_INLINE void ray_front(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state
     start(ctx, s, g, m);
     if (end_visible(ctx, ray, 0)) {
         partial(ctx, s, sample_near_chunks(&ctx->vox, ray->end_pos_q32[0], ray->step_q32, sm),
-                ray->end_len_q16[0], g, m);
+                ray->end_pos_q32[0], ray->end_len_q16[0], g, m);
         (*taken)++;
     }
 }
@@ -29,7 +29,7 @@ ALWAYS_INLINE void ray_back(const vl_loop_ctx *ctx, const vl_ray_fx *ray, state 
 {
     if (end_visible(ctx, ray, 1) && s->t > t_stop(ctx, m)) {
         partial(ctx, s, sample_near_chunks(&ctx->vox, ray->end_pos_q32[1], ray->step_q32, sm),
-                ray->end_len_q16[1], g, m);
+                ray->end_pos_q32[1], ray->end_len_q16[1], g, m);
         (*taken)++;
     }
     finish(ctx, s, acc, g, m);
@@ -81,7 +81,7 @@ ALWAYS_INLINE uint32_t step_begin(const vl_loop_ctx *ctx, state *s, int64_t p[3]
     for (uint32_t end = left < VL_CHUNK ? left : VL_CHUNK; j < end && s->t > stop; j++) {
         uint32_t v = sample(&ctx->vox, p, sm);
         if (v >= ctx->invisible_below_q16) /* below it, nothing to add */
-            interior(ctx, s, v, g, m);
+            interior(ctx, s, v, p, g, m);
         advance(p, d);
     }
     *taken += j;
@@ -103,7 +103,11 @@ ALWAYS_INLINE uint32_t step_end(const vl_loop_ctx *ctx, state *s, int64_t p[3], 
             continue;
         }
         while (j < end) {
-            interior(ctx, s, q[j++], g, m);
+            int64_t pj[3] = {0, 0, 0}; /* the sample's position, for an effect */
+            if (has_effect(m))
+                for (int a = 0; a < 3; a++)
+                    pj[a] = p[a] + (int64_t)j * d[a];
+            interior(ctx, s, q[j++], pj, g, m);
             if (s->t <= stop)
                 break;
         }
@@ -214,7 +218,8 @@ ALWAYS_INLINE uint32_t ray_btf(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
     uint32_t taken = 0;
     start(ctx, &s, 1, m);
     if (end_visible(ctx, ray, 1)) {
-        partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_len_q16[1], 1, m);
+        partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[1], sm), ray->end_pos_q32[1],
+                ray->end_len_q16[1], 1, m);
         taken++;
     }
     int64_t p[3];
@@ -243,14 +248,15 @@ ALWAYS_INLINE uint32_t ray_btf(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
                 continue;
             }
             for (uint32_t end = i + k; i < end; i++) {
-                interior(ctx, &s, sample(&ctx->vox, p, sm), 1, m);
+                interior(ctx, &s, sample(&ctx->vox, p, sm), p, 1, m);
                 taken++;
                 advance(p, back);
             }
         }
     }
     if (end_visible(ctx, ray, 0)) {
-        partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_len_q16[0], 1, m);
+        partial(ctx, &s, sample(&ctx->vox, ray->end_pos_q32[0], sm), ray->end_pos_q32[0],
+                ray->end_len_q16[0], 1, m);
         taken++;
     }
     finish(ctx, &s, acc, 1, m);
@@ -285,6 +291,8 @@ ALWAYS_INLINE uint32_t ray_btf(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
 #define DEFINE_FTB_RGS(V, SMN, MN, SM, M, CH, G)                                                   \
     RAY_FTB(V, SMN, MN, SM, M, CH, G)                                                              \
     GROUP_FTB(V, SMN, MN, SM, M, CH, G) SHELLS_FTB(V, SMN, MN, SM, M, CH, G)
+#define DEFINE_FTB_RG(V, SMN, MN, SM, M, CH, G)                                                    \
+    RAY_FTB(V, SMN, MN, SM, M, CH, G) GROUP_FTB(V, SMN, MN, SM, M, CH, G)
 #define DEFINE_FTB_RS(V, SMN, MN, SM, M, CH, G)                                                    \
     RAY_FTB(V, SMN, MN, SM, M, CH, G) SHELLS_FTB(V, SMN, MN, SM, M, CH, G)
 #define DEFINE_BTF_R(V, SMN, MN, SM, M, CH, G)                                                     \
@@ -294,6 +302,7 @@ ALWAYS_INLINE uint32_t ray_btf(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
     }
 #define ENTRY_FTB_RGS(V, SMN, MN)                                                                  \
     ftb##V##_##SMN##_##MN, group##V##_##SMN##_##MN, shells##V##_##SMN##_##MN
+#define ENTRY_FTB_RG(V, SMN, MN) ftb##V##_##SMN##_##MN, group##V##_##SMN##_##MN, NULL
 #define ENTRY_FTB_RS(V, SMN, MN) ftb##V##_##SMN##_##MN, NULL, shells##V##_##SMN##_##MN
 #define ENTRY_BTF_R(V, SMN, MN) btf##V##_##SMN##_##MN, NULL, NULL
 
@@ -305,7 +314,9 @@ ALWAYS_INLINE uint32_t ray_btf(const vl_loop_ctx *ctx, const vl_ray_fx *ray, vl_
 VL_LOOP_KINDS(DEFINE_KIND)
 
 #define TABLE_ENTRY(V, SMN, MN, SM, M, ORDER, CH, G, LOOPS)                                        \
-    {{SM, M, ORDER_##ORDER, CH, G}, ENTRY_##ORDER##_##LOOPS(V, SMN, MN)},
+    {{SM, M, ORDER_##ORDER, CH, G},                                                                \
+     ENTRY_##ORDER##_##LOOPS(V, SMN, MN),                                                          \
+     #ORDER #V "_" #SMN "_" #MN},
 static const vl_loops loop_table[] = {VL_LOOP_KINDS(TABLE_ENTRY)};
 
 void vl_chunk_steps_set(vl_chunk_steps *c, const int64_t d[3], size_t stride_y, size_t stride_z)

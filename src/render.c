@@ -51,6 +51,13 @@ struct vl_renderer {
     vl_ray_loop loop;
     vl_ray_group_loop group_loop; /* front to back: VL_GROUP rays at a time */
     vl_shell_loop shells;         /* non-NULL when the scene asks for shells */
+    /* The effects (effects.h): their frame constants (allocated with the renderer), the
+     * normal field and the light volume (allocated when the effect is first switched on) */
+    vl_effects_frame *fx;
+    vl_gradient grad;
+    vl_light light;
+    uint64_t tf_version, light_tf_version; /* counts the transfer function's changes */
+    vl_renderer_plan plan;
 };
 
 /* Pixels per working set of the shells loop: a 64 x 64 tile, or whole rows of the widest
@@ -112,6 +119,7 @@ int vl_renderer_create(vl_renderer **out, const vl_volume *vol, uint32_t max_wid
     r->tf = vl_calloc(1, sizeof *r->tf);
     r->preint = vl_calloc((size_t)VL_PREINT_SIZE * VL_PREINT_SIZE, sizeof *r->preint);
     r->preint_scratch = vl_calloc(1, sizeof *r->preint_scratch);
+    r->fx = vl_calloc(1, sizeof *r->fx);
     size_t bricks = (size_t)b.n[0] * b.n[1] * b.n[2];
     int skip_rc = vl_skip_init(&r->skip, bricks);
     int cover_rc = vl_cover_init(&r->cover, bricks, max_width, max_height);
@@ -119,7 +127,8 @@ int vl_renderer_create(vl_renderer **out, const vl_volume *vol, uint32_t max_wid
     if (r->work_pixels > pixels)
         r->work_pixels = pixels;
     int work_rc = work_alloc(r, VL_WORK_SETS);
-    if (!r->accum || !r->tf || !r->preint || !r->preint_scratch || skip_rc || cover_rc || work_rc) {
+    if (!r->accum || !r->tf || !r->preint || !r->preint_scratch || !r->fx || skip_rc || cover_rc ||
+        work_rc) {
         vl_renderer_destroy(r);
         return VL_ERR_NOMEM;
     }
@@ -135,6 +144,9 @@ void vl_renderer_destroy(vl_renderer *r)
     if (!r)
         return;
     work_free(r->work, r->n_work);
+    vl_gradient_free(&r->grad);
+    vl_light_free(&r->light);
+    vl_free(r->fx);
     vl_cover_free(&r->cover);
     vl_skip_free(&r->skip);
     vl_free(r->preint_scratch);
@@ -165,8 +177,9 @@ static int covered(const vl_renderer *r, uint32_t x, uint32_t y)
 /* The kind of loop for render settings rs: the sampler and compositor from the preset,
  * chunks where the backend has a sampler for them and grey where the table is, except
  * where the kind cannot use them (pre-integrated segments, back to front). */
-static vl_loop_kind loop_kind(const vl_scene_render *rs, const vl_backend *b, int grey_table)
+static vl_loop_kind loop_kind(const vl_scene *s, const vl_backend *b, int grey_table)
 {
+    const vl_scene_render *rs = &s->render;
     vl_loop_kind k;
     k.order = rs->order;
     k.sampler = rs->interpolation == VL_NEAREST      ? VL_SAMPLE_NEAREST
@@ -176,15 +189,98 @@ static vl_loop_kind loop_kind(const vl_scene_render *rs, const vl_backend *b, in
                    : rs->precision == VL_PRECISION_FAST     ? VL_COMPOSITE_Q15_FAST
                    : rs->precision == VL_PRECISION_BALANCED ? VL_COMPOSITE_Q15
                                                             : VL_COMPOSITE_Q30;
+    const vl_scene_effects *e = &s->effects;
+    if (e->shading || e->scattering) {
+        static const vl_compositor fx[2][2][2] = {
+            {{VL_COMPOSITE_Q30, VL_COMPOSITE_SCATTER}, {VL_COMPOSITE_Q30, VL_COMPOSITE_SCATTER}},
+            {{VL_COMPOSITE_SHADED, VL_COMPOSITE_SHADED_SCATTER},
+             {VL_COMPOSITE_SHADED_GOP, VL_COMPOSITE_SHADED_GOP_SCATTER}}};
+        k.compositor = fx[!!e->shading][!!e->gradient_opacity][!!e->scattering];
+        k.chunked = k.grey = 0; /* one sample at a time, at its position */
+        return k;
+    }
     int plain = k.compositor == VL_COMPOSITE_PREINT || k.order == VL_BACK_TO_FRONT;
     k.chunked = !plain && b->chunk[k.sampler][0] != NULL;
     k.grey = !plain && grey_table;
     return k;
 }
 
+const char *vl_renderer_refusal(const vl_scene *s)
+{
+    const vl_scene_effects *e = &s->effects;
+    const vl_scene_render *rs = &s->render;
+    if (!e->shading && !e->scattering)
+        return e->gradient_opacity ? "effects.gradient_opacity needs effects.shading = on" : NULL;
+    if (rs->algorithm != VL_RAYCAST)
+        return "effects (shading, scattering) need render.algorithm = raycast";
+    if (rs->order != VL_FRONT_TO_BACK)
+        return "effects (shading, scattering) need render.order = front-to-back";
+    if (rs->precision != VL_PRECISION_HIGH)
+        return "effects (shading, scattering) need render.precision = high";
+    if (rs->preintegrated)
+        return "effects (shading, scattering) need render.preintegrated = off";
+    if (e->shading && (e->gradient_bits < 2 || e->gradient_bits > 8))
+        return "effects.gradient_bits must be 2 .. 8";
+    if (e->scattering && e->light_grid != 1 && e->light_grid != 2 && e->light_grid != 4)
+        return "effects.light_grid must be 1, 2 or 4";
+    if (e->scattering && s->camera.projection != VL_ORTHOGRAPHIC)
+        return "effects.scattering needs camera.projection = orthographic";
+    if (e->scattering && !(e->anisotropy > -1 && e->anisotropy < 1))
+        return "effects.anisotropy must lie strictly between -1 and 1";
+    return NULL;
+}
+
+/* The effects' volumes brought up to date and their frame constants (the normal field
+ * and the light volume are allocated the first time their effect is switched on). */
+static int prepare_effects(vl_renderer *r, const vl_scene *s, const vl_camera *cam)
+{
+    const vl_scene_effects *e = &s->effects;
+    r->plan.gradient_slices = r->plan.light_slices = 0;
+    r->ctx.fx = r->fx;
+    if (e->shading) {
+        if (!r->grad.normal && vl_gradient_init(&r->grad, r->vol))
+            return VL_ERR_NOMEM;
+        r->plan.gradient_slices = vl_gradient_sync(&r->grad, r->vol, e->gradient_bits);
+        vl_effects_shade_setup(r->fx, e, cam->right, cam->up, cam->forward);
+        r->fx->normal = r->grad.normal;
+    }
+    if (!e->scattering)
+        return VL_OK;
+    if (!r->light.generation && vl_light_init(&r->light, r->vol))
+        return VL_ERR_NOMEM;
+    int rc = vl_light_reserve(&r->light, r->vol, e->light_grid);
+    if (rc)
+        return rc;
+    double dir[3];
+    vl_effects_light_dir(e, cam->right, cam->up, cam->forward, dir);
+    int rebuild = r->light_tf_version != r->tf_version;
+    r->light_tf_version = r->tf_version;
+    r->plan.light_slices = vl_light_sync(&r->light, r->vol, cam->vox_len, r->tf, dir, rebuild);
+    /* orthographic: the direction from every sample to the eye is -forward */
+    double cos_theta = -(dir[0] * cam->forward[0] + dir[1] * cam->forward[1] +
+                         dir[2] * cam->forward[2]);
+    double p = vl_phase_hg(e->anisotropy, cos_theta);
+    for (int c = 0; c < 3; c++) {
+        double k = e->albedo * p * e->light_color[c];
+        k = !(k > 0) ? 0 : k > 0.99 ? 0.99 : k; /* a lit colour stays below 3.99 */
+        r->fx->scatter_q30[c] = (uint32_t)(k * VL_ONE_Q30 + 0.5);
+    }
+    r->fx->light_q15 = r->light.t_q15;
+    r->fx->light_shift = r->light.shift;
+    for (int a = 0; a < 3; a++)
+        r->fx->light_max[a] = r->light.n[a] - 1;
+    r->fx->light_stride_y = r->light.n[0];
+    r->fx->light_stride_z = (size_t)r->light.n[0] * r->light.n[1];
+    for (int a = 0; a < 3; a++)
+        r->plan.light_cells[a] = r->light.n[a];
+    return VL_OK;
+}
+
 int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
 {
     const vl_scene_render *rs = &s->render;
+    if (vl_renderer_refusal(s))
+        return VL_ERR_UNSUPPORTED;
     if (rs->width > r->max_width || rs->height > r->max_height || !rs->tile ||
         !(rs->step_vox > 0) || !(s->transfer.unit_vox > 0) ||
         !(rs->termination >= 0 && rs->termination < 1))
@@ -217,8 +313,10 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
         r->tf_source = s->transfer;
         r->tf_map = map;
         r->tf_valid = 1;
-        if (tf_changed)
+        if (tf_changed) {
             r->preint_valid = 0;
+            r->tf_version++;
+        }
     }
     if (rs->preintegrated && (!r->preint_valid || r->preint_step != rs->step_vox)) {
         vl_tf_preint_build(r->preint, r->preint_scratch, &s->transfer, map, rs->step_vox);
@@ -227,7 +325,7 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
     }
 
     r->backend = vl_backend_choose(rs->simd);
-    vl_loop_kind kind = loop_kind(rs, r->backend, r->tf->grey);
+    vl_loop_kind kind = loop_kind(s, r->backend, r->tf->grey);
     const vl_loops *loops = vl_loops_find(kind);
     if (!loops || (rs->algorithm == VL_SHELLS && !loops->shells))
         return VL_ERR_UNSUPPORTED; /* shells composite front to back only */
@@ -252,7 +350,14 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
                          r->skip.skip,  sp,         r->backend->cover_brick};
     vl_cover_prepare(&r->cover, &ci);
     r->setup.cover = vl_cover_get_view(&r->cover);
-    return VL_OK;
+    r->plan.loop = loops->name;
+    r->plan.backend = r->backend->name;
+    return prepare_effects(r, s, &cam);
+}
+
+vl_renderer_plan vl_renderer_get_plan(const vl_renderer *r)
+{
+    return r->plan;
 }
 
 uint32_t vl_renderer_tile_count(const vl_renderer *r)

@@ -26,6 +26,19 @@ int vl_renderer_set_workers(vl_renderer *r, uint32_t threads);
  * tile grid and the specialised sample loop. No allocation. */
 int vl_renderer_prepare(vl_renderer *r, const vl_scene *s);
 
+/* Why the core refuses the scene's effects settings (one line naming the key), or NULL
+ * when it takes them. vl_renderer_prepare returns VL_ERR_UNSUPPORTED for such a scene. */
+const char *vl_renderer_refusal(const vl_scene *s);
+
+/* What the last vl_renderer_prepare chose and did: the sample loop, the backend, and the
+ * slices whose normals (gradient pass) and light (light pass) it recomputed. */
+typedef struct {
+    const char *loop, *backend;
+    uint32_t gradient_slices, light_slices;
+    uint32_t light_cells[3];
+} vl_renderer_plan;
+vl_renderer_plan vl_renderer_get_plan(const vl_renderer *r);
+
 uint32_t vl_renderer_tile_count(const vl_renderer *r);
 vl_area vl_renderer_tile_area(const vl_renderer *r, uint32_t tile);
 
