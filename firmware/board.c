@@ -1,5 +1,5 @@
-/* The board file parser: [board], [display], [render], [kiosk], [source]; [knobs] is
- * handed to the knob configuration's own parser. */
+/* The board file parser: [board], [display], [render], [kiosk], [source] through one key
+ * table; [knobs] goes to the knob configuration in the same pass of the INI lexer. */
 #include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -7,34 +7,20 @@
 #include <string.h>
 #include "board.h"
 #include "vl_error.h"
-
-typedef enum {
-    SEC_NONE,
-    SEC_BOARD,
-    SEC_DISPLAY,
-    SEC_RENDER,
-    SEC_KIOSK,
-    SEC_SOURCE,
-    SEC_KNOBS
-} section;
+#include "vl_ini.h"
 
 typedef struct {
-    char *err;
-    size_t err_len;
-    const char *name;
-    int line;
+    vl_err *err;
+    vl_ini_where w; /* its section and key name the value in every message */
 } ctx;
 
 static int fail(ctx *cx, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 static int fail(ctx *cx, const char *fmt, ...)
 {
-    char msg[400];
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
+    vl_ini_vfail(cx->err, VL_ERR_FORMAT, &cx->w, fmt, ap);
     va_end(ap);
-    if (cx->err && cx->err_len)
-        snprintf(cx->err, cx->err_len, "%s:%d: %s", cx->name, cx->line, msg);
     return VL_ERR_FORMAT;
 }
 
@@ -45,60 +31,63 @@ void vl_board_defaults(vl_board *b)
     b->fit = VL_FIT_INTEGER;
 }
 
-static int get_u32(ctx *cx, const char *key, const char *v, uint32_t lo, uint32_t hi, uint32_t *out)
+static int get_u32(ctx *cx, const char *v, uint32_t lo, uint32_t hi, uint32_t *out)
 {
     char *end;
     errno = 0;
     unsigned long n = strtoul(v, &end, 10);
     if (!*v || *end || errno || v[0] == '-' || n < lo || n > hi)
-        return fail(cx, "%s: '%s' is not an integer in %u..%u", key, v, lo, hi);
+        return fail(cx, "'%s' is not an integer in %u..%u", v, lo, hi);
     *out = (uint32_t)n;
     return VL_OK;
 }
 
-static int get_ms(ctx *cx, const char *key, const char *v, double lo, double hi, double *out)
+static int get_ms(ctx *cx, const char *v, double lo, double hi, double *out)
 {
     char *end;
     errno = 0;
     double d = strtod(v, &end);
     if (!*v || *end || errno || !(d >= lo && d <= hi))
-        return fail(cx, "%s: '%s' is not a number in %g..%g", key, v, lo, hi);
+        return fail(cx, "'%s' is not a number in %g..%g", v, lo, hi);
     *out = d;
     return VL_OK;
 }
 
-static int get_onoff(ctx *cx, const char *key, const char *v, int *out)
+static int get_onoff(ctx *cx, const char *v, int *out)
 {
     if (!strcmp(v, "on") || !strcmp(v, "off")) {
         *out = !strcmp(v, "on");
         return VL_OK;
     }
-    return fail(cx, "%s: expected on or off, got '%s'", key, v);
+    return fail(cx, "expected on or off, got '%s'", v);
 }
 
-static int get_text(ctx *cx, const char *key, const char *v, char *out, size_t cap)
+static int get_text(ctx *cx, const char *v, char *out, size_t cap)
 {
     if (strlen(v) >= cap)
-        return fail(cx, "%s: longer than %zu characters", key, cap - 1);
+        return fail(cx, "longer than %zu characters", cap - 1);
     memcpy(out, v, strlen(v) + 1);
     return VL_OK;
 }
 
-static int unknown(ctx *cx, const char *sec, const char *key)
+/* ---- [board] ---- */
+
+static int set_board_name(ctx *cx, vl_board *b, const char *v)
 {
-    return fail(cx, "unknown key '%s' in [%s]", key, sec);
+    return get_text(cx, v, b->name, sizeof b->name);
 }
 
-static int set_board(ctx *cx, vl_board *b, const char *k, const char *v)
+static int set_board_cpu(ctx *cx, vl_board *b, const char *v)
 {
-    if (!strcmp(k, "name"))
-        return get_text(cx, k, v, b->name, sizeof b->name);
-    if (!strcmp(k, "cpu"))
-        return get_text(cx, k, v, b->cpu, sizeof b->cpu);
-    if (!strcmp(k, "memory_mb"))
-        return get_u32(cx, k, v, 1, 1u << 24, &b->memory_mb);
-    return unknown(cx, "board", k);
+    return get_text(cx, v, b->cpu, sizeof b->cpu);
 }
+
+static int set_board_memory(ctx *cx, vl_board *b, const char *v)
+{
+    return get_u32(cx, v, 1, 1u << 24, &b->memory_mb);
+}
+
+/* ---- [display] ---- */
 
 static int display_spec_ok(const char *v)
 {
@@ -106,197 +95,252 @@ static int display_spec_ok(const char *v)
            (!strncmp(v, "fbdev:", 6) && v[6]) || (!strncmp(v, "file:", 5) && v[5]);
 }
 
-static int set_display(ctx *cx, vl_board *b, const char *k, const char *v)
+static int set_display_device(ctx *cx, vl_board *b, const char *v)
 {
-    if (!strcmp(k, "device")) {
-        if (!display_spec_ok(v))
-            return fail(cx,
-                        "device: '%s': expected drm, drm:/dev/dri/cardN, fbdev:/dev/fbN, "
-                        "sdl or file:PATTERN",
-                        v);
-        return get_text(cx, k, v, b->display_device, sizeof b->display_device);
+    if (!display_spec_ok(v))
+        return fail(cx, "'%s': expected drm, drm:/dev/dri/cardN, fbdev:/dev/fbN, sdl or file:PATTERN",
+                    v);
+    return get_text(cx, v, b->display_device, sizeof b->display_device);
+}
+
+static int set_display_connector(ctx *cx, vl_board *b, const char *v)
+{
+    return get_text(cx, v, b->connector, sizeof b->connector);
+}
+
+static int set_display_mode(ctx *cx, vl_board *b, const char *v)
+{
+    if (!strcmp(v, "auto")) {
+        b->mode_width = b->mode_height = 0;
+        return VL_OK;
     }
-    if (!strcmp(k, "connector"))
-        return get_text(cx, k, v, b->connector, sizeof b->connector);
-    if (!strcmp(k, "mode")) {
-        if (!strcmp(v, "auto")) {
-            b->mode_width = b->mode_height = 0;
+    unsigned w, h;
+    char tail;
+    if (sscanf(v, "%ux%u%c", &w, &h, &tail) != 2 || !w || !h || w > 16384 || h > 16384 ||
+        strchr(v, '-') || strchr(v, '+') || strchr(v, ' '))
+        return fail(cx, "'%s': expected WIDTHxHEIGHT (1..16384) or auto", v);
+    b->mode_width = w;
+    b->mode_height = h;
+    return VL_OK;
+}
+
+static int set_display_fit(ctx *cx, vl_board *b, const char *v)
+{
+    static const char *const fits[] = {"integer", "letterbox", "centre"};
+    for (int i = 0; i < 3; i++)
+        if (!strcmp(v, fits[i])) {
+            b->fit = (vl_board_fit)i;
             return VL_OK;
         }
-        unsigned w, h;
-        char tail;
-        if (sscanf(v, "%ux%u%c", &w, &h, &tail) != 2 || !w || !h || w > 16384 || h > 16384 ||
-            strchr(v, '-') || strchr(v, '+') || strchr(v, ' '))
-            return fail(cx, "mode: '%s': expected WIDTHxHEIGHT (1..16384) or auto", v);
-        b->mode_width = w;
-        b->mode_height = h;
+    return fail(cx, "expected integer, letterbox or centre, got '%s'", v);
+}
+
+static int set_display_render_width(ctx *cx, vl_board *b, const char *v)
+{
+    return get_u32(cx, v, 0, 16384, &b->render_width);
+}
+
+static int set_display_render_height(ctx *cx, vl_board *b, const char *v)
+{
+    return get_u32(cx, v, 0, 16384, &b->render_height);
+}
+
+/* ---- [render] ---- */
+
+static int set_render_tile(ctx *cx, vl_board *b, const char *v)
+{
+    b->has_tile = 1;
+    return get_u32(cx, v, 1, 4096, &b->tile);
+}
+
+static int set_render_threads(ctx *cx, vl_board *b, const char *v)
+{
+    b->has_threads = 1;
+    return get_u32(cx, v, 0, 256, &b->threads);
+}
+
+static int set_render_format(ctx *cx, vl_board *b, const char *v)
+{
+    static const vl_format fmts[] = {VL_GREY8, VL_RGB888, VL_RGB565, VL_XRGB8888};
+    for (int i = 0; i < 4; i++)
+        if (!strcmp(v, vl_format_name(fmts[i]))) {
+            b->has_format = 1;
+            b->format = fmts[i];
+            return VL_OK;
+        }
+    return fail(cx, "expected grey8, rgb888, rgb565 or xrgb8888, got '%s'", v);
+}
+
+/* ---- [kiosk] ---- */
+
+static int set_kiosk_budget(ctx *cx, vl_board *b, const char *v)
+{
+    b->has_frame_budget = 1;
+    return get_ms(cx, v, 1, 60000, &b->frame_budget_ms);
+}
+
+static int set_kiosk_idle(ctx *cx, vl_board *b, const char *v)
+{
+    b->has_idle = 1;
+    return get_ms(cx, v, 0, 600000, &b->idle_ms);
+}
+
+static int set_kiosk_overlay(ctx *cx, vl_board *b, const char *v)
+{
+    b->has_overlay = 1;
+    return get_onoff(cx, v, &b->overlay);
+}
+
+static int set_kiosk_overlay_seconds(ctx *cx, vl_board *b, const char *v)
+{
+    b->has_overlay_seconds = 1;
+    return get_ms(cx, v, 0, 3600, &b->overlay_seconds);
+}
+
+/* ---- [source] ---- */
+
+static int set_source_device(ctx *cx, vl_board *b, const char *v)
+{
+    if (!((!strncmp(v, "v4l2:", 5) && v[5]) || (!strncmp(v, "file:", 5) && v[5])))
+        return fail(cx, "'%s': expected v4l2:/dev/videoN or file:PATH[@RATE]", v);
+    return get_text(cx, v, b->source_device, sizeof b->source_device);
+}
+
+static int set_source_pixel_format(ctx *cx, vl_board *b, const char *v)
+{
+    if (vl_board_fourcc_parse(v, &b->pixel_fourcc))
+        return fail(cx, "expected auto, GREY, Y10, Y12 or Y16, got '%s'", v);
+    return VL_OK;
+}
+
+static int set_source_input(ctx *cx, vl_board *b, const char *v)
+{
+    return get_text(cx, v, b->input, sizeof b->input);
+}
+
+static int set_source_marker(ctx *cx, vl_board *b, const char *v)
+{
+    return get_onoff(cx, v, &b->marker);
+}
+
+int vl_board_fourcc_parse(const char *v, uint32_t *fourcc)
+{
+    /* V4L2 fourcc codes: four bytes, the first in the lowest */
+    static const char *const names[] = {"auto", "GREY", "Y10", "Y12", "Y16"};
+    static const char *const codes[] = {"", "GREY", "Y10 ", "Y12 ", "Y16 "};
+    for (int i = 0; i < 5; i++)
+        if (!strcmp(v, names[i])) {
+            const unsigned char *c = (const unsigned char *)codes[i];
+            *fourcc = i ? (uint32_t)c[0] | (uint32_t)c[1] << 8 | (uint32_t)c[2] << 16 |
+                              (uint32_t)c[3] << 24
+                        : 0;
+            return VL_OK;
+        }
+    return VL_ERR_FORMAT;
+}
+
+/* ---- the key table ---- */
+
+typedef int (*key_setter)(ctx *cx, vl_board *b, const char *v);
+
+static const struct key_def {
+    const char *section, *name;
+    key_setter set;
+} keys[] = {
+    {"board", "name", set_board_name},
+    {"board", "cpu", set_board_cpu},
+    {"board", "memory_mb", set_board_memory},
+    {"display", "device", set_display_device},
+    {"display", "connector", set_display_connector},
+    {"display", "mode", set_display_mode},
+    {"display", "fit", set_display_fit},
+    {"display", "render_width", set_display_render_width},
+    {"display", "render_height", set_display_render_height},
+    {"render", "tile", set_render_tile},
+    {"render", "threads", set_render_threads},
+    {"render", "format", set_render_format},
+    {"kiosk", "frame_budget_ms", set_kiosk_budget},
+    {"kiosk", "idle_ms", set_kiosk_idle},
+    {"kiosk", "overlay", set_kiosk_overlay},
+    {"kiosk", "overlay_seconds", set_kiosk_overlay_seconds},
+    {"source", "device", set_source_device},
+    {"source", "pixel_format", set_source_pixel_format},
+    {"source", "input", set_source_input},
+    {"source", "marker", set_source_marker},
+};
+#define N_KEYS ((int)(sizeof keys / sizeof keys[0]))
+
+int vl_board_has_section(const char *section)
+{
+    for (int i = 0; i < N_KEYS; i++)
+        if (!strcmp(keys[i].section, section))
+            return 1;
+    return 0;
+}
+
+/* The one path behind files and --set: w names the section and key. */
+static int assign(vl_board *b, const vl_ini_where *w, const char *value, vl_err *err)
+{
+    ctx cx = {err, *w};
+    for (int i = 0; i < N_KEYS; i++)
+        if (!strcmp(keys[i].section, w->section) && !strcmp(keys[i].name, w->key))
+            return keys[i].set(&cx, b, value);
+    cx.w.key = NULL;
+    return fail(&cx, "unknown key '%s'", w->key);
+}
+
+int vl_board_set(vl_board *b, const char *section, const char *key, const char *value, vl_err *err)
+{
+    vl_ini_where w = {"--set", 0, section, key};
+    return assign(b, &w, value, err);
+}
+
+static int parse_item(vl_board *b, vl_knob_config *knobs, const vl_ini_lexer *lx,
+                      const vl_ini_item *it, vl_err *err)
+{
+    vl_ini_where w = vl_ini_where_of(lx, it);
+    ctx cx = {err, w};
+    if (it->kind == VL_INI_SECTION) {
+        if (strcmp(it->section, "knobs") && !vl_board_has_section(it->section)) {
+            cx.w.section = NULL;
+            return fail(&cx, "unknown section [%s]", it->section);
+        }
         return VL_OK;
     }
-    if (!strcmp(k, "fit")) {
-        static const char *const fits[] = {"integer", "letterbox", "centre"};
-        for (int i = 0; i < 3; i++)
-            if (!strcmp(v, fits[i])) {
-                b->fit = (vl_board_fit)i;
-                return VL_OK;
-            }
-        return fail(cx, "fit: expected integer, letterbox or centre, got '%s'", v);
-    }
-    if (!strcmp(k, "render_width"))
-        return get_u32(cx, k, v, 0, 16384, &b->render_width);
-    if (!strcmp(k, "render_height"))
-        return get_u32(cx, k, v, 0, 16384, &b->render_height);
-    return unknown(cx, "display", k);
-}
-
-static int set_render(ctx *cx, vl_board *b, const char *k, const char *v)
-{
-    if (!strcmp(k, "tile")) {
-        b->has_tile = 1;
-        return get_u32(cx, k, v, 1, 4096, &b->tile);
-    }
-    if (!strcmp(k, "threads")) {
-        b->has_threads = 1;
-        return get_u32(cx, k, v, 0, 256, &b->threads);
-    }
-    if (!strcmp(k, "format")) {
-        static const vl_format fmts[] = {VL_GREY8, VL_RGB888, VL_RGB565, VL_XRGB8888};
-        for (int i = 0; i < 4; i++)
-            if (!strcmp(v, vl_format_name(fmts[i]))) {
-                b->has_format = 1;
-                b->format = fmts[i];
-                return VL_OK;
-            }
-        return fail(cx, "format: expected grey8, rgb888, rgb565 or xrgb8888, got '%s'", v);
-    }
-    return unknown(cx, "render", k);
-}
-
-static int set_kiosk(ctx *cx, vl_board *b, const char *k, const char *v)
-{
-    if (!strcmp(k, "frame_budget_ms")) {
-        b->has_frame_budget = 1;
-        return get_ms(cx, k, v, 1, 60000, &b->frame_budget_ms);
-    }
-    if (!strcmp(k, "idle_ms")) {
-        b->has_idle = 1;
-        return get_ms(cx, k, v, 0, 600000, &b->idle_ms);
-    }
-    if (!strcmp(k, "overlay")) {
-        b->has_overlay = 1;
-        return get_onoff(cx, k, v, &b->overlay);
-    }
-    if (!strcmp(k, "overlay_seconds")) {
-        b->has_overlay_seconds = 1;
-        return get_ms(cx, k, v, 0, 3600, &b->overlay_seconds);
-    }
-    return unknown(cx, "kiosk", k);
-}
-
-static int set_source(ctx *cx, vl_board *b, const char *k, const char *v)
-{
-    if (!strcmp(k, "device")) {
-        if (!((!strncmp(v, "v4l2:", 5) && v[5]) || (!strncmp(v, "file:", 5) && v[5])))
-            return fail(cx, "device: '%s': expected v4l2:/dev/videoN or file:PATH[@RATE]", v);
-        return get_text(cx, k, v, b->source_device, sizeof b->source_device);
-    }
-    if (!strcmp(k, "pixel_format")) {
-        /* V4L2 fourcc codes: four bytes, the first in the lowest */
-        static const char *const names[] = {"auto", "GREY", "Y10", "Y12", "Y16"};
-        static const char *const codes[] = {"", "GREY", "Y10 ", "Y12 ", "Y16 "};
-        for (int i = 0; i < 5; i++)
-            if (!strcmp(v, names[i])) {
-                const unsigned char *c = (const unsigned char *)codes[i];
-                b->pixel_fourcc = i ? (uint32_t)c[0] | (uint32_t)c[1] << 8 | (uint32_t)c[2] << 16 |
-                                          (uint32_t)c[3] << 24
-                                    : 0;
-                return VL_OK;
-            }
-        return fail(cx, "pixel_format: expected auto, GREY, Y10, Y12 or Y16, got '%s'", v);
-    }
-    if (!strcmp(k, "input"))
-        return get_text(cx, k, v, b->input, sizeof b->input);
-    if (!strcmp(k, "marker"))
-        return get_onoff(cx, k, v, &b->marker);
-    return unknown(cx, "source", k);
-}
-
-static int parse_line(ctx *cx, vl_board *b, char *s, section *sec)
-{
-    char *hash = strchr(s, '#');
-    if (hash)
-        *hash = 0;
-    while (*s == ' ' || *s == '\t' || *s == '\r')
-        s++;
-    char *e = s + strlen(s);
-    while (e > s && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r'))
-        *--e = 0;
-    if (!*s)
-        return VL_OK;
-    if (*s == '[') {
-        static const char *const names[] = {"[board]", "[display]", "[render]",
-                                            "[kiosk]", "[source]",  "[knobs]"};
-        for (int i = 0; i < 6; i++)
-            if (!strcmp(s, names[i])) {
-                *sec = (section)(i + 1);
-                return VL_OK;
-            }
-        return fail(cx, "unknown section '%s'", s);
-    }
-    if (*sec == SEC_KNOBS)
-        return VL_OK; /* the knob configuration's parser reads these */
-    char *eq = strchr(s, '=');
-    if (!eq)
-        return fail(cx, "expected key = value");
-    char *ke = eq;
-    *eq = 0;
-    while (ke > s && (ke[-1] == ' ' || ke[-1] == '\t'))
-        *--ke = 0;
-    char *v = eq + 1;
-    while (*v == ' ' || *v == '\t')
-        v++;
-    if (!*s)
-        return fail(cx, "empty key");
-    switch (*sec) {
-    case SEC_BOARD:
-        return set_board(cx, b, s, v);
-    case SEC_DISPLAY:
-        return set_display(cx, b, s, v);
-    case SEC_RENDER:
-        return set_render(cx, b, s, v);
-    case SEC_KIOSK:
-        return set_kiosk(cx, b, s, v);
-    case SEC_SOURCE:
-        return set_source(cx, b, s, v);
-    default:
-        return fail(cx, "key '%s' before any section", s);
-    }
+    if (!it->section)
+        return fail(&cx, "key '%s' before any section", it->key);
+    if (!strcmp(it->section, "knobs"))
+        return vl_knob_config_key(knobs, it, &w, err);
+    w.key = it->key;
+    return assign(b, &w, it->value, err);
 }
 
 int vl_board_parse(vl_board *b, vl_knob_config *knobs, const char *text, size_t len,
                    const char *name, char *err, size_t err_len)
 {
-    ctx cx = {err, err_len, name, 0};
-    section sec = SEC_NONE;
-    char line[4096];
+    vl_ini_lexer *lx = malloc(sizeof *lx);
+    vl_ini_item it;
+    vl_err e = {{0}};
+    int rc;
+
     if (err && err_len)
         err[0] = 0;
-    for (size_t i = 0; i < len;) {
-        size_t j = i;
-        while (j < len && text[j] != '\n')
-            j++;
-        cx.line++;
-        if (j - i >= sizeof line)
-            return fail(&cx, "line too long");
-        memcpy(line, text + i, j - i);
-        line[j - i] = 0;
-        if (memchr(line, 0, j - i))
-            return fail(&cx, "NUL byte");
-        int rc = parse_line(&cx, b, line, &sec);
-        if (rc)
-            return rc;
-        i = j + 1;
+    if (!lx) {
+        if (err && err_len)
+            snprintf(err, err_len, "%s: out of memory", name);
+        return VL_ERR_NOMEM;
     }
-    /* A board file without a [knobs] section maps no knobs; the knob parser treats text
-     * before the first header as [knobs], which here is an error already reported. */
-    return vl_knob_config_parse(knobs, text, len, name, err, err_len);
+    vl_ini_init(lx, text, len, name);
+    while ((rc = vl_ini_next(lx, &it, &e)) == 1) {
+        rc = parse_item(b, knobs, lx, &it, &e);
+        if (rc)
+            break;
+    }
+    free(lx);
+    /* A board file without a [knobs] section maps no knobs. */
+    if (rc == 0)
+        rc = vl_knob_config_check(knobs, name, &e);
+    if (rc && err && err_len)
+        snprintf(err, err_len, "%s", e.msg);
+    return rc;
 }

@@ -8,6 +8,7 @@
 #include "display.h"
 #include "knob.h"
 #include "scene.h"
+#include "vl_io.h"
 
 /* The display's own fit modes (display.h). */
 typedef vl_display_fit vl_board_fit;
@@ -45,5 +46,12 @@ void vl_board_defaults(vl_board *b);
  * VL_ERR_FORMAT. */
 int vl_board_parse(vl_board *b, vl_knob_config *knobs, const char *text, size_t len,
                    const char *name, char *err, size_t err_len);
+/* One key as from --set section.key=value, through the same key table; 0 or negative with
+ * err naming the key. vl_board_has_section: whether the table has keys in section. */
+int vl_board_set(vl_board *b, const char *section, const char *key, const char *value, vl_err *err);
+int vl_board_has_section(const char *section);
+/* A V4L2 pixel format as the board file and the --source options name it (auto, GREY,
+ * Y10, Y12, Y16); 0 for auto. 0, or VL_ERR_FORMAT. */
+int vl_board_fourcc_parse(const char *name, uint32_t *fourcc);
 
 #endif

@@ -24,6 +24,7 @@
 #include "v4l2_util.h"
 #include "watchdog.h"
 #include "vl_error.h"
+#include "vl_ini.h"
 #include "vl_io.h"
 
 #define MAX_SETS 64
@@ -278,6 +279,36 @@ static void scene_dir(const char *path, char *dir, size_t len)
         snprintf(dir, len, "%.*s", slash == path ? 1 : (int)(slash - path), path);
 }
 
+/* --set section.key=value: [knobs] keys go to the knob mapping, the board's own sections
+ * ([board], [display], [kiosk], [source]) to the board, the rest to the scene, each
+ * through its reader's key table. */
+static int apply_set(vl_scene *scene, vl_board *board, vl_knob_config *knobs,
+                     const char *assignment, vl_err *e)
+{
+    char buf[VL_INI_LINE_MAX], *section, *key, *value;
+    if (strlen(assignment) >= sizeof buf)
+        return vl_scene_override(scene, assignment, e); /* its message for these */
+    strcpy(buf, assignment);
+    if (vl_ini_split_override(buf, &section, &key, &value, e))
+        return -1;
+    if (!strcmp(section, "knobs")) {
+        vl_ini_item it = {VL_INI_KEY, 0, "knobs", key, value};
+        vl_ini_where w = {"--set", 0, "knobs", NULL};
+        int rc = vl_knob_config_key(knobs, &it, &w, e);
+        return rc ? rc : vl_knob_config_check(knobs, "--set", e);
+    }
+    if (strcmp(section, "render") && vl_board_has_section(section)) {
+        int rc = vl_board_set(board, section, key, value, e);
+        /* the render size the board file gives has been applied already */
+        if (rc == 0 && board->render_width)
+            scene->render.width = board->render_width;
+        if (rc == 0 && board->render_height)
+            scene->render.height = board->render_height;
+        return rc;
+    }
+    return vl_scene_override(scene, assignment, e);
+}
+
 /* The scene file (read once: scene keys and its [knobs]), then the board file over it,
  * then --knobs, --knob and --set over both. */
 static int load_config(app *a, vl_scene *scene, vl_board *board, vl_knob_config *knobs)
@@ -290,11 +321,12 @@ static int load_config(app *a, vl_scene *scene, vl_board *board, vl_knob_config 
     vl_knob_config_defaults(knobs);
     if (read_regular("scene", o->scene_path, &text, &len))
         return -1;
-    int rc = vl_scene_parse(text, len, o->scene_path, scene, &e);
+    vl_ini_section_reader knob_reader = {"knobs", vl_knob_config_key, knobs};
+    int rc = vl_scene_parse_with(text, len, o->scene_path, scene, &knob_reader, &e);
+    if (rc == 0)
+        rc = vl_knob_config_check(knobs, o->scene_path, &e);
     if (rc)
         die_line("%s", e.msg);
-    else if (vl_knob_config_parse(knobs, text, len, o->scene_path, err, sizeof err))
-        rc = -1, die_line("%s", err);
     free(text);
     if (rc)
         return -1;
@@ -334,7 +366,7 @@ static int load_config(app *a, vl_scene *scene, vl_board *board, vl_knob_config 
             return -1;
         }
     for (int i = 0; i < o->n_sets; i++)
-        if (vl_scene_override(scene, o->sets[i], &e)) {
+        if (apply_set(scene, board, knobs, o->sets[i], &e)) {
             die_line("%s", e.msg);
             return -1;
         }

@@ -7,6 +7,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "scene.h"
+#include "vl_ini.h"
 
 /* ---- events ---------------------------------------------------------------------- */
 
@@ -307,6 +308,11 @@ int vl_knob_config_parse(vl_knob_config *c, const char *text, size_t len, const 
                          char *err, size_t err_len);
 /* One line, as from a command line: "knob.0=azimuth_deg". */
 int vl_knob_config_set(vl_knob_config *c, const char *assignment, char *err, size_t err_len);
+/* One key of a [knobs] section as the INI lexer (io/vl_ini.h) gives it, for a reader that
+ * reads a whole file in one pass (a vl_ini_section_reader with ctx the vl_knob_config);
+ * vl_knob_config_check after the last. */
+int vl_knob_config_key(void *config, const vl_ini_item *it, const vl_ini_where *w, vl_err *err);
+int vl_knob_config_check(const vl_knob_config *c, const char *name, vl_err *err);
 /* "any", "VID:PID" (hex), "usage:PAGE:ID" (hex) */
 int vl_knob_hid_match_parse(const char *s, vl_knob_hid_match *m);
 

@@ -7,6 +7,7 @@
 #include <string.h>
 #include "knob.h"
 #include "vl_error.h"
+#include "vl_ini.h"
 #include "vl_limits.h"
 
 static const char *const param_names[VL_PARAM_COUNT] = {
@@ -49,26 +50,17 @@ void vl_knob_config_defaults(vl_knob_config *c)
 /* ---- parsing ------------------------------------------------------------------------ */
 
 typedef struct {
-    char *err;
-    size_t err_len;
-    const char *name;
-    int line;
+    vl_err *err;
+    vl_ini_where w; /* the messages below name the key's parts themselves */
 } cfg_ctx;
 
 static int fail(cfg_ctx *cx, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 static int fail(cfg_ctx *cx, const char *fmt, ...)
 {
-    if (cx->err && cx->err_len) {
-        int k = snprintf(cx->err, cx->err_len, "%s:%d: ", cx->name ? cx->name : "knobs", cx->line);
-        if (k < 0)
-            k = 0;
-        if ((size_t)k < cx->err_len) {
-            va_list ap;
-            va_start(ap, fmt);
-            vsnprintf(cx->err + k, cx->err_len - (size_t)k, fmt, ap);
-            va_end(ap);
-        }
-    }
+    va_list ap;
+    va_start(ap, fmt);
+    vl_ini_vfail(cx->err, VL_ERR_FORMAT, &cx->w, fmt, ap);
+    va_end(ap);
     return VL_ERR_FORMAT;
 }
 
@@ -444,69 +436,58 @@ static int check_config(cfg_ctx *cx, const vl_knob_config *c)
     return VL_OK;
 }
 
-static int parse_line(cfg_ctx *cx, vl_knob_config *c, char *line, int *in_knobs)
+int vl_knob_config_key(void *config, const vl_ini_item *it, const vl_ini_where *w, vl_err *err)
 {
-    char *hash = strchr(line, '#');
-    if (hash)
-        *hash = 0;
-    char *s = line;
-    while (*s == ' ' || *s == '\t' || *s == '\r')
-        s++;
-    char *e = s + strlen(s);
-    while (e > s && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r'))
-        *--e = 0;
-    if (!*s)
-        return VL_OK;
-    if (*s == '[') {
-        if (e[-1] != ']')
-            return fail(cx, "section header without ']'");
-        *in_knobs = !strcmp(s, "[knobs]");
-        return VL_OK;
-    }
-    if (!*in_knobs)
-        return VL_OK;
-    char *eq = strchr(s, '=');
-    if (!eq)
-        return fail(cx, "expected key = value");
-    char *k_end = eq;
-    *eq = 0;
-    while (k_end > s && (k_end[-1] == ' ' || k_end[-1] == '\t'))
-        *--k_end = 0;
-    char *val = eq + 1;
-    while (*val == ' ' || *val == '\t')
-        val++;
-    if (!*s)
-        return fail(cx, "empty key");
-    return set_key(cx, c, s, val);
+    cfg_ctx cx = {err, *w};
+    cx.w.key = NULL;
+    return set_key(&cx, config, it->key, it->value);
 }
 
+int vl_knob_config_check(const vl_knob_config *c, const char *name, vl_err *err)
+{
+    cfg_ctx cx = {err, {name ? name : "knobs", 0, NULL, NULL}};
+    return check_config(&cx, c);
+}
+
+static void copy_message(const vl_err *e, char *err, size_t err_len)
+{
+    if (err && err_len)
+        snprintf(err, err_len, "%s", e->msg);
+}
+
+/* Keys before any header and those of [knobs] are the mapping's; other sections are
+ * another reader's (a board or scene file given as the knob file). */
 int vl_knob_config_parse(vl_knob_config *c, const char *text, size_t len, const char *name,
                          char *err, size_t err_len)
 {
-    cfg_ctx cx = {err, err_len, name, 0};
-    int in_knobs = 1;
-    char line[4096];
-    size_t i = 0;
+    vl_ini_lexer *lx = malloc(sizeof *lx);
+    vl_ini_item it;
+    vl_err e = {{0}};
+    int rc;
+
     if (err && err_len)
         err[0] = 0;
-    while (i < len) {
-        size_t j = i;
-        while (j < len && text[j] != '\n')
-            j++;
-        cx.line++;
-        if (j - i >= sizeof line)
-            return fail(&cx, "line too long");
-        memcpy(line, text + i, j - i);
-        line[j - i] = 0;
-        if (memchr(line, 0, j - i))
-            return fail(&cx, "NUL byte");
-        int rc = parse_line(&cx, c, line, &in_knobs);
-        if (rc)
-            return rc;
-        i = j + 1;
+    if (!name)
+        name = "knobs";
+    if (!lx) {
+        copy_message(&(vl_err){"out of memory"}, err, err_len);
+        return VL_ERR_NOMEM;
     }
-    cx.line = 0;
-    return check_config(&cx, c);
+    vl_ini_init(lx, text, len, name);
+    while ((rc = vl_ini_next(lx, &it, &e)) == 1) {
+        if (it.kind != VL_INI_KEY || (it.section && strcmp(it.section, "knobs") != 0))
+            continue;
+        vl_ini_where w = vl_ini_where_of(lx, &it);
+        rc = vl_knob_config_key(c, &it, &w, &e);
+        if (rc)
+            break;
+    }
+    free(lx);
+    if (rc == 0)
+        rc = vl_knob_config_check(c, name, &e);
+    if (rc)
+        copy_message(&e, err, err_len);
+    return rc;
 }
 
 int vl_knob_config_set(vl_knob_config *c, const char *assignment, char *err, size_t err_len)

@@ -7,10 +7,10 @@
 #include <stdlib.h>
 #include <string.h>
 #include "vl_error.h"
+#include "vl_ini.h"
 #include "vl_io.h"
 
-/* A line longer than this is an error rather than silently cut. */
-#define SCENE_LINE_MAX 4096
+#define SCENE_LINE_MAX VL_INI_LINE_MAX
 /* Scene files are hand-sized; anything larger is not a scene file. */
 #define SCENE_FILE_MAX (1u << 20)
 /* The range messages below spell these limits out. */
@@ -37,22 +37,13 @@ static int fail(const struct where *w, int code, const char *fmt, ...)
 
 static int fail(const struct where *w, int code, const char *fmt, ...)
 {
-    char loc[320], detail[320];
+    vl_ini_where iw = {w->name, w->line, w->section != SEC_NONE ? section_names[w->section] : NULL,
+                       w->section != SEC_NONE ? w->key : NULL};
     va_list ap;
-
-    if (w->line)
-        snprintf(loc, sizeof loc, "%.200s:%u: ", w->name, w->line);
-    else
-        snprintf(loc, sizeof loc, "%.200s: ", w->name);
     va_start(ap, fmt);
-    vsnprintf(detail, sizeof detail, fmt, ap);
+    int rc = vl_ini_vfail(w->err, code, &iw, fmt, ap);
     va_end(ap);
-    if (w->section != SEC_NONE && w->key)
-        return vl_fail(w->err, code, "%s[%s] %s: %s", loc, section_names[w->section], w->key,
-                       detail);
-    if (w->section != SEC_NONE)
-        return vl_fail(w->err, code, "%s[%s] %s", loc, section_names[w->section], detail);
-    return vl_fail(w->err, code, "%s%s", loc, detail);
+    return rc;
 }
 
 /* ---- lexical helpers: ASCII only, independent of the C locale's ctype tables ---- */
@@ -65,16 +56,6 @@ static int is_space(char c)
 static int is_digit(char c)
 {
     return c >= '0' && c <= '9';
-}
-
-static char *trim(char *s)
-{
-    while (is_space(*s))
-        s++;
-    size_t n = strlen(s);
-    while (n > 0 && is_space(s[n - 1]))
-        s[--n] = '\0';
-    return s;
 }
 
 /* Cuts v into whitespace-separated tokens; fills at most max, returns how many there are. */
@@ -743,79 +724,50 @@ struct parser {
     vl_scene *scene;
     struct where w;
     unsigned seen_line[N_KEYS];
-    int in_knobs; /* inside a [knobs] section, which the knob mapping reads */
+    const vl_ini_section_reader *other; /* the reader of the section in_other names */
+    int in_other;
 };
 
-/* '#' starts a comment at the start of a line or after whitespace, so "a#b.raw" is a path. */
-static void strip_comment(char *line)
+static int parse_header(struct parser *p, const vl_ini_item *it)
 {
-    for (size_t i = 0; line[i]; i++)
-        if (line[i] == '#' && (i == 0 || is_space(line[i - 1]))) {
-            line[i] = '\0';
-            return;
-        }
-}
-
-static int parse_header(struct parser *p, char *line)
-{
-    size_t n = strlen(line);
-    p->w.section = SEC_NONE;
-    p->w.key = NULL;
-    if (n < 2 || line[n - 1] != ']')
-        return fail(&p->w, VL_ERR_FORMAT, "malformed section header '" ECHO "'", line);
-    line[n - 1] = '\0';
-    char *name = trim(line + 1);
-    int sec = find_section(name);
-    /* [knobs] belongs to the knob mapping (firmware/knob_map.c, docs/knobs.md), which
-     * reads it from the same file; the scene itself passes over it */
-    if (sec == SEC_NONE && strcmp(name, "knobs") == 0) {
-        p->in_knobs = 1;
+    p->w.section = find_section(it->section);
+    p->in_other = 0;
+    if (p->w.section != SEC_NONE)
+        return 0;
+    /* [knobs] belongs to the knob mapping (firmware/knob_map.c, docs/knobs.md): it is
+     * handed to the caller's reader, or passed over when there is none */
+    if (p->other && strcmp(it->section, p->other->section) == 0) {
+        p->in_other = 1;
         return 0;
     }
-    if (sec == SEC_NONE)
-        return fail(&p->w, VL_ERR_FORMAT, "unknown section [" ECHO "]", name);
-    p->in_knobs = 0;
-    p->w.section = sec;
-    return 0;
-}
-
-static int parse_line(struct parser *p, char *line)
-{
-    strip_comment(line);
-    line = trim(line);
-    p->w.key = NULL;
-    if (!*line)
+    if (strcmp(it->section, "knobs") == 0) {
+        p->in_other = 2;
         return 0;
-    if (*line == '[')
-        return parse_header(p, line);
-    if (p->in_knobs)
-        return 0;
-
-    int section = p->w.section;
-    char *eq = strchr(line, '=');
-    if (!eq) {
-        p->w.section = SEC_NONE;
-        int rc = fail(&p->w, VL_ERR_FORMAT, "expected 'key = value', got '" ECHO "'", line);
-        p->w.section = section;
-        return rc;
     }
-    *eq = '\0';
-    char *key = trim(line), *value = trim(eq + 1);
-    if (!*key)
-        return fail(&p->w, VL_ERR_FORMAT, "missing key before '='");
-    if (section == SEC_NONE)
-        return fail(&p->w, VL_ERR_FORMAT, "key '" ECHO "' outside a section", key);
-    p->w.key = key;
-    return assign(p->scene, value, &p->w, p->seen_line);
+    return fail(&p->w, VL_ERR_FORMAT, "unknown section [" ECHO "]", it->section);
 }
 
-int vl_scene_parse(const char *text, size_t len, const char *name, vl_scene *out, vl_err *err)
+static int parse_key(struct parser *p, const vl_ini_lexer *lx, const vl_ini_item *it)
 {
-    static const char bom[3] = {(char)0xEF, (char)0xBB, (char)0xBF};
-    char line[SCENE_LINE_MAX];
+    if (p->in_other == 1) {
+        vl_ini_where w = vl_ini_where_of(lx, it);
+        return p->other->key(p->other->ctx, it, &w, p->w.err);
+    }
+    if (p->in_other)
+        return 0;
+    if (p->w.section == SEC_NONE)
+        return fail(&p->w, VL_ERR_FORMAT, "key '" ECHO "' outside a section", it->key);
+    p->w.key = it->key;
+    return assign(p->scene, it->value, &p->w, p->seen_line);
+}
+
+int vl_scene_parse_with(const char *text, size_t len, const char *name, vl_scene *out,
+                        const vl_ini_section_reader *other, vl_err *err)
+{
+    vl_ini_lexer *lx;
+    vl_ini_item it;
     struct parser p;
     vl_scene *s;
-    size_t pos = 0;
     int rc = 0;
 
     if (!name)
@@ -824,40 +776,36 @@ int vl_scene_parse(const char *text, size_t len, const char *name, vl_scene *out
         return vl_fail(err, VL_ERR_ARG, "%s: no scene to parse", name);
     /* Parse into a copy so that *out is untouched on error. */
     s = malloc(sizeof *s);
-    if (!s)
+    lx = malloc(sizeof *lx);
+    if (!s || !lx) {
+        free(s);
+        free(lx);
         return vl_fail(err, VL_ERR_NOMEM, "%s: out of memory", name);
+    }
     vl_scene_defaults(s);
     memset(&p, 0, sizeof p);
     p.scene = s;
     p.w.name = name;
     p.w.section = SEC_NONE;
     p.w.err = err;
+    p.other = other;
 
-    if (len >= 3 && memcmp(text, bom, 3) == 0)
-        pos = 3;
-    while (pos < len && rc == 0) {
-        const char *start = text + pos;
-        const char *nl = memchr(start, '\n', len - pos);
-        size_t n = nl ? (size_t)(nl - start) : len - pos;
-        pos += n + (nl ? 1 : 0);
-        p.w.line++;
+    vl_ini_init(lx, text, len, name);
+    while (rc == 0 && (rc = vl_ini_next(lx, &it, err)) == 1) {
+        p.w.line = it.line;
         p.w.key = NULL;
-        if (n >= sizeof line) {
-            rc = fail(&(struct where){name, p.w.line, SEC_NONE, NULL, err}, VL_ERR_RANGE,
-                      "line longer than %d bytes", SCENE_LINE_MAX - 1);
-        } else if (memchr(start, '\0', n)) {
-            rc = fail(&(struct where){name, p.w.line, SEC_NONE, NULL, err}, VL_ERR_FORMAT,
-                      "NUL byte in line");
-        } else {
-            memcpy(line, start, n);
-            line[n] = '\0';
-            rc = parse_line(&p, line);
-        }
+        rc = it.kind == VL_INI_SECTION ? parse_header(&p, &it) : parse_key(&p, lx, &it);
     }
     if (rc == 0)
         memcpy(out, s, sizeof *s);
+    free(lx);
     free(s);
     return rc;
+}
+
+int vl_scene_parse(const char *text, size_t len, const char *name, vl_scene *out, vl_err *err)
+{
+    return vl_scene_parse_with(text, len, name, out, NULL, err);
 }
 
 int vl_scene_load(const char *path, vl_scene *out, vl_err *err)
@@ -907,13 +855,10 @@ int vl_scene_override(vl_scene *s, const char *assignment, vl_err *err)
     if (strlen(assignment) >= sizeof buf)
         return fail(&w, VL_ERR_RANGE, "longer than %d bytes", SCENE_LINE_MAX - 1);
     strcpy(buf, assignment);
-    char *eq = strchr(buf, '=');
-    char *dot = eq ? memchr(buf, '.', (size_t)(eq - buf)) : NULL;
-    if (!eq || !dot)
-        return fail(&w, VL_ERR_FORMAT, "expected 'section.key=value', got '" ECHO "'", assignment);
-    *eq = '\0';
-    *dot = '\0';
-    char *section = trim(buf), *key = trim(dot + 1), *value = trim(eq + 1);
+    char *section, *key, *value;
+    int split = vl_ini_split_override(buf, &section, &key, &value, err);
+    if (split)
+        return split;
     w.section = find_section(section);
     if (w.section == SEC_NONE)
         return fail(&w, VL_ERR_FORMAT, "unknown section [" ECHO "]", section);

@@ -7,7 +7,7 @@ if(VL_FUZZ AND NOT VL_CORE_ONLY)
   # The parser and what it calls are compiled in, not linked from voxlum_io, so that they
   # carry the fuzzer's coverage instrumentation.
   add_executable(fuzz_scene ${CMAKE_SOURCE_DIR}/fuzz/fuzz_scene.c
-                 ${CMAKE_SOURCE_DIR}/io/scene_file.c ${CMAKE_SOURCE_DIR}/io/err.c ${CMAKE_SOURCE_DIR}/io/open.c
+                 ${CMAKE_SOURCE_DIR}/io/scene_file.c ${CMAKE_SOURCE_DIR}/io/ini.c ${CMAKE_SOURCE_DIR}/io/err.c ${CMAKE_SOURCE_DIR}/io/open.c
                  ${CMAKE_SOURCE_DIR}/src/scene.c ${CMAKE_SOURCE_DIR}/src/types.c)
   target_include_directories(fuzz_scene PRIVATE ${CMAKE_SOURCE_DIR}/io ${CMAKE_SOURCE_DIR}/src)
   target_compile_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined

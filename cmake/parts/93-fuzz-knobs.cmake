@@ -1,7 +1,7 @@
 # libFuzzer target for the knob mapping file and the mapping under knob events
 # (firmware/knob_map.c). Run: fuzz_knobs -max_len=4096 fuzz/corpus/knobs
 if(VL_FUZZ AND NOT VL_CORE_ONLY)
-  add_library(voxlum_knobs_fuzz STATIC ${CMAKE_SOURCE_DIR}/firmware/knob_map.c
+  add_library(voxlum_knobs_fuzz STATIC ${CMAKE_SOURCE_DIR}/firmware/knob_map.c ${CMAKE_SOURCE_DIR}/io/ini.c
               ${CMAKE_SOURCE_DIR}/io/scene_check.c ${CMAKE_SOURCE_DIR}/io/err.c
               ${CMAKE_SOURCE_DIR}/src/scene.c)
   target_include_directories(voxlum_knobs_fuzz PUBLIC ${CMAKE_SOURCE_DIR}/firmware
