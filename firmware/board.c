@@ -223,6 +223,19 @@ static int set_source_marker(ctx *cx, vl_board *b, const char *v)
     return get_onoff(cx, v, &b->marker);
 }
 
+static int set_source_ctrl(ctx *cx, vl_board *b, const char *v)
+{
+    const char *eq = strchr(v, '=');
+    if (!eq || eq == v || !eq[1])
+        return fail(cx, "'%s': expected NAME=VALUE", v);
+    if (b->n_ctrls >= VL_BOARD_MAX_CTRLS)
+        return fail(cx, "at most %d controls", VL_BOARD_MAX_CTRLS);
+    int rc = get_text(cx, v, b->ctrls[b->n_ctrls], sizeof b->ctrls[0]);
+    if (rc == 0)
+        b->n_ctrls++;
+    return rc;
+}
+
 int vl_board_fourcc_parse(const char *v, uint32_t *fourcc)
 {
     /* V4L2 fourcc codes: four bytes, the first in the lowest */
@@ -267,6 +280,7 @@ static const struct key_def {
     {"source", "pixel_format", set_source_pixel_format},
     {"source", "input", set_source_input},
     {"source", "marker", set_source_marker},
+    {"source", "ctrl", set_source_ctrl},
 };
 #define N_KEYS ((int)(sizeof keys / sizeof keys[0]))
 
@@ -342,5 +356,56 @@ int vl_board_parse(vl_board *b, vl_knob_config *knobs, const char *text, size_t 
         rc = vl_knob_config_check(knobs, name, &e);
     if (rc && err && err_len)
         snprintf(err, err_len, "%s", e.msg);
+    return rc;
+}
+
+int vl_board_source_options(vl_board *b, const char *spec, char *device, size_t cap,
+                            vl_err *err)
+{
+    char buf[VL_PATH_MAX + 512];
+    vl_ini_where w = {"--source", 0, NULL, NULL};
+    if (strlen(spec) >= sizeof buf)
+        return vl_ini_fail(err, VL_ERR_RANGE, &w, "longer than %zu bytes", sizeof buf - 1);
+    memcpy(buf, spec, strlen(spec) + 1);
+    char *opt = strchr(buf, ',');
+    if (opt)
+        *opt++ = '\0';
+    if (strlen(buf) >= cap)
+        return vl_ini_fail(err, VL_ERR_RANGE, &w, "device path longer than %zu bytes", cap - 1);
+    memcpy(device, buf, strlen(buf) + 1);
+    /* options are applied to a copy: a bad one leaves the board as it was */
+    vl_board *tmp = malloc(sizeof *tmp);
+    if (!tmp)
+        return vl_ini_fail(err, VL_ERR_NOMEM, &w, "out of memory");
+    *tmp = *b;
+    int rc = 0;
+    while (opt && rc == 0) {
+        char *next = strchr(opt, ',');
+        if (next)
+            *next++ = '\0';
+        char *eq = strchr(opt, '=');
+        if (eq)
+            *eq = '\0';
+        const char *name = !strcmp(opt, "format") ? "pixel_format" : opt;
+        if (!eq || !*opt || !strcmp(opt, "device"))
+            rc = vl_ini_fail(err, VL_ERR_FORMAT, &w,
+                             "option '%.64s': expected input=NAME|N, format=F, marker=on|off or "
+                             "ctrl=NAME=VALUE",
+                             opt);
+        else {
+            ctx cx = {err, {"--source", 0, NULL, opt}};
+            int k = -1;
+            for (int i = 0; i < N_KEYS && k < 0; i++)
+                if (!strcmp(keys[i].section, "source") && !strcmp(keys[i].name, name))
+                    k = i;
+            rc = k >= 0 ? keys[k].set(&cx, tmp, eq + 1)
+                        : vl_ini_fail(err, VL_ERR_FORMAT, &w,
+                                      "unknown option '%.64s' (input, format, marker, ctrl)", opt);
+        }
+        opt = next;
+    }
+    if (rc == 0)
+        *b = *tmp;
+    free(tmp);
     return rc;
 }

@@ -10,6 +10,9 @@
 #include "scene.h"
 #include "vl_io.h"
 
+/* As VL_V4L2_MAX_CTRLS (v4l2_source.h), which the kiosk passes them to. */
+#define VL_BOARD_MAX_CTRLS 8
+
 /* The display's own fit modes (display.h). */
 typedef vl_display_fit vl_board_fit;
 
@@ -37,6 +40,8 @@ typedef struct {
     uint32_t pixel_fourcc;           /* 0: auto */
     char input[32];                  /* "" not given */
     int marker;                      /* 1: slice index from the marker row */
+    char ctrls[VL_BOARD_MAX_CTRLS][64]; /* "NAME=VALUE" V4L2 controls, set on every open */
+    uint32_t n_ctrls;
 } vl_board;
 
 void vl_board_defaults(vl_board *b);
@@ -53,5 +58,11 @@ int vl_board_has_section(const char *section);
 /* A V4L2 pixel format as the board file and the --source options name it (auto, GREY,
  * Y10, Y12, Y16); 0 for auto. 0, or VL_ERR_FORMAT. */
 int vl_board_fourcc_parse(const char *name, uint32_t *fourcc);
+/* A source spec with options, "v4l2:/dev/videoN,input=1,format=GREY,marker=on,
+ * ctrl=brightness=100": the device path goes to device (cap bytes); each option is the
+ * [source] key of that name (format is pixel_format) and is set in b. A spec without
+ * options only fills device. 0, or negative with err naming the option. */
+int vl_board_source_options(vl_board *b, const char *spec, char *device, size_t cap,
+                            vl_err *err);
 
 #endif

@@ -46,7 +46,8 @@ static void usage(FILE *f)
         f,
         "usage: %s SCENE [--board FILE] [--display "
         "drm[:/dev/dri/cardN]|fbdev:/dev/fbN|sdl|file:PATTERN]\n"
-        "       [--source file:PATH[@RATE]|v4l2:/dev/videoN] [--loop] [--knobs FILE]\n"
+        "       [--source file:PATH[@RATE]|v4l2:/dev/videoN[,OPT=VALUE]...] [--loop]\n"
+        "       [--knobs FILE]\n"
         "       [--knob KEY=VALUE]... [--events FILE] [--frames N] [--seconds S]\n"
         "       [--budget MS] [--idle MS] [--log FILE.csv] [--clock real|virtual]\n"
         "       [--threads T] [--overlay on|off] [--set section.key=value]...\n"
@@ -56,7 +57,10 @@ static void usage(FILE *f)
         "             frame, file:last.png only the last\n"
         "  --source   file:PATH@RATE replays a volume file at RATE slices/s (no @RATE: all\n"
         "             at once; --loop: again and again); v4l2:/dev/videoN captures slices\n"
-        "             the size of the scene's volume. Default: the scene's volume at once.\n"
+        "             the size of the scene's volume, with the board's [source] options\n"
+        "             input=NAME|N, format=GREY|Y10|Y12|Y16, marker=on|off, ctrl=NAME=VALUE\n"
+        "             (repeatable), e.g. v4l2:/dev/video0,input=1,marker=on.\n"
+        "             Default: the scene's volume at once.\n"
         "  --knobs    a knobs file's [knobs] section (docs/knobs.md); --knob adds one line\n"
         "  --events   timed knob events, one a line: 'T_MS KNOB DELTA' or\n"
         "             'T_MS button KNOB[.B] press|release' (a regular file)\n"
@@ -266,6 +270,7 @@ typedef struct {
     atomic_uint_fast64_t first_arrival_us, last_slice_us;
     atomic_int source_done, device_open;
     char dir[VL_PATH_MAX];
+    char v4l2_device[VL_PATH_MAX]; /* the v4l2: spec's path, its options cut off */
     uint64_t update_now; /* the clock at the update under way */
     int sig_fd;
 } app;
@@ -429,6 +434,8 @@ static void v4l2_log(void *user, const char *line)
 /* v4l2:/dev/videoN: slices the size of the scene's volume (which gives the spacing). A
  * device absent at start is waited for (the loop retries with back-off); the slice type
  * is the board's pixel_format's, else 8-bit until the device says otherwise. */
+_Static_assert(VL_BOARD_MAX_CTRLS == VL_V4L2_MAX_CTRLS, "the board's controls all reach the source");
+
 static int open_v4l2_source(app *a, const char *device)
 {
     vl_err e = {{0}};
@@ -442,6 +449,8 @@ static int open_v4l2_source(app *a, const char *device)
     vl_raw_volume_free(&raw);
     vl_v4l2_config_defaults(&a->vc);
     a->vc.device = device;
+    for (uint32_t i = 0; i < a->board.n_ctrls && i < VL_V4L2_MAX_CTRLS; i++)
+        a->vc.ctrls[a->vc.n_ctrls++] = a->board.ctrls[i];
     a->vc.width = dims[0];
     a->vc.height = dims[1];
     a->vc.depth = dims[2];
@@ -495,8 +504,14 @@ static int open_source(app *a)
         return open_file_source(a, NULL);
     if (!strncmp(s, "file:", 5) && s[5])
         return open_file_source(a, s + 5);
-    if (!strncmp(s, "v4l2:", 5) && s[5])
-        return open_v4l2_source(a, s + 5);
+    if (!strncmp(s, "v4l2:", 5) && s[5]) {
+        vl_err e = {{0}};
+        if (vl_board_source_options(&a->board, s + 5, a->v4l2_device, sizeof a->v4l2_device, &e)) {
+            die_line("%s", e.msg);
+            return -1;
+        }
+        return open_v4l2_source(a, a->v4l2_device);
+    }
     die_line("source '%s': expected file:PATH[@RATE] or v4l2:/dev/videoN", s);
     return -1;
 }

@@ -64,6 +64,63 @@ static void refuses(const char *text, const char *want1, const char *want2)
           "'%s': message '%s' lacks '%s'/'%s'", text, err, want1, want2 ? want2 : "");
 }
 
+/* --source v4l2:PATH,OPT=VALUE...: parsed without a device, over what the board gave. */
+static void source_options(void)
+{
+    static vl_board b;
+    char dev[64];
+    vl_err e = {{0}};
+    vl_board_defaults(&b);
+    snprintf(b.input, sizeof b.input, "0");
+    int rc = vl_board_source_options(&b, "/dev/video0", dev, sizeof dev, &e);
+    CHECK(rc == 0 && !strcmp(dev, "/dev/video0") && !strcmp(b.input, "0") && !b.marker &&
+              b.n_ctrls == 0,
+          "no options: rc %d '%s' %s", rc, dev, e.msg);
+    rc = vl_board_source_options(
+        &b, "/dev/video3,input=1,format=GREY,marker=on,ctrl=brightness=100,ctrl=contrast=7", dev,
+        sizeof dev, &e);
+    CHECK(rc == 0 && !strcmp(dev, "/dev/video3"), "options: rc %d '%s' %s", rc, dev, e.msg);
+    CHECK(!strcmp(b.input, "1") && b.marker == 1 &&
+              b.pixel_fourcc == ('G' | 'R' << 8 | 'E' << 16 | (uint32_t)'Y' << 24),
+          "input '%s' marker %d fourcc %08x", b.input, b.marker, b.pixel_fourcc);
+    CHECK(b.n_ctrls == 2 && !strcmp(b.ctrls[0], "brightness=100") &&
+              !strcmp(b.ctrls[1], "contrast=7"),
+          "ctrls: %u", b.n_ctrls);
+    rc = vl_board_source_options(&b, "/dev/video0,pixel_format=Y16,marker=off", dev, sizeof dev,
+                                 &e);
+    CHECK(rc == 0 && !b.marker && b.pixel_fourcc == ('Y' | '1' << 8 | '6' << 16 | (uint32_t)' ' << 24),
+          "pixel_format: %s", e.msg);
+
+    /* Each bad option: an error naming it, one line, and the board as it was. */
+    static const struct {
+        const char *spec, *want;
+    } bad[] = {
+        {"/dev/video0,marker=maybe", "--source: marker: expected on or off, got 'maybe'"},
+        {"/dev/video0,format=YUYV", "--source: format: expected auto, GREY, Y10, Y12 or Y16"},
+        {"/dev/video0,colour=red", "--source: unknown option 'colour'"},
+        {"/dev/video0,input", "--source: option 'input': expected"},
+        {"/dev/video0,,marker=on", "--source: option '': expected"},
+        {"/dev/video0,ctrl=gain", "--source: ctrl: 'gain': expected NAME=VALUE"},
+        {"/dev/video0,device=/dev/video1", "--source: option 'device'"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        static vl_board before;
+        memcpy(&before, &b, sizeof b);
+        rc = vl_board_source_options(&b, bad[i].spec, dev, sizeof dev, &e);
+        CHECK(rc < 0 && strstr(e.msg, bad[i].want) && !strchr(e.msg, '\n'),
+              "'%s': rc %d, '%s' lacks '%s'", bad[i].spec, rc, e.msg, bad[i].want);
+        CHECK(!memcmp(&before, &b, sizeof b), "'%s' changed the board", bad[i].spec);
+    }
+    /* the ninth control is one too many */
+    vl_board_defaults(&b);
+    char many[600] = "/dev/video0";
+    for (int i = 0; i < VL_BOARD_MAX_CTRLS + 1; i++)
+        snprintf(many + strlen(many), sizeof many - strlen(many), ",ctrl=c%d=1", i);
+    rc = vl_board_source_options(&b, many, dev, sizeof dev, &e);
+    CHECK(rc < 0 && strstr(e.msg, "at most 8 controls") && b.n_ctrls == 0, "nine controls: '%s'",
+          e.msg);
+}
+
 int main(void)
 {
     static vl_board b;
@@ -117,6 +174,23 @@ int main(void)
     refuses("name = x\n", "b.conf:1:", "before any section");
     refuses("[board]\nname\n", "b.conf:2:", "key = value");
     refuses("[board]\nname = x\n[knobs]\nknob.0 = loudness\n", "b.conf:4", NULL);
+    refuses("[source]\nctrl = brightness\n", "b.conf:2:", "[source] ctrl");
+    refuses("[display]\nmode = 800x480\nmode\n", "b.conf:3:", "key = value");
+
+    /* The same key table from --set: the value lands, a bad one names its key. */
+    vl_board_defaults(&b);
+    vl_err e = {{0}};
+    CHECK(vl_board_set(&b, "kiosk", "frame_budget_ms", "50", &e) == 0 && b.has_frame_budget &&
+              b.frame_budget_ms == 50,
+          "--set kiosk.frame_budget_ms: %s", e.msg);
+    CHECK(vl_board_set(&b, "display", "fit", "stretch", &e) == VL_ERR_FORMAT &&
+              strstr(e.msg, "--set: [display] fit: ") && strstr(e.msg, "stretch"),
+          "--set display.fit=stretch: '%s'", e.msg);
+    CHECK(vl_board_set(&b, "kiosk", "budget", "5", &e) == VL_ERR_FORMAT &&
+              strstr(e.msg, "unknown key 'budget'"),
+          "--set kiosk.budget: '%s'", e.msg);
+
+    source_options();
     printf("%d failure(s)\n", fails);
     return fails != 0;
 }
