@@ -24,6 +24,7 @@
 #include "v4l2_util.h"
 #include "watchdog.h"
 #include "vl_error.h"
+#include "vl_ini.h"
 #include "vl_io.h"
 
 #define MAX_SETS 64
@@ -45,7 +46,8 @@ static void usage(FILE *f)
         f,
         "usage: %s SCENE [--board FILE] [--display "
         "drm[:/dev/dri/cardN]|fbdev:/dev/fbN|sdl|file:PATTERN]\n"
-        "       [--source file:PATH[@RATE]|v4l2:/dev/videoN] [--loop] [--knobs FILE]\n"
+        "       [--source file:PATH[@RATE]|v4l2:/dev/videoN[,OPT=VALUE]...] [--loop]\n"
+        "       [--knobs FILE]\n"
         "       [--knob KEY=VALUE]... [--events FILE] [--frames N] [--seconds S]\n"
         "       [--budget MS] [--idle MS] [--log FILE.csv] [--clock real|virtual]\n"
         "       [--threads T] [--overlay on|off] [--set section.key=value]...\n"
@@ -55,7 +57,10 @@ static void usage(FILE *f)
         "             frame, file:last.png only the last\n"
         "  --source   file:PATH@RATE replays a volume file at RATE slices/s (no @RATE: all\n"
         "             at once; --loop: again and again); v4l2:/dev/videoN captures slices\n"
-        "             the size of the scene's volume. Default: the scene's volume at once.\n"
+        "             the size of the scene's volume, with the board's [source] options\n"
+        "             input=NAME|N, format=GREY|Y10|Y12|Y16, marker=on|off, ctrl=NAME=VALUE\n"
+        "             (repeatable), e.g. v4l2:/dev/video0,input=1,marker=on.\n"
+        "             Default: the scene's volume at once.\n"
         "  --knobs    a knobs file's [knobs] section (docs/knobs.md); --knob adds one line\n"
         "  --events   timed knob events, one a line: 'T_MS KNOB DELTA' or\n"
         "             'T_MS button KNOB[.B] press|release' (a regular file)\n"
@@ -265,6 +270,7 @@ typedef struct {
     atomic_uint_fast64_t first_arrival_us, last_slice_us;
     atomic_int source_done, device_open;
     char dir[VL_PATH_MAX];
+    char v4l2_device[VL_PATH_MAX]; /* the v4l2: spec's path, its options cut off */
     uint64_t update_now; /* the clock at the update under way */
     int sig_fd;
 } app;
@@ -276,6 +282,36 @@ static void scene_dir(const char *path, char *dir, size_t len)
         snprintf(dir, len, ".");
     else
         snprintf(dir, len, "%.*s", slash == path ? 1 : (int)(slash - path), path);
+}
+
+/* --set section.key=value: [knobs] keys go to the knob mapping, the board's own sections
+ * ([board], [display], [kiosk], [source]) to the board, the rest to the scene, each
+ * through its reader's key table. */
+static int apply_set(vl_scene *scene, vl_board *board, vl_knob_config *knobs,
+                     const char *assignment, vl_err *e)
+{
+    char buf[VL_INI_LINE_MAX], *section, *key, *value;
+    if (strlen(assignment) >= sizeof buf)
+        return vl_scene_override(scene, assignment, e); /* its message for these */
+    strcpy(buf, assignment);
+    if (vl_ini_split_override(buf, &section, &key, &value, e))
+        return -1;
+    if (!strcmp(section, "knobs")) {
+        vl_ini_item it = {VL_INI_KEY, 0, "knobs", key, value};
+        vl_ini_where w = {"--set", 0, "knobs", NULL};
+        int rc = vl_knob_config_key(knobs, &it, &w, e);
+        return rc ? rc : vl_knob_config_check(knobs, "--set", e);
+    }
+    if (strcmp(section, "render") && vl_board_has_section(section)) {
+        int rc = vl_board_set(board, section, key, value, e);
+        /* the render size the board file gives has been applied already */
+        if (rc == 0 && board->render_width)
+            scene->render.width = board->render_width;
+        if (rc == 0 && board->render_height)
+            scene->render.height = board->render_height;
+        return rc;
+    }
+    return vl_scene_override(scene, assignment, e);
 }
 
 /* The scene file (read once: scene keys and its [knobs]), then the board file over it,
@@ -290,11 +326,12 @@ static int load_config(app *a, vl_scene *scene, vl_board *board, vl_knob_config 
     vl_knob_config_defaults(knobs);
     if (read_regular("scene", o->scene_path, &text, &len))
         return -1;
-    int rc = vl_scene_parse(text, len, o->scene_path, scene, &e);
+    vl_ini_section_reader knob_reader = {"knobs", vl_knob_config_key, knobs};
+    int rc = vl_scene_parse_with(text, len, o->scene_path, scene, &knob_reader, &e);
+    if (rc == 0)
+        rc = vl_knob_config_check(knobs, o->scene_path, &e);
     if (rc)
         die_line("%s", e.msg);
-    else if (vl_knob_config_parse(knobs, text, len, o->scene_path, err, sizeof err))
-        rc = -1, die_line("%s", err);
     free(text);
     if (rc)
         return -1;
@@ -334,7 +371,7 @@ static int load_config(app *a, vl_scene *scene, vl_board *board, vl_knob_config 
             return -1;
         }
     for (int i = 0; i < o->n_sets; i++)
-        if (vl_scene_override(scene, o->sets[i], &e)) {
+        if (apply_set(scene, board, knobs, o->sets[i], &e)) {
             die_line("%s", e.msg);
             return -1;
         }
@@ -397,6 +434,8 @@ static void v4l2_log(void *user, const char *line)
 /* v4l2:/dev/videoN: slices the size of the scene's volume (which gives the spacing). A
  * device absent at start is waited for (the loop retries with back-off); the slice type
  * is the board's pixel_format's, else 8-bit until the device says otherwise. */
+_Static_assert(VL_BOARD_MAX_CTRLS == VL_V4L2_MAX_CTRLS, "the board's controls all reach the source");
+
 static int open_v4l2_source(app *a, const char *device)
 {
     vl_err e = {{0}};
@@ -410,6 +449,8 @@ static int open_v4l2_source(app *a, const char *device)
     vl_raw_volume_free(&raw);
     vl_v4l2_config_defaults(&a->vc);
     a->vc.device = device;
+    for (uint32_t i = 0; i < a->board.n_ctrls && i < VL_V4L2_MAX_CTRLS; i++)
+        a->vc.ctrls[a->vc.n_ctrls++] = a->board.ctrls[i];
     a->vc.width = dims[0];
     a->vc.height = dims[1];
     a->vc.depth = dims[2];
@@ -463,8 +504,14 @@ static int open_source(app *a)
         return open_file_source(a, NULL);
     if (!strncmp(s, "file:", 5) && s[5])
         return open_file_source(a, s + 5);
-    if (!strncmp(s, "v4l2:", 5) && s[5])
-        return open_v4l2_source(a, s + 5);
+    if (!strncmp(s, "v4l2:", 5) && s[5]) {
+        vl_err e = {{0}};
+        if (vl_board_source_options(&a->board, s + 5, a->v4l2_device, sizeof a->v4l2_device, &e)) {
+            die_line("%s", e.msg);
+            return -1;
+        }
+        return open_v4l2_source(a, a->v4l2_device);
+    }
     die_line("source '%s': expected file:PATH[@RATE] or v4l2:/dev/videoN", s);
     return -1;
 }
