@@ -48,13 +48,18 @@ static uint32_t component_q7(double n, int32_t levels)
     return (uint32_t)(uint8_t)(int8_t)q7;
 }
 
-/* The word of padded voxel a (see effects.h). */
-static uint32_t normal_word(const vl_gradient *g, const vl_voxels *v, const uint16_t *a)
+/* The difference of the voxels d either side of padded voxel i. */
+static double central_difference(const vl_voxels *v, size_t i, size_t d)
 {
-    size_t sy = v->stride_y, sz = v->stride_z;
-    double d[3] = {((double)a[1] - a[-1]) * g->inv_spacing[0],
-                   ((double)a[sy] - a[-(ptrdiff_t)sy]) * g->inv_spacing[1],
-                   ((double)a[sz] - a[-(ptrdiff_t)sz]) * g->inv_spacing[2]};
+    return (double)vl_voxels_q16(v, i + d) - (double)vl_voxels_q16(v, i - d);
+}
+
+/* The word of padded voxel i (see effects.h). */
+static uint32_t normal_word(const vl_gradient *g, const vl_voxels *v, size_t i)
+{
+    double d[3] = {central_difference(v, i, 1) * g->inv_spacing[0],
+                   central_difference(v, i, v->stride_y) * g->inv_spacing[1],
+                   central_difference(v, i, v->stride_z) * g->inv_spacing[2]};
     double len2 = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]); /* twice |grad v| */
     double m = len2 * 0.5 * 255 / VL_GRADIENT_FULL_Q16;
     uint32_t mag = m >= 255 ? 255u : (uint32_t)round_half_up(m);
@@ -75,7 +80,7 @@ void vl_gradient_update_slab(vl_gradient *g, const vl_voxels *v, uint32_t z0, ui
         for (uint32_t y = 0; y < g->dims[1]; y++) {
             size_t at = 1 + (y + 1) * v->stride_y + (z + 1) * v->stride_z;
             for (uint32_t x = 0; x < g->dims[0]; x++)
-                g->normal[at + x] = normal_word(g, v, v->q16 + at + x);
+                g->normal[at + x] = normal_word(g, v, at + x);
         }
 }
 
