@@ -89,7 +89,7 @@ find_program(VL_SYSTEMD_ANALYZE systemd-analyze)
 if(VL_SYSTEMD_ANALYZE AND NOT CMAKE_CROSSCOMPILING)
   add_test(NAME boards.unit_verify
            COMMAND sh ${CMAKE_SOURCE_DIR}/tests/boards/verify_unit.sh ${VL_SYSTEMD_ANALYZE}
-                   ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/unit-verify)
+                   ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/unit-verify ${CMAKE_INSTALL_PREFIX})
   set_tests_properties(boards.unit_verify PROPERTIES LABELS boards)
 endif()
 

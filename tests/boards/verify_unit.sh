@@ -3,12 +3,13 @@
 # this build installs, and the Type=notify one with the watchdog), installed with every
 # file it names into a root of its own, so that a missing program or a misspelt setting
 # fails.
-# usage: verify_unit.sh SYSTEMD_ANALYZE BUILD_DIR WORK_DIR
+# usage: verify_unit.sh SYSTEMD_ANALYZE BUILD_DIR WORK_DIR PREFIX
+# PREFIX is the build's install prefix: the unit names its programs there.
 set -eu
-analyze=$1 build=$2 work=$3
+analyze=$1 build=$2 work=$3 prefix=$4
 rm -rf "$work"
-DESTDIR="$work/root" cmake --install "$build" --prefix /usr >/dev/null
-units="$work/root/usr/lib/systemd/system"
+DESTDIR="$work/root" cmake --install "$build" >/dev/null
+units="$work/root$prefix/lib/systemd/system"
 [ -f "$units/voxlum-kiosk.service" ] || { echo "verify_unit: the unit was not installed" >&2; exit 1; }
 cp "$build/packaging/check/voxlum-kiosk-notify.service" "$units/"
 # verify resolves every unit and program inside the root: give it the host's system units
