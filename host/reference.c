@@ -48,6 +48,15 @@
  *    the transmittance left and nothing behind it counts.
  * 6. A ray whose transmittance falls below 1e-20 stops: what it could still add is
  *    below 1e-20 times the largest colour or background. No other early termination.
+ * 7. Effects ([effects], docs/scene-format.md). The emitted colour at a Gauss node
+ *    becomes c' + albedo p(cos theta) E T_L: c' the Blinn-Phong colour with n the
+ *    outward normal -grad f / |grad f| of the trilinear field f (central differences of
+ *    f one voxel spacing either side, in physical units), and T_L the transmittance from
+ *    the node to the box along the light, integrated by this same ray code through the
+ *    same extinction. With gradient opacity rho is scaled by the gradient factor at the
+ *    node. Neither is polynomial in s, so with effects every stretch, constant ones too,
+ *    goes through the Gauss substeps: the error then falls with the substep (measured,
+ *    docs/reference.md) instead of being exact on homogeneous regions.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -56,6 +65,7 @@
 #include "reference.h"
 #include "vl_pool.h"
 #include "tf.h"
+#include "volume.h"
 #include "vl_error.h"
 
 #define GAUSS_N 4
@@ -63,6 +73,10 @@
 #define SINGULAR_TAIL_VOX 1e-13 /* the part of a ray next to an opacity-1 point left out */
 #define MAX_DEPTH 64
 #define MAX_CUTS (3 * VL_TF_MAX_POINTS + 8)
+/* Gradient opacity reaches 1 at this gradient, in 16-bit map units (65535 = the volume's
+ * range) per smallest voxel spacing: the definition of docs/scene-format.md. */
+#define GRADIENT_FULL_Q16 8192.0
+#define PI 3.14159265358979323846
 
 struct vl_reference {
     const vl_raw_volume *vol;
@@ -77,7 +91,14 @@ struct vl_reference {
     double breaks[VL_TF_MAX_POINTS]; /* distinct transfer-function point values */
     double gx[GAUSS_N], gw[GAUSS_N]; /* Gauss-Legendre on [0, 1] */
     double ga[GAUSS_N][GAUSS_N];     /* integral over [0, x_i] of Lagrange basis j */
+    vl_scene_effects fx;
+    int shading, scattering, gop;
+    double light[3];     /* the light's direction of travel, volume frame, unit */
+    double gop_per_data; /* gradient factor per data unit per physical unit */
 };
+
+/* What a ray integrates: the picture, or only the extinction on the way from the light. */
+typedef enum { RAY_VIEW, RAY_LIGHT } ray_mode;
 
 /* Colour and opacity as one linear function of the value. */
 typedef struct {
@@ -91,6 +112,11 @@ typedef struct {
     double T, B[3];
     int stopped;
     vl_reference_stats *st;
+    ray_mode mode;
+    int varying;                  /* effects on this ray: no closed-form stretches */
+    double origin[3], dir[3], t0; /* the ray, and where the current piece starts */
+    double half[3];               /* Blinn-Phong half vector (0 if undefined) */
+    double scatter[3];            /* albedo p(cos theta) E for this ray */
 } ray_state;
 
 /* A piece: v(s) = p[0] + p[1] s + p[2] s^2 + p[3] s^3 for s in [0, len] voxels. */
@@ -238,10 +264,133 @@ static double cubic_solve(const cubic *c, double a, double b, double value)
     return 0.5 * (a + b);
 }
 
+/* ---- effects ---------------------------------------------------------------------- */
+
+static void ray_internal(const vl_reference *r, ray_mode mode, const double origin[3],
+                         const double dir[3], double t_min, double rgb[3], double *transmittance,
+                         vl_reference_stats *stats);
+
+double vl_reference_field(const vl_reference *r, const double x[3])
+{
+    const vl_raw_volume *vol = r->vol;
+    uint32_t i0[3], i1[3];
+    double f[3];
+    for (int a = 0; a < 3; a++) {
+        uint32_t n = vol->dims[a];
+        double u = x[a] / vol->spacing[a] - 0.5;
+        if (n == 1 || u <= 0) {
+            i0[a] = i1[a] = 0;
+            f[a] = 0;
+        } else if (u >= (double)(n - 1)) {
+            i0[a] = i1[a] = n - 1;
+            f[a] = 0;
+        } else {
+            double fl = floor(u);
+            i0[a] = fl > (double)(n - 2) ? n - 2 : (uint32_t)fl;
+            i1[a] = i0[a] + 1;
+            f[a] = u - (double)i0[a];
+        }
+    }
+    size_t nx = vol->dims[0], nxy = nx * vol->dims[1];
+    double v = 0;
+    for (int k = 0; k < 8; k++) {
+        size_t xi = k & 1 ? i1[0] : i0[0], yi = k & 2 ? i1[1] : i0[1], zi = k & 4 ? i1[2] : i0[2];
+        double w = (k & 1 ? f[0] : 1 - f[0]) * (k & 2 ? f[1] : 1 - f[1]) *
+                   (k & 4 ? f[2] : 1 - f[2]);
+        if (w != 0)
+            v += w * vl_raw_volume_value(vol, xi + nx * yi + nxy * zi);
+    }
+    return r->intercept + r->slope * v;
+}
+
+void vl_reference_gradient(const vl_reference *r, const double x[3], double g[3])
+{
+    for (int a = 0; a < 3; a++) {
+        double h = r->vol->spacing[a], lo[3] = {x[0], x[1], x[2]}, hi[3] = {x[0], x[1], x[2]};
+        lo[a] -= h;
+        hi[a] += h;
+        g[a] = (vl_reference_field(r, hi) - vl_reference_field(r, lo)) / (2 * h);
+    }
+}
+
+double vl_reference_light(const vl_reference *r, const double x[3])
+{
+    double rgb[3], t = 1;
+    const double *l = r->light;
+    double back[3] = {-l[0], -l[1], -l[2]};
+    ray_internal(r, RAY_LIGHT, x, back, 0, rgb, &t, NULL);
+    return t;
+}
+
+double vl_reference_phase(double g, double cos_theta)
+{
+    double d = 1 + g * g - 2 * g * cos_theta;
+    return (1 - g * g) / (4 * PI * d * sqrt(d));
+}
+
+static double dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/* The position at voxel distance s into the current piece. */
+static void node_position(const ray_state *rs, double s, double x[3])
+{
+    double t = rs->t0 + s * rs->r->cam.vox_len;
+    for (int a = 0; a < 3; a++)
+        x[a] = rs->origin[a] + rs->dir[a] * t;
+}
+
+/* The gradient factor of rho at x (1 without gradient opacity). */
+static double gradient_factor(const vl_reference *r, const double g[3])
+{
+    double m = sqrt(dot3(g, g)) * r->gop_per_data;
+    return m < 1 ? m : 1;
+}
+
+/* The colour a node emits per unit extinction, c' + albedo p E T_L; *rho scaled by the
+ * gradient factor. */
+static void node_effects(const ray_state *rs, double s, const double c[3], double out[3],
+                         double *rho)
+{
+    const vl_reference *r = rs->r;
+    double x[3], g[3] = {0, 0, 0};
+    node_position(rs, s, x);
+    if (r->shading || r->gop)
+        vl_reference_gradient(r, x, g);
+    if (r->gop)
+        *rho *= gradient_factor(r, g);
+    for (int k = 0; k < 3; k++)
+        out[k] = c[k];
+    if (rs->mode == RAY_LIGHT)
+        return;
+    if (r->shading) {
+        double len = sqrt(dot3(g, g)), nl = 0, nh = 0;
+        if (len > 0 && isfinite(len)) {
+            double n[3] = {-g[0] / len, -g[1] / len, -g[2] / len};
+            double l[3] = {-r->light[0], -r->light[1], -r->light[2]};
+            nl = dot3(n, l);
+            nh = dot3(n, rs->half);
+        }
+        double lit = r->fx.ambient + r->fx.diffuse * (nl > 0 ? nl : 0);
+        double spec = r->fx.specular * (nh > 0 ? pow(nh, r->fx.shininess) : 0);
+        for (int k = 0; k < 3; k++)
+            out[k] = c[k] * lit + spec;
+    }
+    if (r->scattering) {
+        double tl = vl_reference_light(r, x);
+        for (int k = 0; k < 3; k++)
+            out[k] += rs->scatter[k] * tl;
+    }
+}
+
 /* ---- integration ---------------------------------------------------------------- */
 
-static void stop_at(ray_state *rs, const double c[3])
+static void stop_at(ray_state *rs, const double c0[3], double s)
 {
+    double c[3] = {c0[0], c0[1], c0[2]}, rho = 1;
+    if (rs->varying)
+        node_effects(rs, s, c0, c, &rho);
     for (int k = 0; k < 3; k++)
         rs->B[k] += rs->T * c[k];
     rs->T = 0;
@@ -270,6 +419,10 @@ static void gauss_substep(ray_state *rs, const cubic *cu, const tf_segment *seg,
             alpha = 1.0 - 1e-16;
         rho[i] = vl_tf_extinction(alpha, r->tf.unit_vox);
         seg_colour(seg, v, col[i]);
+        if (rs->varying) {
+            double c[3] = {col[i][0], col[i][1], col[i][2]};
+            node_effects(rs, a + h * r->gx[i], c, col[i], &rho[i]);
+        }
         tau += r->gw[i] * rho[i];
         for (int k = 0; k < 3; k++)
             cbar[k] += r->gw[i] * col[i][k];
@@ -342,10 +495,10 @@ static void sub_interval(ray_state *rs, const cubic *cu, double a, double b)
     double c[3];
     if (aa >= 1.0) {
         seg_colour(&seg, va, c);
-        stop_at(rs, c);
+        stop_at(rs, c, a);
         return;
     }
-    if (seg.da == 0 && seg.dc[0] == 0 && seg.dc[1] == 0 && seg.dc[2] == 0) {
+    if (!rs->varying && seg.da == 0 && seg.dc[0] == 0 && seg.dc[1] == 0 && seg.dc[2] == 0) {
         seg_colour(&seg, va, c);
         constant_stretch(rs, c, vl_tf_extinction(aa, r->tf.unit_vox), b - a);
         return;
@@ -353,7 +506,7 @@ static void sub_interval(ray_state *rs, const cubic *cu, double a, double b)
     graded(rs, cu, &seg, a, b, 0);
     if (ab >= 1.0) {
         seg_colour(&seg, vb, c);
-        stop_at(rs, c);
+        stop_at(rs, c, b);
     }
 }
 
@@ -417,13 +570,14 @@ static void trilinear_piece(ray_state *rs, const double u0[3], const double du[3
         return;
     }
     double len = (t1 - t0) / vox;
-    if (lo == hi) {
+    rs->t0 = t0;
+    if (lo == hi && !rs->varying) {
         double rgba[4];
         vl_tf_eval(&r->tf, lo, rgba);
         double c[3] = {clamp01(rgba[0]), clamp01(rgba[1]), clamp01(rgba[2])};
         double rho = vl_tf_extinction(rgba[3], r->tf.unit_vox);
         if (isinf(rho))
-            stop_at(rs, c);
+            stop_at(rs, c, 0);
         else
             constant_stretch(rs, c, rho, len);
         return;
@@ -489,7 +643,7 @@ static void nearest_piece(ray_state *rs, const double u0[3], const double du[3],
         return;
     }
     if (isinf(rho))
-        stop_at(rs, c);
+        stop_at(rs, c, 0);
     else
         constant_stretch(rs, c, rho, (t1 - t0) / r->cam.vox_len);
 }
@@ -507,11 +661,46 @@ static void walk_set(axis_walk *w, double u0, double du)
     w->t = w->step == 0 || w->k < w->kmin || w->k > w->kmax ? HUGE_VAL : ((double)w->k - u0) / du;
 }
 
+/* The per-ray constants of the effects: the half vector and the scattered light. */
+static void ray_effects(ray_state *rs)
+{
+    const vl_reference *r = rs->r;
+    double v[3] = {-rs->dir[0], -rs->dir[1], -rs->dir[2]}; /* sample to eye */
+    double h[3];
+    for (int a = 0; a < 3; a++)
+        h[a] = v[a] - r->light[a];
+    double len = sqrt(dot3(h, h));
+    for (int a = 0; a < 3; a++)
+        rs->half[a] = len > 1e-9 ? h[a] / len : 0; /* light straight at the eye: none */
+    double p = vl_reference_phase(r->fx.anisotropy, dot3(r->light, v));
+    for (int k = 0; k < 3; k++)
+        rs->scatter[k] = r->scattering ? r->fx.albedo * p * r->fx.light_color[k] : 0;
+}
+
 void vl_reference_ray(const vl_reference *r, const double origin[3], const double dir[3],
                       double t_min, double rgb[3], double *transmittance, vl_reference_stats *stats)
 {
+    ray_internal(r, RAY_VIEW, origin, dir, t_min, rgb, transmittance, stats);
+}
+
+static void ray_internal(const vl_reference *r, ray_mode mode, const double origin[3],
+                         const double dir[3], double t_min, double rgb[3], double *transmittance,
+                         vl_reference_stats *stats)
+{
     vl_reference_stats dummy = {0, 0, 0};
-    ray_state rs = {r, 1.0, {0, 0, 0}, 0, stats ? stats : &dummy};
+    ray_state rs;
+    memset(&rs, 0, sizeof rs);
+    rs.r = r;
+    rs.T = 1.0;
+    rs.st = stats ? stats : &dummy;
+    rs.mode = mode;
+    rs.varying = r->gop || (mode == RAY_VIEW && (r->shading || r->scattering));
+    for (int a = 0; a < 3; a++) {
+        rs.origin[a] = origin[a];
+        rs.dir[a] = dir[a];
+    }
+    if (mode == RAY_VIEW)
+        ray_effects(&rs);
     double t_in, t_out;
     if (vl_box_clip(r->cam.box, origin, dir, t_min, &t_in, &t_out)) {
         int tri = r->interpolation == VL_TRILINEAR;
@@ -557,7 +746,7 @@ void vl_reference_ray(const vl_reference *r, const double origin[3], const doubl
         }
     }
     for (int k = 0; k < 3; k++)
-        rgb[k] = rs.B[k] + rs.T * r->background[k];
+        rgb[k] = rs.B[k] + (mode == RAY_VIEW ? rs.T * r->background[k] : 0);
     if (transmittance)
         *transmittance = rs.T;
 }
@@ -597,6 +786,27 @@ static void gauss_setup(vl_reference *r)
             }
             r->ga[i][j] = x[i] * sum;
         }
+}
+
+/* The light in the volume frame (camera frame: x right, y up, z towards the eye) and the
+ * gradient-opacity scale, from the 16-bit map the renderer puts the volume in. */
+static void effects_setup(vl_reference *r, const vl_scene *s, const vl_raw_volume *vol)
+{
+    const vl_scene_effects *e = &s->effects;
+    const vl_camera *c = &r->cam;
+    r->fx = *e;
+    r->shading = e->shading;
+    r->scattering = e->scattering;
+    r->gop = e->shading && e->gradient_opacity;
+    const double *l = e->light_direction;
+    for (int a = 0; a < 3; a++)
+        r->light[a] = l[0] * c->right[a] + l[1] * c->up[a] - l[2] * c->forward[a];
+    double len = sqrt(dot3(r->light, r->light));
+    for (int a = 0; a < 3; a++)
+        r->light[a] = len > 0 ? r->light[a] / len : 0;
+    vl_value_map map = vl_value_map_for_range(vol->type, vol->data_min, vol->data_max);
+    double data_per_q16 = s->volume.slope * map.scale;
+    r->gop_per_data = c->vox_len / (data_per_q16 * GRADIENT_FULL_Q16);
 }
 
 int vl_reference_create(vl_reference **out, const vl_scene *s, const vl_raw_volume *vol,
@@ -642,6 +852,7 @@ int vl_reference_create(vl_reference **out, const vl_scene *s, const vl_raw_volu
         if (r->n_breaks == 0 || tf->points[i].value > r->breaks[r->n_breaks - 1])
             r->breaks[r->n_breaks++] = tf->points[i].value;
     gauss_setup(r);
+    effects_setup(r, s, vol);
     *out = r;
     return VL_OK;
 }

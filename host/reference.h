@@ -51,6 +51,16 @@ void vl_reference_ray(const vl_reference *r, const double origin[3], const doubl
 void vl_reference_pixel(const vl_reference *r, uint32_t px, uint32_t py, double rgb[3],
                         double *transmittance);
 
+/* The effects' parts, for tests: the trilinear field in data units at a physical point
+ * (clamped as the rays see it); its central-difference gradient (one voxel spacing either
+ * side, data units per physical unit); the transmittance from x to the box along the
+ * light, through the same extinction; the Henyey-Greenstein phase normalised to 1 over
+ * the sphere. */
+double vl_reference_field(const vl_reference *r, const double x[3]);
+void vl_reference_gradient(const vl_reference *r, const double x[3], double g[3]);
+double vl_reference_light(const vl_reference *r, const double x[3]);
+double vl_reference_phase(double g, double cos_theta);
+
 /* The whole image, width*height*3 floats, rows top to bottom, rows shared among threads
  * (the result does not depend on the thread count). 0 or a negative VL_ERR_ code. */
 int vl_reference_render(const vl_scene *s, const vl_raw_volume *vol, const vl_reference_opts *opts,
