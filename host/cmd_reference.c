@@ -1,6 +1,7 @@
 /* voxlum reference: the double-precision ground-truth image of a scene, as PFM. */
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include "cli.h"
 #include "reference.h"
 #include "vl_error.h"
@@ -19,6 +20,28 @@ static void usage(FILE *f)
             "  render.step_vox and render.termination do not apply: the reference\n"
             "  integrates exactly between voxel-centre planes and never stops early.\n",
             VL_REFERENCE_SUBSTEP_VOX);
+}
+
+/* A one-line progress on a terminal: rows, elapsed, an estimate of what is left. */
+typedef struct {
+    double t0_ms, last_ms;
+    int shown;
+} progress_line;
+
+#define PROGRESS_PERIOD_MS 250.0 /* at most four refreshes a second */
+
+static void show_progress(void *ctx, uint32_t done, uint32_t rows)
+{
+    progress_line *p = ctx;
+    double now = vl_cli_now_ms();
+    if (done < rows && now - p->last_ms < PROGRESS_PERIOD_MS)
+        return;
+    p->last_ms = now;
+    double elapsed = (now - p->t0_ms) / 1000, left = done ? elapsed * (rows - done) / done : 0;
+    fprintf(stderr, "\rvoxlum reference: rows %u/%u, %.0f s elapsed, about %.0f s left\033[K",
+            done, rows, elapsed, left);
+    fflush(stderr);
+    p->shown = 1;
 }
 
 static int fail(const char *msg, const char *arg)
@@ -100,8 +123,15 @@ int vl_cmd_reference(int argc, char **argv)
         goto close;
     }
     double t0 = vl_cli_now_ms();
+    progress_line line = {t0, t0, 0};
+    if (isatty(STDERR_FILENO)) {
+        opts.progress = show_progress;
+        opts.progress_ctx = &line;
+    }
     vl_reference_stats st;
     int err = vl_reference_render_stats(s, &cs.raw, &opts, img.pixels, &st);
+    if (line.shown)
+        fprintf(stderr, "\r\033[K");
     if (err) {
         fprintf(stderr, "voxlum reference: %s: cannot render: %s\n", scene_path, vl_strerror(err));
         goto free_image;

@@ -59,6 +59,7 @@
  *    docs/reference.md) instead of being exact on homogeneous regions.
  */
 #include <math.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -129,6 +130,8 @@ void vl_reference_opts_defaults(vl_reference_opts *o)
 {
     o->substep_vox = VL_REFERENCE_SUBSTEP_VOX;
     o->threads = 0;
+    o->progress = NULL;
+    o->progress_ctx = NULL;
 }
 
 static double clamp01(double x)
@@ -873,6 +876,9 @@ typedef struct {
     const vl_reference *r;
     float *rgb;
     vl_reference_stats stats[VL_POOL_MAX_THREADS]; /* per worker, summed at the end */
+    atomic_uint rows_done;
+    vl_reference_progress_fn progress;
+    void *progress_ctx;
 } render_job;
 
 static void render_row(void *ctx, uint32_t y, uint32_t worker)
@@ -888,6 +894,9 @@ static void render_row(void *ctx, uint32_t y, uint32_t worker)
         for (int k = 0; k < 3; k++)
             px[k] = (float)c[k];
     }
+    unsigned done = atomic_fetch_add(&job->rows_done, 1u) + 1u;
+    if (job->progress && worker == 0) /* the calling thread only: one caller at a time */
+        job->progress(job->progress_ctx, done, r->cam.height);
 }
 
 int vl_reference_render_stats(const vl_scene *s, const vl_raw_volume *vol,
@@ -904,6 +913,9 @@ int vl_reference_render_stats(const vl_scene *s, const vl_raw_volume *vol,
     }
     job->r = r;
     job->rgb = rgb;
+    atomic_init(&job->rows_done, 0u);
+    job->progress = opts ? opts->progress : NULL;
+    job->progress_ctx = opts ? opts->progress_ctx : NULL;
     vl_pool *pool = vl_pool_shared(r->threads);
     if (pool) {
         vl_pool_run(pool, r->cam.height, render_row, job, r->threads);

@@ -17,9 +17,15 @@
 /* Largest substep (voxels) of the Gauss rule; measured: see docs/reference.md. */
 #define VL_REFERENCE_SUBSTEP_VOX 0.25
 
+/* Called by the rendering thread after each of its rows with the rows finished so far
+ * (over all threads); it decides itself how often to report. */
+typedef void (*vl_reference_progress_fn)(void *ctx, uint32_t rows_done, uint32_t rows);
+
 typedef struct {
     double substep_vox; /* largest substep in voxels; 0 = VL_REFERENCE_SUBSTEP_VOX */
     uint32_t threads;   /* 0 = one per core */
+    vl_reference_progress_fn progress; /* NULL (default): none */
+    void *progress_ctx;
 } vl_reference_opts;
 
 /* Fills the defaults above. */
