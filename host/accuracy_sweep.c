@@ -10,7 +10,7 @@ static const double terminations[] = {0, 0.002, 0.01, 0.05};
 
 const char *vl_acc_kind_name(vl_acc_kind k)
 {
-    static const char *names[] = {"base", "grid", "one", "combo"};
+    static const char *names[] = {"base", "grid", "one", "combo", "effects"};
     return k < VL_ACC_KIND_COUNT ? names[k] : "?";
 }
 
@@ -193,4 +193,64 @@ int vl_acc_sweep(const vl_scene_render *base, int quick, vl_acc_setting *out, in
         add_combos(&sw);
     }
     return sw.n;
+}
+
+/* ---- the effects' settings ---- */
+
+static const uint32_t gradient_bits[] = {2, 4, 6, 8};
+static const uint32_t light_grids[] = {1, 2, 4};
+static const double effect_steps_vox[] = {1, 0.5, 0.25, 0.125};
+
+static int same_effects(const vl_acc_setting *a, const vl_scene_render *r,
+                        const vl_scene_effects *e)
+{
+    return vl_acc_same_setting(&a->render, r) && a->effects.gradient_bits == e->gradient_bits &&
+           a->effects.light_grid == e->light_grid;
+}
+
+static void add_effect(vl_acc_setting *out, int *n, int max, const vl_scene *base,
+                       const vl_scene_render *r, const vl_scene_effects *e)
+{
+    for (int i = 0; i < *n; i++)
+        if (same_effects(&out[i], r, e))
+            return;
+    if (*n >= max)
+        return;
+    vl_acc_setting *s = &out[(*n)++];
+    s->kind = VL_ACC_EFFECTS;
+    s->render = *r;
+    s->effects = *e;
+    make_label(&base->render, r, s->label, sizeof s->label);
+    size_t len = strcmp(s->label, "base") ? strlen(s->label) : 0;
+    s->label[len] = 0;
+    if (e->gradient_bits != base->effects.gradient_bits)
+        append(s->label, sizeof s->label, &len, "gradient_bits=%u", (unsigned)e->gradient_bits);
+    if (e->light_grid != base->effects.light_grid)
+        append(s->label, sizeof s->label, &len, "light_grid=%u", (unsigned)e->light_grid);
+    if (!len)
+        snprintf(s->label, sizeof s->label, "base");
+}
+
+int vl_acc_sweep_scene(const vl_scene *base, int quick, vl_acc_setting *out, int max)
+{
+    int n = vl_acc_sweep(&base->render, quick, out, max);
+    for (int i = 0; i < n; i++)
+        out[i].effects = base->effects;
+    const vl_scene_effects *fx = &base->effects;
+    int n_steps = quick ? 2 : 4;
+    for (int k = 0; k < n_steps; k++) {
+        vl_scene_render r = base->render;
+        r.step_vox = effect_steps_vox[quick ? 2 * k + 1 : k];
+        for (size_t b = 0; fx->shading && b < sizeof gradient_bits / sizeof gradient_bits[0]; b++) {
+            vl_scene_effects e = *fx;
+            e.gradient_bits = gradient_bits[b];
+            add_effect(out, &n, max, base, &r, &e);
+        }
+        for (size_t g = 0; fx->scattering && g < sizeof light_grids / sizeof light_grids[0]; g++) {
+            vl_scene_effects e = *fx;
+            e.light_grid = light_grids[g];
+            add_effect(out, &n, max, base, &r, &e);
+        }
+    }
+    return n;
 }

@@ -178,12 +178,18 @@ static int cmp_double(const void *a, const void *b)
 
 /* Creates the setting's renderer, renders one frame and compares it with the reference.
  * 0, or a VL_ERR_ code. */
-static int setup(const vl_cli_scene *cs, const vl_image *ref, uint32_t threads, float *rgb, row *rw)
+static int setup(const vl_cli_scene *cs, const vl_image *ref, uint32_t threads, float *rgb, row *rw,
+                 vl_err *why)
 {
     rw->scene = cs->scene;
     rw->scene.render = rw->set.render;
+    rw->scene.effects = rw->set.effects;
     const vl_scene *s = &rw->scene;
-    int rc = vl_renderer_create(&rw->r, cs->volume, s->render.width, s->render.height);
+    /* a setting the effects are not defined for is refused, and the table says so */
+    int rc = vl_scene_check_effects(s, "setting", why);
+    if (rc)
+        return rc;
+    rc = vl_renderer_create(&rw->r, cs->volume, s->render.width, s->render.height);
     if (!rc)
         rc = vl_renderer_prepare(rw->r, s);
     if (rc)
@@ -250,12 +256,13 @@ static void print_table(FILE *f, const row *rows, int n)
                 vl_acc_switch_name(r->preintegrated), vl_acc_algorithm_name(r->algorithm),
                 vl_acc_switch_name(r->skip_empty));
         if (!w->ok) {
-            fprintf(f, "%10s  (could not be rendered)\n", "-");
+            fprintf(f, "%10s  (could not be rendered)  %s\n", "-", w->set.label);
             continue;
         }
-        fprintf(f, "%10.2f %9.2f %8.1f %10.6f %8.2f %8.2f %6.2f%%  %s\n", w->median_ms, w->min_ms,
-                w->msamples_per_s, w->diff.rmse, w->diff.psnr_db, w->diff.max_abs * 255,
-                100 * w->diff.share_over_1_255, w->front ? "*" : "");
+        fprintf(f, "%10.2f %9.2f %8.1f %10.6f %8.2f %8.2f %6.2f%%  %-5s %s\n", w->median_ms,
+                w->min_ms, w->msamples_per_s, w->diff.rmse, w->diff.psnr_db, w->diff.max_abs * 255,
+                100 * w->diff.share_over_1_255, w->front ? "*" : "",
+                w->set.kind == VL_ACC_EFFECTS ? w->set.label : "");
     }
 }
 
@@ -292,7 +299,8 @@ static int write_plot(const char *path, const char *scene_path, const vl_scene *
                       long frames, const row *rows, int n)
 {
     static const char *const groups[] = {"base (the scene's own settings)", "step x precision grid",
-                                         "one factor changed", "combination"};
+                                         "one factor changed", "combination",
+                                         "effects' settings (gradient bits, light grid, step)"};
     vl_acc_point pts[VL_ACC_MAX_SETTINGS];
     for (int i = 0; i < n; i++) {
         pts[i].time_ms = rows[i].ok ? rows[i].median_ms : NAN;
@@ -308,7 +316,7 @@ static int write_plot(const char *path, const char *scene_path, const vl_scene *
              "%ux%u pixels, %u threads, median of %ld frames; "
              "error against the double-precision reference",
              s->render.width, s->render.height, threads, frames);
-    vl_acc_plot p = {title, subtitle, groups, 4, pts, (size_t)n};
+    vl_acc_plot p = {title, subtitle, groups, 5, pts, (size_t)n};
     if (ends_with(path, ".png")) {
         vl_err err = {{0}};
         if (vl_acc_plot_png(path, &p, &err))
@@ -364,15 +372,16 @@ int vl_cmd_accuracy(int argc, char **argv)
     }
     fprintf(stderr, "%.0f ms\n", ref_ms);
 
-    n = vl_acc_sweep(&s->render, o.quick, sets, VL_ACC_MAX_SETTINGS);
+    n = vl_acc_sweep_scene(s, o.quick, sets, VL_ACC_MAX_SETTINGS);
     int failed = 0;
     for (int i = 0; i < n; i++) {
         rows[i].set = sets[i];
         rows[i].ms = ms + (size_t)i * (size_t)o.frames;
         fprintf(stderr, "[%d/%d] %s ... ", i + 1, n, rows[i].set.label);
-        int e = setup(&cs, &ref, threads, rgb, &rows[i]);
+        vl_err why = {{0}};
+        int e = setup(&cs, &ref, threads, rgb, &rows[i], &why);
         if (e) {
-            fprintf(stderr, "cannot be rendered: %s\n", vl_strerror(e));
+            fprintf(stderr, "cannot be rendered: %s\n", why.msg[0] ? why.msg : vl_strerror(e));
             failed++;
         } else {
             fprintf(stderr, "first frame %.1f ms, rmse %.3g\n", rows[i].first_ms,
