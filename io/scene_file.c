@@ -173,8 +173,8 @@ static const drange R_DATA = {-VL_DATA_ABS_MAX, VL_DATA_ABS_MAX, 0, 0, "in -1e38
 static const drange R_SLOPE = {VL_SLOPE_MIN, VL_SLOPE_MAX, 0, 0, "in 1e-30..1e30"};
 static const drange R_ANGLE = {-VL_ANGLE_MAX_DEG, VL_ANGLE_MAX_DEG, 0, 0, "in -1e6..1e6 degrees"};
 /* [effects]; the reasons for each limit are in docs/scene-format.md. */
-_Static_assert(VL_EFFECT_SHININESS_MAX == 256 && VL_EFFECT_LIGHT_MAX == 16 &&
-                   VL_EFFECT_DIRECTION_MAX == 1e6 && VL_EFFECT_GRADIENT_BITS_MIN == 2 &&
+_Static_assert((int)VL_EFFECT_SHININESS_MAX == 256 && (int)VL_EFFECT_LIGHT_MAX == 16 &&
+                   (long)VL_EFFECT_DIRECTION_MAX == 1000000 && VL_EFFECT_GRADIENT_BITS_MIN == 2 &&
                    VL_EFFECT_GRADIENT_BITS_MAX == 8,
                "[effects] range texts");
 static const drange R_WEIGHT = {0, VL_EFFECT_WEIGHT_MAX, 0, 0, "in 0..1"};
