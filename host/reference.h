@@ -17,9 +17,15 @@
 /* Largest substep (voxels) of the Gauss rule; measured: see docs/reference.md. */
 #define VL_REFERENCE_SUBSTEP_VOX 0.25
 
+/* Called by the rendering thread after each of its rows with the rows finished so far
+ * (over all threads); it decides itself how often to report. */
+typedef void (*vl_reference_progress_fn)(void *ctx, uint32_t rows_done, uint32_t rows);
+
 typedef struct {
     double substep_vox; /* largest substep in voxels; 0 = VL_REFERENCE_SUBSTEP_VOX */
     uint32_t threads;   /* 0 = one per core */
+    vl_reference_progress_fn progress; /* NULL (default): none */
+    void *progress_ctx;
 } vl_reference_opts;
 
 /* Fills the defaults above. */
@@ -50,6 +56,16 @@ void vl_reference_ray(const vl_reference *r, const double origin[3], const doubl
 /* The ray of pixel (px, py) of the scene's camera. */
 void vl_reference_pixel(const vl_reference *r, uint32_t px, uint32_t py, double rgb[3],
                         double *transmittance);
+
+/* The effects' parts, for tests: the trilinear field in data units at a physical point
+ * (clamped as the rays see it); its central-difference gradient (one voxel spacing either
+ * side, data units per physical unit); the transmittance from x to the box along the
+ * light, through the same extinction; the Henyey-Greenstein phase normalised to 1 over
+ * the sphere. */
+double vl_reference_field(const vl_reference *r, const double x[3]);
+void vl_reference_gradient(const vl_reference *r, const double x[3], double g[3]);
+double vl_reference_light(const vl_reference *r, const double x[3]);
+double vl_reference_phase(double g, double cos_theta);
 
 /* The whole image, width*height*3 floats, rows top to bottom, rows shared among threads
  * (the result does not depend on the thread count). 0 or a negative VL_ERR_ code. */
