@@ -70,6 +70,13 @@ int vl_cli_renderer_open(vl_renderer **r, const vl_cli_scene *cs, const char *cm
         rc = vl_renderer_prepare(*r, &cs->scene);
     if (rc == VL_OK)
         return 0;
+    const char *why = vl_renderer_refusal(&cs->scene);
+    if (why) {
+        fprintf(stderr, "voxlum %s: %s: %s\n", cmd, cs->path, why);
+        vl_renderer_destroy(*r);
+        *r = NULL;
+        return 1;
+    }
     /* vl_scene_check_volume has refused what it knows the core refuses; what is left is
      * said with the core's code, so the line still names a reason. */
     fprintf(stderr,

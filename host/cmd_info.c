@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "cli.h"
+#include "info_plan.h"
 #include "vl_error.h"
 #include "vl_volume.h"
 
@@ -11,7 +12,10 @@ static void vl_info_usage(FILE *f)
 {
     fprintf(f, "usage: voxlum info FILE [--dims X,Y,Z --type T --endian little|big --skip N "
                "--spacing A,B,C] [--data-files beside|anywhere]\n"
+               "       voxlum info --plan SCENE [--set section.key=value ...]\n"
                "\n"
+               "--plan lists the stages a scene's frames run (gradient pass, light pass, sample\n"
+               "loop and backend) and what each costs per frame and per sample, measured.\n"
                "Prints dims, sample type, value range, spacing and box size of a volume file.\n"
                "NRRD (.nrrd, .nhdr), NIfTI (.nii, .nii.gz, .hdr/.img), MetaImage (.mha, .mhd)\n"
                "and DICOM series (a folder, or one of its files) describe themselves, with\n"
@@ -183,6 +187,8 @@ int vl_cmd_info(int argc, char **argv)
     vl_raw_volume v;
     vl_err err = {{0}};
     int help = 0;
+    if (argc >= 2 && !strcmp(argv[1], "--plan"))
+        return vl_info_plan(argc - 2, argv + 2);
     memset(&sv, 0, sizeof sv);
     sv.endian = VL_ENDIAN_LITTLE;
     if (vl_info_args(argc, argv, &sv, &help))

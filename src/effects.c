@@ -39,6 +39,34 @@ static void to_q20(const double u[3], int32_t out[3])
         out[a] = (int32_t)floor(u[a] * (double)(1 << 20) / 127 + 0.5);
 }
 
+/* x^y for 0 <= x <= 1, y > 0, from basic arithmetic only (exp(y ln x) by series), so
+ * that every architecture builds the same table: a library's pow may differ by an ulp
+ * between them (x86-64's glibc picks an FMA variant at run time). Relative error below
+ * 1e-15. */
+static double power01(double x, double y)
+{
+    if (!(x > 0))
+        return 0;
+    int e;
+    double m = frexp(x, &e); /* x = m 2^e, 0.5 <= m < 1: exact */
+    double z = (m - 1) / (m + 1), z2 = z * z, term = z, ln_m = 0;
+    for (int k = 1; k < 60; k += 2) {
+        ln_m += term / k;
+        term *= z2;
+    }
+    double t = y * (e * 0.69314718055994530942 + 2 * ln_m); /* y ln x <= 0 */
+    if (t < -745)
+        return 0;
+    /* exp(t) = 2^n exp(r), r = t - n ln 2 in [0, ln 2) */
+    int n = (int)floor(t / 0.69314718055994530942);
+    double r = t - n * 0.69314718055994530942, sum = 1, f = 1;
+    for (int k = 1; k < 30; k++) {
+        f *= r / k;
+        sum += f;
+    }
+    return ldexp(sum, n);
+}
+
 void vl_effects_shade_setup(vl_effects_frame *f, const vl_scene_effects *e, const double right[3],
                             const double up[3], const double forward[3])
 {
@@ -59,7 +87,7 @@ void vl_effects_shade_setup(vl_effects_frame *f, const vl_scene_effects *e, cons
     f->diffuse_q30 = to_q30(kd);
     double ks = clamp(e->specular, 0, 1);
     for (uint32_t i = 0; i < VL_SHADE_ENTRIES; i++)
-        f->specular_q30[i] = to_q30(ks * pow((double)i / (VL_SHADE_ENTRIES - 1), e->shininess));
+        f->specular_q30[i] = to_q30(ks * power01((double)i / (VL_SHADE_ENTRIES - 1), e->shininess));
     for (uint32_t m = 0; m < 256; m++)
         f->gop_q30[m] = e->gradient_opacity ? to_q30(m / 255.0) : VL_ONE_Q30;
 }

@@ -27,10 +27,11 @@
     X(, near, MN, VL_SAMPLE_NEAREST, M, FTB, 0, 0, RGS)                                            \
     X(g, near, MN, VL_SAMPLE_NEAREST, M, FTB, 0, 1, RGS)
 #define VL_BTF(X, SMN, SM, MN, M) X(, SMN, MN, SM, M, BTF, 0, 0, R)
-/* The effects: front to back, one sample at a time (they need each sample's position),
- * ray and group loops (RG). */
+/* The effects: front to back, ray and group loops (RG), chunked where the backend has a
+ * chunk sampler (each sample's position is then the chunk's start plus j steps). */
 #define VL_FTB_EFFECT(X, MN, M)                                                                    \
     X(, tri, MN, VL_SAMPLE_TRILINEAR, M, FTB, 0, 0, RG)                                            \
+    X(c, tri, MN, VL_SAMPLE_TRILINEAR, M, FTB, 1, 0, RG)                                           \
     X(, near, MN, VL_SAMPLE_NEAREST, M, FTB, 0, 0, RG)
 
 #define VL_LOOP_KINDS(X)                                                                           \

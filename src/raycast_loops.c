@@ -102,12 +102,14 @@ ALWAYS_INLINE uint32_t step_end(const vl_loop_ctx *ctx, state *s, int64_t p[3], 
             j = end;
             continue;
         }
+        int64_t pj[3] = {0, 0, 0}; /* the sample's position, for an effect */
+        if (has_effect(m))
+            for (int a = 0; a < 3; a++)
+                pj[a] = p[a] + (int64_t)j * d[a];
         while (j < end) {
-            int64_t pj[3] = {0, 0, 0}; /* the sample's position, for an effect */
-            if (has_effect(m))
-                for (int a = 0; a < 3; a++)
-                    pj[a] = p[a] + (int64_t)j * d[a];
             interior(ctx, s, q[j++], pj, g, m);
+            if (has_effect(m))
+                advance(pj, d);
             if (s->t <= stop)
                 break;
         }

@@ -196,7 +196,8 @@ static vl_loop_kind loop_kind(const vl_scene *s, const vl_backend *b, int grey_t
             {{VL_COMPOSITE_SHADED, VL_COMPOSITE_SHADED_SCATTER},
              {VL_COMPOSITE_SHADED_GOP, VL_COMPOSITE_SHADED_GOP_SCATTER}}};
         k.compositor = fx[!!e->shading][!!e->gradient_opacity][!!e->scattering];
-        k.chunked = k.grey = 0; /* one sample at a time, at its position */
+        k.chunked = b->chunk[k.sampler][0] != NULL;
+        k.grey = 0; /* the lit colour is not grey */
         return k;
     }
     int plain = k.compositor == VL_COMPOSITE_PREINT || k.order == VL_BACK_TO_FRONT;

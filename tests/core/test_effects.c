@@ -11,6 +11,12 @@
 #define W 32
 #define H 32
 
+/* made on x86-64 by test_core_effects --print (see test_hashes) */
+#define HASH_SHADE 0x19f0640ad31573adull
+#define HASH_SHADE_GOP 0x4fc9c55c6ff4d4c8ull
+#define HASH_SCATTER 0x3ede0509d0420cf2ull
+#define HASH_BOTH 0x4cfd04e9f5d2ff02ull
+
 static float image[W * H * 3], other[W * H * 3];
 
 static vl_volume *make_volume(const uint32_t dims[3], const uint8_t *data)
@@ -161,15 +167,22 @@ static void test_sphere_gradient(void)
     vl_volume_destroy(v);
 }
 
-/* Some deterministic lumpy data. */
+/* Some deterministic lumpy data: triangle waves and a little noise, integer only (the
+ * library's sine may differ by an ulp between architectures, the data must not). */
+static int32_t tri(uint32_t a)
+{
+    int32_t m = (int32_t)(a % 64) - 32;
+    return m < 0 ? -m : m;
+}
+
 static void lumpy(uint8_t *data, const uint32_t dims[3], uint32_t seed)
 {
     for (uint32_t z = 0, i = 0; z < dims[2]; z++)
         for (uint32_t y = 0; y < dims[1]; y++)
             for (uint32_t x = 0; x < dims[0]; x++, i++) {
                 seed = seed * 1103515245u + 12345u;
-                double r = sin(0.4 * x) + cos(0.3 * y + 0.2 * z) + 0.5 * sin(0.5 * z);
-                data[i] = (uint8_t)(110 + 50 * r + (seed >> 28));
+                int32_t r = tri(3 * x + y) + tri(2 * y + 3 * z) + tri(x + 4 * z) / 2;
+                data[i] = (uint8_t)(70 + 2 * r + (int32_t)(seed >> 28));
             }
 }
 
@@ -312,6 +325,51 @@ static void test_backends(void)
     vl_volume_destroy(v);
 }
 
+/* 64-bit FNV-1a of an image's bits. */
+static uint64_t fnv1a(const float *img)
+{
+    const unsigned char *b = (const unsigned char *)img;
+    uint64_t h = 0xcbf29ce484222325ull;
+    for (size_t i = 0; i < W * H * 3 * sizeof *img; i++)
+        h = (h ^ b[i]) * 0x100000001b3ull;
+    return h;
+}
+
+/*
+ * The images of four effect scenes hash as they did on x86-64 (scalar), where these
+ * hashes were made: aarch64 and armhf (this test runs under qemu-user in the cross
+ * builds) must give the same bits. After an intended change, `test_core_effects --print`
+ * prints the new ones.
+ */
+static void test_hashes(int print)
+{
+    static const uint64_t want[4] = {HASH_SHADE, HASH_SHADE_GOP, HASH_SCATTER, HASH_BOTH};
+    const uint32_t dims[3] = {24, 20, 28};
+    static uint8_t data[24 * 20 * 28];
+    lumpy(data, dims, 11);
+    vl_volume *v = make_volume(dims, data);
+    for (int k = 0; k < 4; k++) {
+        vl_scene s;
+        scene_for(&s, 0.6, 0.07);
+        s.transfer.points[0] = (vl_tf_point){70, 0.9, 0.4, 0.1, 0};
+        s.camera.azimuth_deg = -40;
+        s.camera.elevation_deg = 25;
+        s.effects.shading = k != 2;
+        s.effects.gradient_opacity = k == 1;
+        s.effects.scattering = k >= 2;
+        s.effects.light_direction[1] = -0.7;
+        s.effects.anisotropy = -0.2;
+        s.effects.light_grid = k == 3 ? 4 : 2;
+        s.render.simd = 0;
+        render(v, &s, image);
+        if (print)
+            printf("hash %d: 0x%016llxull\n", k, (unsigned long long)fnv1a(image));
+        else
+            CHECK(fnv1a(image) == want[k]);
+    }
+    vl_volume_destroy(v);
+}
+
 /* The loop for exactly the effects asked for; refusals name the key. */
 static void test_plan(void)
 {
@@ -330,12 +388,12 @@ static void test_plan(void)
     s.effects.shading = 1;
     CHECK(vl_renderer_prepare(r, &s) == 0);
     p = vl_renderer_get_plan(r);
-    CHECK(!strcmp(p.loop, "FTB_tri_shade") && p.gradient_slices == 8);
+    CHECK(strstr(p.loop, "_tri_shade") && !strstr(p.loop, "scatter") && p.gradient_slices == 8);
     CHECK(vl_renderer_prepare(r, &s) == 0 && vl_renderer_get_plan(r).gradient_slices == 0);
     s.effects.scattering = 1;
     CHECK(vl_renderer_prepare(r, &s) == 0);
     p = vl_renderer_get_plan(r);
-    CHECK(!strcmp(p.loop, "FTB_tri_shadescatter") && p.light_slices == 8);
+    CHECK(strstr(p.loop, "_tri_shadescatter") && p.light_slices == 8);
     CHECK(p.light_cells[0] == 4); /* the default grid, 2 */
     s.render.algorithm = VL_SHELLS;
     CHECK(strstr(vl_renderer_refusal(&s), "render.algorithm = raycast") != NULL);
@@ -347,8 +405,12 @@ static void test_plan(void)
     vl_volume_destroy(v);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    if (argc > 1 && !strcmp(argv[1], "--print")) {
+        test_hashes(1);
+        return 0;
+    }
     test_ramp_shading();
     test_zero_gradient();
     test_sphere_gradient();
@@ -358,5 +420,6 @@ int main(void)
     test_light_wall();
     test_backends();
     test_plan();
+    test_hashes(0);
     TEST_DONE();
 }
