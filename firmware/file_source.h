@@ -9,7 +9,8 @@
 /*
  * Three ways to feed a volume from files, all through the slice inbox:
  *   - replay: a volume file (anything vl_volume_file_load reads) sent slice by slice at
- *     rate_hz slices per second, once or looping;
+ *     rate_hz slices per second, once or looping; a headerless raw file of integers (16
+ *     bits at most) is read a slice at a time when it is due, not held whole;
  *   - series: one file per slice, named by a printf pattern with one integer conversion
  *     ("quarter.%d", first index 1), each a headerless raw slice read when it is due,
  *     so a missing or short file shows up as a dropped slice, not as a stop;
@@ -46,7 +47,8 @@ void vl_file_source_close(vl_file_source *fs);
 
 vl_file_source_info vl_file_source_get_info(const vl_file_source *fs);
 
-/* Offers the inbox every slice due by now_us (the first call starts the clock).
+/* Offers the inbox every slice due by now_us that it has room for (the rest wait for the
+ * next call; the first call starts the clock).
  * Returns the number offered (dropped ones included), 0 if none is due yet, or
  * VL_ERR_NO_DATA once a non-looping source has sent its last slice. A series file that
  * cannot be read is offered as a zero-byte slice, which the inbox counts as dropped;

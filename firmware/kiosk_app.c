@@ -33,6 +33,7 @@
 #define BACKOFF_MIN_MS 100
 #define BACKOFF_MAX_MS 2000
 #define NONE UINT64_MAX
+#define FILE_INBOX_BYTES (4u << 20) /* a file source's inbox: 64 slices of 256 x 256 bytes */
 
 static const char *prog = "voxlum-kiosk";
 
@@ -377,7 +378,11 @@ static int open_file_source(app *a, const char *spec)
         return -1;
     }
     vl_file_source_info info = vl_file_source_get_info(a->fs);
-    vl_slice_inbox_config ic = {info.dims[0], info.dims[1], info.dims[2], info.type, 0};
+    /* a file source waits for room (vl_file_source_pump): a few slices are enough */
+    size_t slice_bytes = (size_t)info.dims[0] * info.dims[1] * vl_type_size(info.type);
+    uint32_t slots = (uint32_t)(FILE_INBOX_BYTES / slice_bytes);
+    vl_slice_inbox_config ic = {info.dims[0], info.dims[1], info.dims[2], info.type,
+                                slots < 4 ? 4 : slots > info.dims[2] + 8 ? 0 : slots};
     /* the value map `voxlum render` takes for the same file, so the pixels agree */
     vl_value_map map = vl_value_map_for_range(info.type, info.data_min, info.data_max);
     if (vl_slice_inbox_create(&a->inbox, &ic) ||
@@ -504,9 +509,12 @@ static void *source_main(void *arg)
                 ring(a->wake_fd);
                 timeout_ms = -1;
             } else {
-                /* all sent: pump once more at once, which reports the end */
+                /* all sent: pump once more at once, which reports the end; due slices
+                 * that found the inbox full: again once the loop has taken some */
                 uint64_t w = vl_file_source_wait_us(a->fs, vl_fw_now_us());
                 timeout_ms = w == UINT64_MAX ? 0 : (int)((w + 999) / 1000);
+                if (w == 0 && n == 0)
+                    timeout_ms = 1;
             }
         } else if (!a->v4l2) {
             /* the device was absent at start: try again with back-off */
@@ -673,7 +681,8 @@ static void run_virtual(app *a)
             continue;
         uint64_t next = next_script_us(a), d = vl_kiosk_deadline(a->kiosk);
         next = d < next ? d : next;
-        if (a->fs && !source_done) {
+        if (a->fs && !source_done && vl_slice_inbox_room(a->inbox)) {
+            /* (a full inbox waits for the kiosk's next commit) */
             uint64_t w = vl_file_source_wait_us(a->fs, now);
             if (w != UINT64_MAX && now + w < next)
                 next = now + w;
@@ -929,16 +938,17 @@ static int start(app *a)
         cfg.threads = (uint32_t)a->o.threads;
     a->virtual_clock = a->o.clock >= 0 ? a->o.clock : a->o.events != NULL;
     cfg.virtual_clock = a->virtual_clock;
+    /* memory before speed: an 8-bit volume one byte a voxel, without the z-pairs that
+     * would add two (a few per cent of sampling time, on x86-64 only) */
+    vl_volume_set_zpairs(a->volume, 0);
     vl_kiosk_parts parts = {&a->scene, a->volume, a->inbox, a->display, &a->knobs};
     if (vl_kiosk_create(&a->kiosk, &cfg, &parts, err, sizeof err)) {
         die_line("%s", err);
         return -1;
     }
     if (a->board.memory_mb) {
-        /* the frame buffers and the volume's 16-bit copy; the renderer's working memory
-         * is on top of it */
-        const uint32_t *d = vl_volume_dims(a->volume);
-        double mb = ((double)d[0] * d[1] * d[2] * 2 +
+        /* the frame buffers and the volume; the renderer's working memory is on top */
+        double mb = ((double)vl_volume_resident_bytes(a->volume) +
                      (double)a->scene.render.width * a->scene.render.height * 12) /
                     1048576.0;
         if (mb > a->board.memory_mb)

@@ -150,6 +150,14 @@ int vl_slice_inbox_put(vl_slice_inbox *ib, uint32_t z, uint64_t seq, const void 
     return VL_OK;
 }
 
+uint32_t vl_slice_inbox_room(vl_slice_inbox *ib)
+{
+    pthread_mutex_lock(&ib->lock);
+    uint32_t n = ib->n_free;
+    pthread_mutex_unlock(&ib->lock);
+    return n;
+}
+
 void vl_slice_inbox_note_drop(vl_slice_inbox *ib, vl_drop_reason why, uint64_t n)
 {
     if (why >= VL_DROP_REASONS)

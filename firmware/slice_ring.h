@@ -74,6 +74,8 @@ void vl_slice_inbox_resync(vl_slice_inbox *ib);
  * every complete slice into v in arrival order. Returns how many, or a negative code
  * from vl_volume_put_slice (the slice is then counted as VL_DROP_SIZE). */
 int vl_slice_inbox_commit(vl_slice_inbox *ib, vl_volume *v);
+/* Free slots: how many slices a put takes now before it drops for overflow. */
+uint32_t vl_slice_inbox_room(vl_slice_inbox *ib);
 /* The frame that started with the last commit is now shown: records the latencies. */
 void vl_slice_inbox_frame_shown(vl_slice_inbox *ib, uint64_t shown_us);
 
