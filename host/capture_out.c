@@ -16,10 +16,10 @@ int vl_capture_read_back(const vl_volume *v, vl_sample_type type, void *out)
     size_t i = 0;
     for (uint32_t z = 0; z < vx.dims[2]; z++)
         for (uint32_t y = 0; y < vx.dims[1]; y++) {
-            /* q16 is the padded array's corner: voxel (0, 0, 0) is one in on each axis */
-            const uint16_t *row = vx.q16 + (z + 1) * vx.stride_z + (y + 1) * vx.stride_y + 1;
+            /* the padded array's corner is index 0: voxel (0, 0, 0) is one in on each axis */
+            size_t row = (z + 1) * vx.stride_z + (y + 1) * vx.stride_y + 1;
             for (uint32_t x = 0; x < vx.dims[0]; x++, i++) {
-                double val = floor(m.offset + m.scale * row[x] + 0.5);
+                double val = floor(m.offset + m.scale * vl_voxels_q16(&vx, row + x) + 0.5);
                 val = val < 0 ? 0 : val > hi ? hi : val;
                 if (type == VL_U8)
                     ((uint8_t *)out)[i] = (uint8_t)val;

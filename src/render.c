@@ -224,8 +224,13 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
 
     int tf_changed = !r->tf_valid || !same_transfer(&r->tf_source, &s->transfer) ||
                      map.offset != r->tf_map.offset || map.scale != r->tf_map.scale;
-    if (tf_changed || r->tf->step_vox != rs->step_vox) {
-        vl_tf_table_build(r->tf, &s->transfer, map, rs->step_vox);
+    /* only the interior table the preset reads (a preset change builds its own) */
+    vl_tf_interior interior = rs->preintegrated                        ? VL_TF_STEP30
+                              : rs->precision == VL_PRECISION_FAST     ? VL_TF_FAST16
+                              : rs->precision == VL_PRECISION_BALANCED ? VL_TF_STEP16
+                                                                       : VL_TF_STEP30;
+    if (tf_changed || r->tf->step_vox != rs->step_vox || r->tf->interior != interior) {
+        vl_tf_table_build(r->tf, &s->transfer, map, rs->step_vox, interior);
         r->tf_source = s->transfer;
         r->tf_map = map;
         r->tf_valid = 1;

@@ -77,10 +77,28 @@ static double step_alpha(double opacity, double unit_vox, double step_vox)
     return isinf(rho) ? 1.0 : -expm1(-rho * step_vox);
 }
 
-void vl_tf_table_build(vl_tf_table *t, const vl_scene_transfer *tf, vl_value_map map,
-                       double step_vox)
+/* Whether the interior table built has three equal colour channels in every entry. */
+static int interior_grey(const vl_tf_table *t)
 {
-    for (uint32_t i = 0; i < VL_FAST_TF_ENTRIES; i++) {
+    for (uint32_t i = 0; t->interior == VL_TF_FAST16 && i < VL_FAST_TF_ENTRIES; i++) {
+        const uint16_t *c16 = t->fast16[i].c_q15;
+        if (c16[0] != c16[1] || c16[0] != c16[2])
+            return 0;
+    }
+    for (uint32_t i = 0; t->interior != VL_TF_FAST16 && i < VL_TF_ENTRIES; i++) {
+        const uint32_t *ca = t->step[i].ca_q30;
+        const uint16_t *c16 = t->step16[i].c_q15;
+        if (t->interior == VL_TF_STEP30 ? ca[0] != ca[1] || ca[0] != ca[2]
+                                        : c16[0] != c16[1] || c16[0] != c16[2])
+            return 0;
+    }
+    return 1;
+}
+
+void vl_tf_table_build(vl_tf_table *t, const vl_scene_transfer *tf, vl_value_map map,
+                       double step_vox, vl_tf_interior interior)
+{
+    for (uint32_t i = 0; interior == VL_TF_FAST16 && i < VL_FAST_TF_ENTRIES; i++) {
         double rgba[4];
         vl_tf_eval(tf, map.offset + map.scale * (double)(i << VL_FAST_TF_SHIFT), rgba);
         step16_entry(&t->fast16[i], rgba, step_alpha(rgba[3], tf->unit_vox, step_vox));
@@ -91,13 +109,16 @@ void vl_tf_table_build(vl_tf_table *t, const vl_scene_transfer *tf, vl_value_map
         vl_tf_eval(tf, map.offset + map.scale * q, rgba);
         double rho = vl_tf_extinction(rgba[3], tf->unit_vox);
         double alpha = isinf(rho) ? 1.0 : -expm1(-rho * step_vox);
-        step16_entry(&t->step16[i], rgba, alpha);
+        if (interior == VL_TF_STEP16)
+            step16_entry(&t->step16[i], rgba, alpha);
         vl_tf_step_entry *s = &t->step[i];
         vl_tf_rho_entry *r = &t->rho[i];
-        s->alpha_q30 = to_q30(alpha);
+        if (interior == VL_TF_STEP30)
+            s->alpha_q30 = to_q30(alpha);
         for (int c = 0; c < 3; c++) {
             double col = rgba[c] < 0 ? 0 : rgba[c] > 1 ? 1 : rgba[c];
-            s->ca_q30[c] = to_q30(col * alpha);
+            if (interior == VL_TF_STEP30)
+                s->ca_q30[c] = to_q30(col * alpha);
             r->c_q30[c] = to_q30(col);
         }
         double rho_q40 = rho * 1099511627776.0;
@@ -107,18 +128,13 @@ void vl_tf_table_build(vl_tf_table *t, const vl_scene_transfer *tf, vl_value_map
         r->pad = 0;
     }
     t->step_vox = step_vox;
-    t->grey = 1;
+    t->interior = interior;
+    t->grey = interior_grey(t);
     for (uint32_t i = 0; i < VL_TF_ENTRIES && t->grey; i++) {
-        const uint32_t *ca = t->step[i].ca_q30, *c = t->rho[i].c_q30;
-        const uint16_t *c16 = t->step16[i].c_q15;
-        t->grey = ca[0] == ca[1] && ca[0] == ca[2] && c[0] == c[1] && c[0] == c[2] &&
-                  c16[0] == c16[1] && c16[0] == c16[2];
+        const uint32_t *c = t->rho[i].c_q30;
+        t->grey = c[0] == c[1] && c[0] == c[2];
     }
-    for (uint32_t i = 0; i < VL_FAST_TF_ENTRIES && t->grey; i++) {
-        const uint16_t *c16 = t->fast16[i].c_q15;
-        t->grey = c16[0] == c16[1] && c16[0] == c16[2];
-    }
-    for (uint32_t i = 0; i < VL_TF_ENTRIES && t->grey; i++) {
+    for (uint32_t i = 0; interior == VL_TF_STEP30 && i < VL_TF_ENTRIES && t->grey; i++) {
         t->grey_step[i].alpha_q30 = t->step[i].alpha_q30;
         t->grey_step[i].ca_q30 = t->step[i].ca_q30[0];
     }

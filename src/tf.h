@@ -42,6 +42,11 @@ typedef struct {
 #define VL_PREINT_ROUND (1u << (VL_PREINT_SHIFT - 1))
 #define VL_PREINT_SIZE ((1u << (16 - VL_PREINT_SHIFT)) + 1)
 
+/* The table of interior steps a frame reads, one per precision preset (precision.h):
+ * fast16 (fast), step16 (balanced), step (high, and pre-integrated frames, whose skipping
+ * reads it). Only that one is built, with rho (every preset's partial segments). */
+typedef enum { VL_TF_FAST16, VL_TF_STEP16, VL_TF_STEP30 } vl_tf_interior;
+
 typedef struct {
     vl_tf_step_entry step[VL_TF_ENTRIES];
     vl_tf_step16_entry step16[VL_TF_ENTRIES];
@@ -51,6 +56,7 @@ typedef struct {
         uint32_t alpha_q30, ca_q30;
     } grey_step[VL_TF_ENTRIES]; /* step[] with one channel, built when grey (half the size) */
     double step_vox;            /* the step the table was built for */
+    vl_tf_interior interior;    /* the interior table built (the others are stale) */
     int grey;                   /* every entry's three colour channels are equal */
 } vl_tf_table;
 
@@ -66,9 +72,10 @@ typedef struct {
 void vl_tf_preint_build(vl_tf_step_entry *pre, vl_preint_scratch *scratch,
                         const vl_scene_transfer *tf, vl_value_map map, double step_vox);
 
-/* Build both tables for a step (voxels) under the volume's value map. */
+/* Builds the interior table `interior`, rho, and grey_step where grey (after step), for a
+ * step (voxels) under the volume's value map. */
 void vl_tf_table_build(vl_tf_table *t, const vl_scene_transfer *tf, vl_value_map map,
-                       double step_vox);
+                       double step_vox, vl_tf_interior interior);
 
 /* The map from a volume's stored values to the data units the transfer function speaks:
  * the volume's own map, then the scene's rescale (data = slope * value + intercept).

@@ -76,7 +76,7 @@ static void test_opacity_correction(void)
         for (size_t u = 0; u < sizeof units / sizeof *units; u++)
             for (size_t s = 0; s < sizeof steps / sizeof *steps; s++) {
                 vl_scene_transfer tf = {units[u], 1, {{0, 1, 0.5, 0.25, alphas[a]}}};
-                vl_tf_table_build(&table, &tf, map, steps[s]);
+                vl_tf_table_build(&table, &tf, map, steps[s], VL_TF_STEP30);
                 double want = 1 - pow(1 - alphas[a], steps[s] / units[u]);
                 const vl_tf_step_entry *e = &table.step[100];
                 CHECK_NEAR(q30(e->alpha_q30), want, 1e-9);
