@@ -1,4 +1,5 @@
 /* One-line error messages for the io library, safe to print to a terminal. */
+#include <ctype.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
@@ -69,4 +70,93 @@ int vl_fail(vl_err *err, int code, const char *fmt, ...)
         vl_escape(raw, err->msg, sizeof err->msg);
     }
     return code;
+}
+
+/* Optimal string alignment distance, ignoring ASCII case; words longer than 31 bytes are
+ * no one's misspelling here. */
+static unsigned hint_distance(const char *a, const char *b)
+{
+    size_t m = strlen(a), n = strlen(b);
+    unsigned d[32][32];
+    if (m > 31 || n > 31)
+        return 99;
+    for (size_t i = 0; i <= m; i++)
+        d[i][0] = (unsigned)i;
+    for (size_t j = 0; j <= n; j++)
+        d[0][j] = (unsigned)j;
+    for (size_t i = 1; i <= m; i++)
+        for (size_t j = 1; j <= n; j++) {
+            unsigned cost = tolower((unsigned char)a[i - 1]) != tolower((unsigned char)b[j - 1]);
+            unsigned best = d[i - 1][j - 1] + cost;
+            if (d[i - 1][j] + 1 < best)
+                best = d[i - 1][j] + 1;
+            if (d[i][j - 1] + 1 < best)
+                best = d[i][j - 1] + 1;
+            if (i > 1 && j > 1 &&
+                tolower((unsigned char)a[i - 1]) == tolower((unsigned char)b[j - 2]) &&
+                tolower((unsigned char)a[i - 2]) == tolower((unsigned char)b[j - 1]) &&
+                d[i - 2][j - 2] + 1 < best)
+                best = d[i - 2][j - 2] + 1;
+            d[i][j] = best;
+        }
+    return d[m][n];
+}
+
+const char *vl_hint_nearest(const char *word, const char *const *names, size_t n)
+{
+    const char *best = NULL;
+    unsigned best_d = 3;
+    size_t len = strlen(word);
+    for (size_t i = 0; i < n; i++) {
+        unsigned d = hint_distance(word, names[i]);
+        if (d < best_d && d * 3 <= (len > 3 ? len : 3)) {
+            best = names[i];
+            best_d = d;
+        }
+    }
+    return best;
+}
+
+/* Most likely first: a wrong type (the file is a whole number of samples of another
+ * width per voxel), then a header before the data, then a wrong slice count. */
+void vl_hint_data_size(char *out, size_t cap, uint64_t found, const uint32_t dims[3],
+                       size_t type_bytes, const vl_hint_words *w)
+{
+    uint64_t voxels = (uint64_t)dims[0] * dims[1] * dims[2], want = voxels * type_bytes;
+    uint64_t slice = (uint64_t)dims[0] * dims[1] * type_bytes;
+    uint64_t per_voxel = found / voxels;
+    int width = per_voxel == 1   ? 0
+                : per_voxel == 2 ? 1
+                : per_voxel == 4 ? 2
+                : per_voxel == 8 ? 3
+                                 : -1;
+    if (found % voxels == 0 && per_voxel != type_bytes && width >= 0) {
+        snprintf(out, cap, " (the file holds %llu byte%s per voxel, the header says %zu: %s %s?)",
+                 (unsigned long long)per_voxel, per_voxel > 1 ? "s" : "", type_bytes, w->type_key,
+                 w->types[width]);
+    } else if (found % voxels == 0 && per_voxel > 1 && per_voxel != type_bytes) {
+        snprintf(out, cap,
+                 " (the file holds %llu bytes per voxel, the header says %zu: several channels? "
+                 "voxlum renders one)",
+                 (unsigned long long)per_voxel, type_bytes);
+    } else if (found > want && found - want < want && w->skip_key) {
+        int slices = dims[2] > 1 && found % slice == 0;
+        char also[80] = "";
+        if (slices)
+            snprintf(also, sizeof also, " or %s %u %u %llu?", w->sizes_key, dims[0], dims[1],
+                     (unsigned long long)(found / slice));
+        snprintf(out, cap,
+                 " (%llu bytes more than %s and %s need: bytes before the data that %s "
+                 "should count?%s)",
+                 (unsigned long long)(found - want), w->sizes_key, w->type_key, w->skip_key, also);
+    } else if (dims[2] > 1 && found % slice == 0 && found > 0) {
+        snprintf(out, cap,
+                 " (the file holds %llu whole slices of %u x %u, the header says %u: "
+                 "%s %u %u %llu?)",
+                 (unsigned long long)(found / slice), dims[0], dims[1], dims[2], w->sizes_key,
+                 dims[0], dims[1], (unsigned long long)(found / slice));
+    } else {
+        snprintf(out, cap, " (check %s, %s%s%s)", w->sizes_key, w->type_key,
+                 w->skip_key ? " and " : "", w->skip_key ? w->skip_key : "");
+    }
 }

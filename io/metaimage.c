@@ -64,13 +64,15 @@ static int mha_numbers(mha_header *h, const char *key, const char *s, int n, dou
         errno = 0;
         out[i] = strtod(s, &end);
         if (end == s || errno == ERANGE || !isfinite(out[i]))
-            return mha_fail(h, VL_ERR_FORMAT, "%s: expected %d numbers", key, n);
+            return mha_fail(h, VL_ERR_FORMAT, "%s: expected %d numbers (NDims = %d)", key, n,
+                            h->ndims);
         s = end;
     }
     while (isspace((unsigned char)*s))
         s++;
     if (*s)
-        return mha_fail(h, VL_ERR_FORMAT, "%s: expected %d numbers, found more", key, n);
+        return mha_fail(h, VL_ERR_FORMAT, "%s: expected %d numbers, found more (NDims = %d)", key,
+                        n, h->ndims);
     return VL_OK;
 }
 
@@ -80,6 +82,11 @@ static int mha_bool(mha_header *h, const char *key, const char *v, int *out)
         *out = 1;
     else if (!strcasecmp(v, "False") || !strcmp(v, "0"))
         *out = 0;
+    else if (!strcmp(key, "CompressedData"))
+        return mha_fail(h, VL_ERR_FORMAT,
+                        "%s: '%s' is not True or False (CompressedData = True for zlib or gzip "
+                        "data, False for raw samples)",
+                        key, v);
     else
         return mha_fail(h, VL_ERR_FORMAT, "%s: '%s' is not True or False", key, v);
     return VL_OK;
@@ -100,12 +107,19 @@ static int mha_element_type(mha_header *h, const char *v)
     } types[] = {{"MET_UCHAR", VL_U8},  {"MET_CHAR", VL_S8},   {"MET_USHORT", VL_U16},
                  {"MET_SHORT", VL_S16}, {"MET_UINT", VL_U32},  {"MET_INT", VL_S32},
                  {"MET_FLOAT", VL_F32}, {"MET_DOUBLE", VL_F64}};
-    for (size_t i = 0; i < sizeof types / sizeof types[0]; i++)
+    const char *names[sizeof types / sizeof types[0]];
+    for (size_t i = 0; i < sizeof types / sizeof types[0]; i++) {
         if (!strcmp(v, types[i].name)) {
             h->type = types[i].t;
             h->have_type = 1;
             return VL_OK;
         }
+        names[i] = types[i].name;
+    }
+    const char *near = vl_hint_nearest(v, names, sizeof names / sizeof names[0]);
+    if (near)
+        return mha_fail(h, VL_ERR_FORMAT, "ElementType: unknown type '%s' (did you mean %s?)", v,
+                        near);
     return mha_fail(h, VL_ERR_UNSUPPORTED,
                     "ElementType: '%s' is not one voxlum renders "
                     "(MET_UCHAR, MET_CHAR, MET_USHORT, MET_SHORT, MET_UINT, MET_INT, "
@@ -336,18 +350,38 @@ static int mha_check(mha_header *h)
     return VL_OK;
 }
 
+/* Which key a data size that does not match most likely gets wrong. */
+static void mha_size_hint(const mha_header *h, uint64_t found, char *out, size_t cap)
+{
+    static const vl_hint_words local = {
+        {"MET_UCHAR or MET_CHAR", "MET_SHORT or MET_USHORT", "MET_FLOAT or MET_INT", "MET_DOUBLE"},
+        "ElementType",
+        "DimSize",
+        NULL};
+    vl_hint_words words = local;
+    if (strcmp(h->data_file, "LOCAL") != 0 && !h->compressed)
+        words.skip_key = "HeaderSize";
+    vl_hint_data_size(out, cap, found, h->dims, vl_type_size(h->type), &words);
+}
+
 /* Exactly `bytes` of raw samples from the current position; `avail` bytes remain. */
 static int mha_read_raw(mha_header *h, FILE *f, uint64_t avail, void *buf, size_t bytes)
 {
-    if (avail < bytes)
-        return mha_fail(h, VL_ERR_FORMAT, "truncated: expected %zu bytes of data, found %llu",
-                        bytes, (unsigned long long)avail);
-    if (avail > bytes)
+    char hint[200];
+    if (avail != bytes)
+        mha_size_hint(h, avail, hint, sizeof hint);
+    if (avail < bytes && h->header_size == -1 && strcmp(h->data_file, "LOCAL") != 0)
         return mha_fail(h, VL_ERR_FORMAT,
-                        "expected %zu bytes of data, found %llu (check "
-                        "DimSize and ElementType)",
-                        bytes, (unsigned long long)avail);
-    if (fread(buf, 1, bytes, f) != bytes)
+                        "truncated: HeaderSize = -1 takes the last %zu bytes as the data, but "
+                        "the file holds only %llu%s",
+                        bytes, (unsigned long long)avail, hint);
+    if (avail < bytes)
+        return mha_fail(h, VL_ERR_FORMAT, "truncated: expected %zu bytes of data, found %llu%s",
+                        bytes, (unsigned long long)avail, hint);
+    if (avail > bytes)
+        return mha_fail(h, VL_ERR_FORMAT, "expected %zu bytes of data, found %llu%s", bytes,
+                        (unsigned long long)avail, hint);
+    if (vl_io_fread(buf, 1, bytes, f) != bytes)
         return mha_fail(h, VL_ERR_IO, "read failed");
     return VL_OK;
 }
@@ -397,9 +431,12 @@ static int mha_read_zlib(mha_header *h, FILE *f, uint64_t avail, uint8_t *buf, s
             break;
         }
     }
-    if (rc >= 0 && done != bytes)
-        rc = mha_fail(h, VL_ERR_FORMAT, "compressed data hold %zu bytes, expected %zu", done,
-                      bytes);
+    if (rc >= 0 && done != bytes) {
+        char hint[200];
+        mha_size_hint(h, done, hint, sizeof hint);
+        rc = mha_fail(h, VL_ERR_FORMAT, "compressed data hold %zu bytes, expected %zu%s", done,
+                      bytes, hint);
+    }
     inflateEnd(&z);
     return rc;
 }

@@ -10,6 +10,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <nifti2_io.h>
 #include "vl_error.h"
 #include "vl_volume.h"
@@ -90,6 +91,38 @@ static int vl_nifti_spacing(const char *path, const nifti_image *nim, double spa
     return VL_OK;
 }
 
+/* An uncompressed data file shorter than the header implies, said with what is likely
+ * wrong before the library's read fails without a reason. Longer files are what the
+ * library accepts (the samples end before the file does). */
+static int vl_nifti_check_size(const char *path, const nifti_image *nim, uint64_t bytes,
+                               vl_err *err)
+{
+    static const vl_hint_words words = {
+        {"DT_UINT8 or DT_INT8", "DT_INT16 or DT_UINT16", "DT_FLOAT32 or DT_INT32", "DT_FLOAT64"},
+        "datatype",
+        "dim",
+        "vox_offset"};
+    struct stat st;
+    size_t n = nim->iname ? strlen(nim->iname) : 0;
+    if (n == 0 || (n > 3 && !strcmp(nim->iname + n - 3, ".gz")) || stat(nim->iname, &st) != 0 ||
+        !S_ISREG(st.st_mode) || nim->iname_offset < 0)
+        return VL_OK; /* the library's read says what it finds */
+    uint64_t size = (uint64_t)st.st_size, offset = (uint64_t)nim->iname_offset;
+    uint64_t found = size > offset ? size - offset : 0;
+    if (found >= bytes)
+        return VL_OK;
+    char hint[200];
+    vl_hint_data_size(hint, sizeof hint, found,
+                      (const uint32_t[3]){(uint32_t)nim->nx, nim->ndim > 1 ? (uint32_t)nim->ny : 1,
+                                          nim->ndim > 2 ? (uint32_t)nim->nz : 1},
+                      (size_t)nim->nbyper, &words);
+    return vl_fail(err, VL_ERR_FORMAT,
+                   "%s: cannot read the NIfTI data: %s holds %llu bytes after vox_offset %llu, "
+                   "the header's dim and datatype need %llu%s",
+                   path, nim->iname, (unsigned long long)found, (unsigned long long)offset,
+                   (unsigned long long)bytes, hint);
+}
+
 /* Header checks, then the data; the samples are taken over from the library (plain malloc). */
 static int vl_nifti_read(const char *path, nifti_image *nim, vl_raw_volume *out, vl_err *err)
 {
@@ -101,6 +134,8 @@ static int vl_nifti_read(const char *path, nifti_image *nim, vl_raw_volume *out,
         rc = vl_volume_check_dims(path, out->dims, out->type, &bytes, err);
     if (rc >= 0)
         rc = vl_nifti_spacing(path, nim, out->spacing, err);
+    if (rc >= 0)
+        rc = vl_nifti_check_size(path, nim, bytes, err);
     if (rc < 0)
         return rc;
     if (nifti_image_load(nim) != 0 || !nim->data)

@@ -189,7 +189,20 @@ static int f_type(nrrd_header *h, char *value)
                              value);
     if (!strcmp(value, "block"))
         return nrrd_fail(h, VL_ERR_UNSUPPORTED, "type: 'block' is not supported");
-    return nrrd_fail(h, VL_ERR_FORMAT, "type: unknown type '%.64s'", value);
+    static const char *const names[] = {
+        "uchar",    "unsigned char", "signed char",  "char",   "ushort",   "unsigned short",
+        "short",    "uint",          "unsigned int", "int",    "float",    "double",
+        "uint8",    "int8",          "uint16",       "int16",  "uint32",   "int32",
+        "float32",  "float64",       "uint8_t",      "int8_t", "uint16_t", "int16_t",
+        "uint32_t", "int32_t"};
+    const char *near = vl_hint_nearest(value, names, sizeof names / sizeof names[0]);
+    if (near)
+        return nrrd_fail(h, VL_ERR_FORMAT, "type: unknown type '%.64s' (did you mean '%s'?)", value,
+                         near);
+    return nrrd_fail(h, VL_ERR_FORMAT,
+                     "type: unknown type '%.64s' (uchar, char, ushort, short, uint, int, float "
+                     "or double)",
+                     value);
 }
 
 static int f_dimension(nrrd_header *h, char *value)
@@ -209,7 +222,11 @@ static int f_sizes(nrrd_header *h, char *value)
 {
     int n = nrrd_count_tokens(value);
     if (n != (int)h->dim)
-        return nrrd_fail(h, VL_ERR_FORMAT, "sizes: expected %u values, found %d", h->dim, n);
+        return nrrd_fail(h, VL_ERR_FORMAT,
+                         "sizes: expected %u values, found %d (one size per axis: with "
+                         "dimension: %u, sizes needs %u numbers; or dimension: %d if the data "
+                         "have %d axes)",
+                         h->dim, n, h->dim, h->dim, n, n);
     for (unsigned a = 0; a < h->dim; a++) {
         int rc = nrrd_parse_size(h, nrrd_token(&value), &h->sizes[a]);
         if (rc < 0)
@@ -424,7 +441,19 @@ static int f_encoding(nrrd_header *h, char *value)
                                  "encoding: unsupported encoding '%.64s' "
                                  "(voxlum reads raw, gzip and ascii; convert with unu save -e raw)",
                                  value);
-        return nrrd_fail(h, VL_ERR_FORMAT, "encoding: unknown encoding '%.64s'", value);
+        static const char *const names[] = {"raw", "gzip", "gz", "ascii", "text", "txt"};
+        static const char *const deflate[] = {"zlib", "zip", "deflate", "compressed", "gzipped"};
+        const char *near = vl_hint_nearest(value, names, sizeof names / sizeof names[0]);
+        for (size_t i = 0; !near && i < sizeof deflate / sizeof deflate[0]; i++)
+            if (!strcmp(value, deflate[i]))
+                near = "gzip";
+        if (near)
+            return nrrd_fail(h, VL_ERR_FORMAT,
+                             "encoding: unknown encoding '%.64s' (did you mean '%s'?)", value,
+                             near);
+        return nrrd_fail(h, VL_ERR_FORMAT,
+                         "encoding: unknown encoding '%.64s' (voxlum reads raw, gzip and ascii)",
+                         value);
     }
     h->have_encoding = 1;
     return VL_OK;
@@ -433,7 +462,10 @@ static int f_encoding(nrrd_header *h, char *value)
 static int f_byte_skip(nrrd_header *h, char *value)
 {
     if (nrrd_parse_ll(value, &h->byte_skip) != 0 || h->byte_skip < -1)
-        return nrrd_fail(h, VL_ERR_FORMAT, "byte skip: '%.64s' is not -1 or a byte count", value);
+        return nrrd_fail(h, VL_ERR_FORMAT,
+                         "byte skip: '%.64s' is not -1 or a byte count (the bytes to skip before "
+                         "the data, or -1 for raw data at the end of the file)",
+                         value);
     return VL_OK;
 }
 
@@ -513,6 +545,45 @@ static int f_ignored(nrrd_header *h, char *value)
     return VL_OK;
 }
 
+/* kinds, centers, thicknesses, axis mins and maxs: not used, but one value per axis as for
+ * sizes (their values are single words); a wrong count means the header describes other
+ * data than it says. */
+static int nrrd_check_count(nrrd_header *h, const char *field, const char *example, char *value)
+{
+    int n = nrrd_count_tokens(value);
+    if (n == (int)h->dim)
+        return VL_OK;
+    return nrrd_fail(h, VL_ERR_FORMAT,
+                     "%s: expected %u values, found %d (one per axis, e.g. '%s:%s%s%s', or "
+                     "remove the line: voxlum does not use it)",
+                     field, h->dim, n, field, example, example, h->dim == 3 ? example : "");
+}
+
+static int f_kinds(nrrd_header *h, char *value)
+{
+    return nrrd_check_count(h, "kinds", " domain", value);
+}
+
+static int f_centers(nrrd_header *h, char *value)
+{
+    return nrrd_check_count(h, "centers", " cell", value);
+}
+
+static int f_thicknesses(nrrd_header *h, char *value)
+{
+    return nrrd_check_count(h, "thicknesses", " nan", value);
+}
+
+static int f_axis_mins(nrrd_header *h, char *value)
+{
+    return nrrd_check_count(h, "axis mins", " 0", value);
+}
+
+static int f_axis_maxs(nrrd_header *h, char *value)
+{
+    return nrrd_check_count(h, "axis maxs", " 1", value);
+}
+
 typedef int (*nrrd_field_fn)(nrrd_header *h, char *value);
 
 /* Index order matters for the `seen` bits tested in f_spacings/f_space_directions. */
@@ -534,13 +605,13 @@ static const struct {
     {"line skip", f_line_skip, 0},
     {"data file", f_data_file, 0},
     {"space origin", f_space_origin, 0},
-    {"kinds", f_ignored, 1},
-    {"centers", f_ignored, 1},
+    {"kinds", f_kinds, 1},
+    {"centers", f_centers, 1},
     {"units", f_ignored, 1},
     {"labels", f_ignored, 1},
-    {"thicknesses", f_ignored, 1},
-    {"axis mins", f_ignored, 1},
-    {"axis maxs", f_ignored, 1},
+    {"thicknesses", f_thicknesses, 1},
+    {"axis mins", f_axis_mins, 1},
+    {"axis maxs", f_axis_maxs, 1},
     {"space units", f_ignored, 0},
     {"measurement frame", f_ignored, 0},
     {"content", f_ignored, 0},
@@ -704,11 +775,16 @@ static int nrrd_check_required(nrrd_header *h)
         return nrrd_fail(h, VL_ERR_FORMAT, "missing required field '%s'", missing);
     if (vl_type_size(h->type) > 1 && !h->have_endian && h->encoding != NRRD_ASCII)
         return nrrd_fail(h, VL_ERR_FORMAT,
-                         "missing field 'endian' (required for %zu-byte type "
-                         "%s)",
+                         "missing field 'endian' (required for %zu-byte type %s: add "
+                         "'endian: little', what x86 and ARM machines write, or 'endian: big')",
                          vl_type_size(h->type), vl_type_name(h->type));
     if (h->byte_skip == -1 && h->encoding != NRRD_RAW)
-        return nrrd_fail(h, VL_ERR_FORMAT, "byte skip: -1 is only valid with raw encoding");
+        return nrrd_fail(h, VL_ERR_FORMAT,
+                         "byte skip: -1 is only valid with raw encoding (%s: give that "
+                         "count, or remove the line)",
+                         h->encoding == NRRD_GZIP
+                             ? "with gzip data, byte skip counts bytes of the decompressed data"
+                             : "with ascii data, byte skip counts bytes before the text");
     return VL_OK;
 }
 
@@ -782,8 +858,28 @@ static int nrrd_skip_lines(nrrd_header *h, const nrrd_source *src)
     return VL_OK;
 }
 
+/* Which header line a raw data size that does not match most likely gets wrong; `want`
+ * is this file's share of the volume (one of several data files holds a block of it). */
+static void nrrd_size_hint(const nrrd_header *h, uint64_t found, size_t want, char *out, size_t cap)
+{
+    static const vl_hint_words words = {
+        {"uchar or char", "short or ushort", "float or int", "double"},
+        "type",
+        "sizes",
+        "byte skip"};
+    size_t ts = vl_type_size(h->type);
+    uint64_t voxels = want / ts, plane = (uint64_t)h->sizes[0] * h->sizes[1];
+    uint32_t dims[3] = {h->sizes[0], h->sizes[1], 1};
+    if (h->dim == 3 && voxels % plane == 0)
+        dims[2] = (uint32_t)(voxels / plane);
+    else if (voxels != plane)
+        dims[0] = (uint32_t)voxels, dims[1] = 1;
+    vl_hint_data_size(out, cap, found, dims, ts, &words);
+}
+
 static int nrrd_read_raw(nrrd_header *h, const nrrd_source *src, size_t want, nrrd_sink *s)
 {
+    char hint[200];
     off_t pos = ftello(src->f);
     if (pos < 0 || (uint64_t)pos > src->size)
         return vl_fail(h->err, VL_ERR_IO, "%s: cannot tell the read position", src->name);
@@ -794,16 +890,20 @@ static int nrrd_read_raw(nrrd_header *h, const nrrd_source *src, size_t want, nr
                        "%s: truncated: byte skip %llu is past the end of "
                        "the data",
                        src->name, (unsigned long long)skip);
+    if (avail - skip != want)
+        nrrd_size_hint(h, avail - skip, want, hint, sizeof hint);
+    if (avail - skip < want && h->byte_skip == -1)
+        return vl_fail(h->err, VL_ERR_FORMAT,
+                       "%s: truncated: byte skip -1 takes the last %zu bytes as the data, but "
+                       "the file holds only %llu%s",
+                       src->name, want, (unsigned long long)avail, hint);
     if (avail - skip < want)
         return vl_fail(h->err, VL_ERR_FORMAT,
-                       "%s: truncated: expected %zu bytes of data, found "
-                       "%llu",
-                       src->name, want, (unsigned long long)(avail - skip));
+                       "%s: truncated: expected %zu bytes of data, found %llu%s", src->name, want,
+                       (unsigned long long)(avail - skip), hint);
     if (avail - skip > want)
-        return vl_fail(h->err, VL_ERR_FORMAT,
-                       "%s: expected %zu bytes of data, found %llu (check "
-                       "sizes, type and byte skip)",
-                       src->name, want, (unsigned long long)(avail - skip));
+        return vl_fail(h->err, VL_ERR_FORMAT, "%s: expected %zu bytes of data, found %llu%s",
+                       src->name, want, (unsigned long long)(avail - skip), hint);
     if (fseeko(src->f, pos + (off_t)skip, SEEK_SET) != 0)
         return vl_fail(h->err, VL_ERR_IO, "%s: cannot seek: %s", src->name, strerror(errno));
     if (nrrd_sink_reserve(s, want) < 0)
@@ -900,10 +1000,7 @@ static int nrrd_gz_loop(nrrd_gunzip *g, nrrd_sink *s, const nrrd_source *src, vl
                            g->zs.msg ? g->zs.msg : "zlib error");
         }
     }
-    if (g->skip > 0 || g->got < g->want)
-        return vl_fail(err, VL_ERR_FORMAT, "%s: truncated: gzip data ends after %zu of %zu bytes",
-                       src->name, g->got, g->want);
-    return VL_OK;
+    return VL_OK; /* a clean end before `want` is judged by the caller, which knows the header */
 }
 
 static int nrrd_read_gzip(nrrd_header *h, const nrrd_source *src, size_t want, nrrd_sink *s)
@@ -919,6 +1016,14 @@ static int nrrd_read_gzip(nrrd_header *h, const nrrd_source *src, size_t want, n
         goto free_state;
     }
     rc = nrrd_gz_loop(g, s, src, h->err);
+    if (rc >= 0 && (g->skip > 0 || g->got < g->want)) {
+        char hint[200] = "";
+        if (g->skip == 0) /* the whole stream decoded, so its length is known */
+            nrrd_size_hint(h, g->got, want, hint, sizeof hint);
+        rc = vl_fail(h->err, VL_ERR_FORMAT,
+                     "%s: truncated: gzip data ends after %zu of %zu bytes%s", src->name, g->got,
+                     g->want, hint);
+    }
     inflateEnd(&g->zs);
 free_state:
     free(g);

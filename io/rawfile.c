@@ -9,8 +9,14 @@
 /* The file must hold exactly byte_skip + bytes: a size mismatch almost always means wrong
  * dims or type, which would otherwise give a plausible-looking but wrong picture. */
 static int vl_rawfile_check_size(const char *path, FILE *f, uint64_t byte_skip, uint64_t bytes,
-                                 vl_err *err)
+                                 const uint32_t dims[3], vl_sample_type type, vl_err *err)
 {
+    static const vl_hint_words words = {
+        {"uint8 or int8", "int16 or uint16", "float32 or int32", "float64"},
+        "[volume] type",
+        "[volume] dims",
+        "[volume] byte_skip"};
+    char hint[200];
     off_t end = fseeko(f, 0, SEEK_END) == 0 ? ftello(f) : -1;
     if (end < 0)
         return vl_fail(err, VL_ERR_IO, "%s: cannot seek: %s", path, strerror(errno));
@@ -20,14 +26,15 @@ static int vl_rawfile_check_size(const char *path, FILE *f, uint64_t byte_skip, 
                        "%s: truncated: byte skip %llu is past the end of the file (%llu bytes)",
                        path, (unsigned long long)byte_skip, (unsigned long long)size);
     uint64_t found = size - byte_skip;
+    if (found != bytes)
+        vl_hint_data_size(hint, sizeof hint, found, dims, vl_type_size(type), &words);
     if (found < bytes)
-        return vl_fail(err, VL_ERR_FORMAT, "%s: truncated: expected %llu bytes of data, found %llu",
-                       path, (unsigned long long)bytes, (unsigned long long)found);
-    if (found > bytes)
         return vl_fail(err, VL_ERR_FORMAT,
-                       "%s: expected %llu bytes of data, found %llu (check dims, type and "
-                       "byte skip)",
-                       path, (unsigned long long)bytes, (unsigned long long)found);
+                       "%s: truncated: expected %llu bytes of data, found %llu%s", path,
+                       (unsigned long long)bytes, (unsigned long long)found, hint);
+    if (found > bytes)
+        return vl_fail(err, VL_ERR_FORMAT, "%s: expected %llu bytes of data, found %llu%s", path,
+                       (unsigned long long)bytes, (unsigned long long)found, hint);
     return VL_OK;
 }
 
@@ -59,7 +66,7 @@ int vl_rawfile_load(const char *path, const uint32_t dims[3], vl_sample_type typ
     rc = vl_io_open_regular(path, "raw volume", &f, NULL, err);
     if (rc < 0)
         return rc;
-    rc = vl_rawfile_check_size(path, f, byte_skip, bytes, err);
+    rc = vl_rawfile_check_size(path, f, byte_skip, bytes, dims, type, err);
     if (rc < 0)
         goto close_file;
     memcpy(out->dims, dims, sizeof out->dims);

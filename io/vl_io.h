@@ -20,6 +20,22 @@ int vl_fail(vl_err *err, int code, const char *fmt, ...) __attribute__((format(p
  * valid UTF-8 written as \xNN, cut with "..." when it does not fit. Returns the length. */
 size_t vl_escape(const char *in, char *out, size_t cap);
 
+/* Hints for the common header mistakes (io/err.c). The name among names[0..n) nearest to
+ * word (edit distance ignoring case, a swap of neighbours counting one), or NULL when none
+ * is within 2 edits and within a third of the word's length. */
+const char *vl_hint_nearest(const char *word, const char *const *names, size_t n);
+/* A format's words for a data size hint: its type names for 1, 2, 4 and 8 bytes per
+ * sample, and the keys that give the type, the sizes and the bytes before the data
+ * (skip_key NULL: the format has none there). */
+typedef struct {
+    const char *types[4];
+    const char *type_key, *sizes_key, *skip_key;
+} vl_hint_words;
+/* " (...)" into out (cap bytes): which of sizes, type or skip most likely disagrees with a
+ * data file of found bytes where the header implies dims x type_bytes. */
+void vl_hint_data_size(char *out, size_t cap, uint64_t found, const uint32_t dims[3],
+                       size_t type_bytes, const vl_hint_words *w);
+
 /* Every file the program reads goes through these (io/open.c): the file is opened
  * non-blocking and checked with fstat before anything is read, so a FIFO, a device or a
  * folder named by mistake is refused with a message instead of hanging. `what` names the
