@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <unistd.h>
 #include "display_driver.h"
 #include "vl_error.h"
@@ -82,6 +83,14 @@ int vl_display_file_open(vl_display *d, const char *pattern, const vl_display_op
                  "and nothing else with %%",
                  pattern);
         return VL_ERR_ARG;
+    }
+    size_t n = strlen(pattern);
+    if (!vl_image_png_supported() && n >= 4 && !strcasecmp(pattern + n - 4, ".png")) {
+        snprintf(err, err_len,
+                 "display file:%s: PNG needs a build with libpng (cmake -DVL_KIOSK_PNG=ON); "
+                 "name the files .ppm",
+                 pattern);
+        return VL_ERR_UNSUPPORTED;
     }
     if (!o->frame_width || !o->frame_height) {
         snprintf(err, err_len,

@@ -1,7 +1,9 @@
 /* Image files for the tools: PNG, PGM/PPM and PFM in; PFM and 8-bit PNG/PGM/PPM out; diffs. */
 #include <errno.h>
 #include <math.h>
+#ifndef VL_NO_PNG
 #include <png.h>
+#endif
 #include <setjmp.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -212,6 +214,7 @@ static int decode_pfm(const uint8_t *buf, size_t len, const char *name, uint32_t
     return 0;
 }
 
+#ifndef VL_NO_PNG
 /* ---- PNG in ------------------------------------------------------------------------- */
 
 typedef struct {
@@ -324,6 +327,27 @@ static int decode_png(const uint8_t *buf, size_t len, const char *name, vl_image
     if (rc)
         vl_image_free(out);
     return rc;
+}
+
+#else
+/* A build without libpng (cmake -DVL_KIOSK_PNG=OFF): PNG files are refused by name. */
+static int decode_png(const uint8_t *buf, size_t len, const char *name, vl_image *out, vl_err *err)
+{
+    (void)buf;
+    (void)len;
+    (void)out;
+    return vl_fail(err, VL_ERR_UNSUPPORTED, "%s: PNG needs a build with libpng (VL_KIOSK_PNG=ON)",
+                   name);
+}
+#endif
+
+int vl_image_png_supported(void)
+{
+#ifdef VL_NO_PNG
+    return 0;
+#else
+    return 1;
+#endif
 }
 
 /* ---- reading ------------------------------------------------------------------------ */
@@ -482,6 +506,7 @@ int vl_image_save_pfm(const char *path, const vl_image *img, vl_err *err)
     return finish_write(f, path, 0, err);
 }
 
+#ifndef VL_NO_PNG
 static int vl_png_encode_rows(png_structp png, png_infop info, FILE *f, const vl_png_errbox *box,
                               const char *path, const uint8_t *px, uint32_t w, uint32_t h,
                               uint32_t channels, vl_err *err)
@@ -510,6 +535,21 @@ static int save_png(FILE *f, const char *path, const uint8_t *px, uint32_t w, ui
     png_destroy_write_struct(&png, &info);
     return rc;
 }
+
+#else
+static int save_png(FILE *f, const char *path, const uint8_t *px, uint32_t w, uint32_t h,
+                    uint32_t channels, vl_err *err)
+{
+    (void)f;
+    (void)px;
+    (void)w;
+    (void)h;
+    (void)channels;
+    return vl_fail(err, VL_ERR_UNSUPPORTED,
+                   "%s: PNG needs a build with libpng (VL_KIOSK_PNG=ON); name it .ppm or .pgm",
+                   path);
+}
+#endif
 
 static int ends_with_png(const char *path)
 {

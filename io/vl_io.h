@@ -109,6 +109,8 @@ int vl_image_save_pfm(const char *path, const vl_image *img, vl_err *err);
 /* 8-bit pixels, rows top to bottom: PNG (by extension .png), PGM (1 channel) or PPM (3). */
 int vl_image_save_u8(const char *path, const uint8_t *px, uint32_t width, uint32_t height,
                      uint32_t channels, vl_err *err);
+/* 0 in a build without libpng (VL_KIOSK_PNG=OFF), where PNG files are refused by name. */
+int vl_image_png_supported(void);
 void vl_image_free(vl_image *img);
 
 typedef struct {

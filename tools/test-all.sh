@@ -25,6 +25,11 @@ cmake -S "$here" -B "$out/asan" -DCMAKE_BUILD_TYPE=Debug -DVL_SANITIZE=ON >/dev/
 cmake --build "$out/asan" -j"$jobs"
 (cd "$out/asan" && ASAN_OPTIONS=detect_leaks=1 ctest --output-on-failure -j"$jobs" -LE devices) || status=1
 
+step "voxlum-kiosk without libpng (VL_KIOSK_PNG=OFF)"
+cmake -S "$here" -B "$out/nopng" -DCMAKE_BUILD_TYPE=Release -DVL_KIOSK_PNG=OFF >/dev/null
+cmake --build "$out/nopng" -j"$jobs" --target voxlum-kiosk voxlum
+(cd "$out/nopng" && ctest --output-on-failure -R '^kiosk\.nopng$') || status=1
+
 # The whole tree (CLI, firmware, every test program) for the two ARM ABIs, each on its
 # board's CPU model under qemu-user (boards/<board>/toolchain.cmake, docs/boards.md).
 for board in rpi-zero2w beaglebone-black; do
