@@ -3,9 +3,11 @@
 # never installed), gpio-sim.ko built out of tree, and an initramfs with busybox, the
 # voxlum programs, the vl_devtest_* helpers, the case scripts and test data.
 #
-#   build-initramfs.sh --src SRC --out OUT --bins LIST [--data DIR]
+#   build-initramfs.sh --src SRC --out OUT --bins LIST [--data DIR] [--unit FILE]
 #     LIST  one guest program per line (written by CMake: guest-bins.txt)
 #     DIR   volumes copied to the guest's /data (optional)
+#     FILE  the kiosk's systemd unit as the build generates it, for the watchdog case;
+#           with it, this machine's systemd and systemctl go into the guest too
 #   env: VL_DEVICES_CACHE  kernel packages and unpacked trees, kept between runs
 #                          (default /var/cache/voxlum-devices, or OUT/cache if that is
 #                          not writable)
@@ -14,13 +16,14 @@
 # Writes OUT/vmlinuz and OUT/initrd.cpio.gz.
 set -euo pipefail
 
-SRC= OUT= BINS= DATA=
+SRC= OUT= BINS= DATA= UNIT=
 while [ $# -gt 0 ]; do
   case $1 in
     --src) SRC=$2; shift 2 ;;
     --out) OUT=$2; shift 2 ;;
     --bins) BINS=$2; shift 2 ;;
     --data) DATA=$2; shift 2 ;;
+    --unit) UNIT=$2; shift 2 ;;
     *) echo "build-initramfs: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -134,8 +137,19 @@ done < "$BINS"
 for t in v4l2-ctl gpiodetect gpioinfo gpioset gpioget gpiomon; do
   p=$(command -v $t || true); [ -n "$p" ] && cp "$p" "$R/bin/"
 done
+# systemd (PID 1 of a PID namespace in the watchdog case) and systemctl, from this machine
+SYSTEMD=
+if [ -n "$UNIT" ]; then
+  [ -f "$UNIT" ] || die "the unit $UNIT is not generated (configure the build first)"
+  SYSTEMD=/lib/systemd/systemd
+  [ -x "$SYSTEMD" ] && command -v systemctl >/dev/null || die "needs systemd and systemctl on this machine (package systemd)"
+  mkdir -p "$R/lib/systemd/system" "$R/usr/bin"
+  cp "$SYSTEMD" "$R/lib/systemd/"
+  cp "$(command -v systemctl)" "$R/bin/"
+  cp "$UNIT" "$R/lib/systemd/system/voxlum-kiosk.service"
+fi
 # shared libraries of every dynamic program, at the paths the loader expects
-for f in "$R"/bin/*; do
+for f in "$R"/bin/* ${SYSTEMD:+"$R$SYSTEMD"}; do
   [ -L "$f" ] && continue
   ldd "$f" 2>/dev/null | grep -o '/[^ ]*' || true
 done | sort -u | while read -r lib; do

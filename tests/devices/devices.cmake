@@ -3,7 +3,7 @@
 # script in tests/devices/cases/ becomes a test that asserts its VL-RESULT line.
 # Build everything first (cmake --build): CTest does not build the guest programs.
 #
-# Guest programs: voxlum, voxlum-produce and every executable target whose name starts
+# Guest programs: voxlum, voxlum-produce, voxlum-kiosk and every executable target whose name starts
 # with vl_devtest_ (defined in the top directory, e.g. in a cmake/parts fragment) are
 # copied into the guest's /bin with their shared libraries.
 
@@ -16,7 +16,7 @@ function(vl_devices_write_guest_bins)
   get_property(_targets DIRECTORY ${CMAKE_SOURCE_DIR} PROPERTY BUILDSYSTEM_TARGETS)
   set(_lines "")
   foreach(_t ${_targets})
-    if(_t MATCHES "^vl_devtest_" OR _t STREQUAL "voxlum" OR _t STREQUAL "voxlum-produce")
+    if(_t MATCHES "^vl_devtest_" OR _t MATCHES "^voxlum(-produce|-kiosk)?$")
       get_target_property(_type ${_t} TYPE)
       if(_type STREQUAL "EXECUTABLE")
         string(APPEND _lines "$<TARGET_FILE:${_t}>\n")
@@ -32,7 +32,8 @@ file(GLOB VL_DEVICE_CASES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/devices/ca
 add_test(NAME devices.vm
   COMMAND ${CMAKE_SOURCE_DIR}/tests/devices/run-devices.sh
           --src ${CMAKE_SOURCE_DIR} --out ${VL_DEVICES_DIR} --bins ${VL_DEVICES_GUEST_BINS}
-          --data ${VL_SHARED_VOLUMES_DIR})
+          --data ${VL_SHARED_VOLUMES_DIR}
+          --unit ${CMAKE_BINARY_DIR}/packaging/voxlum-kiosk.service)
 set_tests_properties(devices.vm PROPERTIES FIXTURES_SETUP vl_devices_vm LABELS devices
   TIMEOUT 1500)
 foreach(_case ${VL_DEVICE_CASES})
