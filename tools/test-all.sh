@@ -37,11 +37,11 @@ for board in rpi-zero2w beaglebone-black; do
     echo "voxlum: $board took $((SECONDS - started)) s"
 done
 
-step "Debian packages: amd64, arm64, armhf; the arm64 one run in a clean root under qemu"
+step "Debian packages: amd64, arm64, armhf; the ARM ones run in clean roots under qemu"
 started=$SECONDS
 sh "$here/tests/boards/check_deb.sh" "$out/release" amd64 || status=1
 sh "$here/tests/boards/check_deb.sh" "$out/rpi-zero2w" arm64 --root "$out/root-arm64" || status=1
-sh "$here/tests/boards/check_deb.sh" "$out/beaglebone-black" armhf || status=1
+sh "$here/tests/boards/check_deb.sh" "$out/beaglebone-black" armhf --root "$out/root-armhf" || status=1
 echo "voxlum: packages took $((SECONDS - started)) s"
 
 step "fuzzers, ${fuzz_seconds}s each"
