@@ -619,6 +619,16 @@ static int set_render_simd(vl_scene *s, char *value, const struct where *w)
     return rc;
 }
 
+static int set_render_ray_density(vl_scene *s, char *value, const struct where *w)
+{
+    static const char *const names[] = {"auto", "full", "2", "4"};
+    static const uint32_t strides[] = {VL_RAYS_AUTO, 1, 2, 4};
+    int i = 0, rc = get_enum(w, value, names, 4, &i);
+    if (rc == 0)
+        s->render.ray_stride = strides[i];
+    return rc;
+}
+
 static int set_camera_roll(vl_scene *s, char *value, const struct where *w)
 {
     return get_one_double(w, value, &R_ANGLE, &s->camera.roll_deg);
@@ -696,6 +706,7 @@ static const struct key_def {
     {SEC_RENDER, "preintegrated", set_render_preintegrated, 0},
     {SEC_RENDER, "skip", set_render_skip, 0},
     {SEC_RENDER, "simd", set_render_simd, 0},
+    {SEC_RENDER, "ray_density", set_render_ray_density, 0},
 };
 #define N_KEYS ((int)(sizeof keys / sizeof keys[0]))
 
@@ -1035,6 +1046,8 @@ static void format_render(struct writer *o, const vl_scene_render *r)
     const char *simd = r->simd == VL_SIMD_AVX2 ? "avx2" : r->simd ? "on" : "off";
     put(o, "jitter = %s\npreintegrated = %s\nskip = %s\nsimd = %s\n", r->jitter ? "on" : "off",
         r->preintegrated ? "on" : "off", r->skip_empty ? "on" : "off", simd);
+    static const char *const densities[] = {"auto", "full", "2", "", "4"};
+    put(o, "ray_density = %s\n", densities[r->ray_stride <= 4 ? r->ray_stride : 0]);
 }
 
 int vl_scene_format(const vl_scene *s, char *buf, size_t len)

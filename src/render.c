@@ -51,6 +51,7 @@ struct vl_renderer {
     vl_ray_loop loop;
     vl_ray_group_loop group_loop; /* front to back: VL_GROUP rays at a time */
     vl_shell_loop shells;         /* non-NULL when the scene asks for shells */
+    uint32_t ray_stride;          /* 1, 2 or 4: pixels between the rays cast (ray_stride) */
 };
 
 /* Pixels per working set of the shells loop: a 64 x 64 tile, or whole rows of the widest
@@ -182,10 +183,29 @@ static vl_loop_kind loop_kind(const vl_scene_render *rs, const vl_backend *b, in
     return k;
 }
 
+/* Below this many voxel lengths per pixel, render.ray_density = auto casts a ray at every
+ * second pixel of each axis and interpolates the others (docs/performance.md, "Fewer
+ * rays than pixels", has the measurements behind it). */
+#define VL_AUTO_HALF_PIXEL_VOX 0.5
+
+/* Pixels between the rays cast along each axis, for render settings rs and camera cam:
+ * what the scene asks for, or for auto a stride of 2 where an orthographic pixel is at
+ * most VL_AUTO_HALF_PIXEL_VOX voxel lengths (jitter's per-pixel pattern and the shells
+ * loop's bands keep every ray). */
+static uint32_t ray_stride(const vl_scene_render *rs, const vl_camera *cam)
+{
+    if (rs->ray_stride != VL_RAYS_AUTO)
+        return rs->algorithm == VL_SHELLS ? 1 : rs->ray_stride;
+    int small = cam->projection == VL_ORTHOGRAPHIC && cam->pixel <= VL_AUTO_HALF_PIXEL_VOX * cam->vox_len;
+    return small && !rs->jitter && rs->algorithm == VL_RAYCAST ? 2 : 1;
+}
+
 int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
 {
     const vl_scene_render *rs = &s->render;
-    if (rs->width > r->max_width || rs->height > r->max_height || !rs->tile ||
+    int stride_ok = rs->ray_stride == VL_RAYS_AUTO || rs->ray_stride == 1 || rs->ray_stride == 2 ||
+                    rs->ray_stride == 4;
+    if (rs->width > r->max_width || rs->height > r->max_height || !rs->tile || !stride_ok ||
         !(rs->step_vox > 0) || !(s->transfer.unit_vox > 0) ||
         !(rs->termination >= 0 && rs->termination < 1))
         return VL_ERR_ARG;
@@ -200,6 +220,7 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
     if (rc)
         return rc;
     r->rs = *rs;
+    r->ray_stride = ray_stride(rs, &cam);
     r->tile = rs->tile;
     r->tiles_x = (rs->width + rs->tile - 1) / rs->tile;
     r->tiles_y = (rs->height + rs->tile - 1) / rs->tile;
@@ -368,12 +389,100 @@ static uint64_t render_tile_shells(vl_renderer *r, const vl_area *a)
     return taken;
 }
 
+/* Whether a tile casts the ray of its pixel i of n along an axis, at a power-of-two
+ * stride s: every s-th pixel from the tile's first, and its last (so that every pixel
+ * lies between two cast ones of its own tile, and tiles need nothing of each other). */
+static int ray_cast_at(uint32_t i, uint32_t n, uint32_t s)
+{
+    return (i & (s - 1)) == 0 || i + 1 == n;
+}
+
+/* The pixel w_q16 / 2^16 of the way from p to q (w_q16 <= 2^16), channel by channel,
+ * rounded to nearest: the weighted sum stays below 2^30 * 2^16 + 2^15 < 2^47. */
+static void accum_lerp(vl_accum *out, const vl_accum *p, const vl_accum *q, uint32_t w_q16)
+{
+    uint32_t v_q16 = 65536u - w_q16;
+    for (int c = 0; c < 3; c++)
+        out->c_q30[c] = (uint32_t)(((uint64_t)p->c_q30[c] * v_q16 +
+                                    (uint64_t)q->c_q30[c] * w_q16 + 32768u) >> 16);
+    out->t_q30 = (uint32_t)(((uint64_t)p->t_q30 * v_q16 + (uint64_t)q->t_q30 * w_q16 + 32768u) >> 16);
+}
+
+/* Pixel i of n between the cast pixels i0 < i < i1 around it at stride s, and its weight
+ * towards i1 (Q16, rounded to nearest). */
+static uint32_t ray_between(uint32_t i, uint32_t n, uint32_t s, uint32_t *i0, uint32_t *i1)
+{
+    *i0 = i & ~(s - 1);
+    *i1 = *i0 + s < n - 1 ? *i0 + s : n - 1;
+    uint32_t d = *i1 - *i0;
+    return (((i - *i0) << 16) + d / 2) / d;
+}
+
+/* Tile a with rays only where ray_cast_at says, on both axes; the pixels between them
+ * interpolated bilinearly from their accumulators: along the cast rows first, then down
+ * every column. */
+static uint64_t render_tile_sparse(vl_renderer *r, const vl_area *a)
+{
+    const uint32_t s = r->ray_stride, w = a->width, h = a->height;
+    vl_accum *acc = tile_accum(r, a), *held_acc[VL_GROUP];
+    vl_ray_fx slot[VL_GROUP];
+    const vl_ray_fx *held_ray[VL_GROUP];
+    uint64_t taken = 0;
+    int held = 0;
+    for (uint32_t y = 0; y < h; y++) {
+        if (!ray_cast_at(y, h, s))
+            continue;
+        for (uint32_t x = 0; x < w; x = x + 1 == w ? w : x + s < w ? x + s : w - 1) {
+            vl_accum *p = acc + (size_t)y * w + x;
+            vl_ray_fx *ray = &slot[held]; /* slots 0 .. held - 1 wait for their group */
+            if (!covered(r, a->x + x, a->y + y) ||
+                !r->backend->setup_ray(&r->setup, a->x + x, a->y + y, ray)) {
+                background_pixel(r, p);
+            } else if (!r->group_loop) {
+                taken += r->loop(&r->ctx, ray, p);
+            } else {
+                held_ray[held] = ray;
+                held_acc[held++] = p;
+                if (held == VL_GROUP) {
+                    taken += r->group_loop(&r->ctx, held_ray, held_acc);
+                    held = 0;
+                }
+            }
+        }
+    }
+    for (int k = 0; k < held; k++)
+        taken += r->loop(&r->ctx, held_ray[k], held_acc[k]);
+    for (uint32_t y = 0; y < h; y++) {
+        vl_accum *row = acc + (size_t)y * w;
+        if (!ray_cast_at(y, h, s))
+            continue;
+        for (uint32_t x = 0; x < w; x++) {
+            if (ray_cast_at(x, w, s))
+                continue;
+            uint32_t x0, x1, wt_q16 = ray_between(x, w, s, &x0, &x1);
+            accum_lerp(&row[x], &row[x0], &row[x1], wt_q16);
+        }
+    }
+    for (uint32_t y = 0; y < h; y++) {
+        if (ray_cast_at(y, h, s))
+            continue;
+        uint32_t y0, y1, wt_q16 = ray_between(y, h, s, &y0, &y1);
+        vl_accum *row = acc + (size_t)y * w;
+        const vl_accum *row0 = acc + (size_t)y0 * w, *row1 = acc + (size_t)y1 * w;
+        for (uint32_t x = 0; x < w; x++)
+            accum_lerp(&row[x], &row0[x], &row1[x], wt_q16);
+    }
+    return taken;
+}
+
 uint64_t vl_renderer_render_tile(vl_renderer *r, uint32_t tile)
 {
     vl_area a = vl_renderer_tile_area(r, tile);
     vl_cover_bands(&r->cover, tile / r->tiles_x);
     if (r->shells)
         return render_tile_shells(r, &a);
+    if (r->ray_stride > 1)
+        return render_tile_sparse(r, &a);
     vl_accum *acc = tile_accum(r, &a), *held_acc[VL_GROUP];
     uint64_t taken = 0;
     /* rays waiting for a full group, in slots the next pixels' set-up leaves alone */
