@@ -29,7 +29,7 @@ void vl_scene_defaults(vl_scene *s)
     s->render.precision = VL_PRECISION_HIGH;
     s->render.skip_empty = 1;
     s->render.simd = 1;
-    s->render.ray_stride = VL_RAYS_AUTO;
+    s->render.ray_stride = 1;
 
     s->effects.ambient = 0.3;
     s->effects.diffuse = 0.7;

@@ -13,7 +13,7 @@ typedef enum { VL_FRONT_TO_BACK, VL_BACK_TO_FRONT } vl_order;
 typedef enum { VL_GREY8, VL_RGB888, VL_RGB565, VL_XRGB8888 } vl_format;
 typedef enum { VL_RAYCAST, VL_SHELLS } vl_algorithm;
 #define VL_SIMD_AVX2 2 /* render.simd: SIMD, but 8 lanes at most */
-#define VL_RAYS_AUTO 0 /* render.ray_density: fewer rays where pixels are small (render.c) */
+#define VL_RAYS_AUTO 0 /* render.ray_stride: fewer rays where pixels are small (render.c) */
 /* Fixed-point presets; their formats are documented in src/precision.h. */
 typedef enum { VL_PRECISION_FAST, VL_PRECISION_BALANCED, VL_PRECISION_HIGH } vl_precision;
 
@@ -77,8 +77,8 @@ typedef struct {
     int simd;               /* SIMD sample path where the CPU has one: 0 off, 1 (the
                                  * default) the widest, VL_SIMD_AVX2 at most 8 lanes */
     uint32_t ray_stride;    /* pixels between the rays cast along each axis, the others
-                             * interpolated: VL_RAYS_AUTO (the default; see render.c),
-                             * 1 (every pixel), 2 or 4 */
+                             * interpolated: 1 (every pixel, the default), 2, 4 or
+                             * VL_RAYS_AUTO (2 for small orthographic pixels, render.c) */
 } vl_scene_render;
 
 /* Optical effects beyond emission-absorption ([effects]); all off by default, and a

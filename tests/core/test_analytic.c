@@ -71,7 +71,6 @@ static void test_homogeneous(void)
                     for (size_t st = 0; st < sizeof steps / sizeof *steps; st++) {
                         vl_scene s;
                         vl_scene_defaults(&s);
-                        s.render.ray_stride = 1; /* each pixel's own ray is what is checked */
                         s.render.width = W;
                         s.render.height = H;
                         s.render.step_vox = steps[st];
@@ -137,7 +136,6 @@ static void test_two_layers(void)
         for (size_t st = 0; st < 3; st++) {
             vl_scene s;
             vl_scene_defaults(&s);
-            s.render.ray_stride = 1; /* each pixel's own ray is what is checked */
             s.render.width = W;
             s.render.height = H;
             s.render.step_vox = steps[st];
@@ -177,7 +175,6 @@ static void test_orders_agree(void)
     static float ftb[W * H * 3];
     vl_scene s;
     vl_scene_defaults(&s);
-    s.render.ray_stride = 1; /* each pixel's own ray is what is checked */
     s.render.width = W;
     s.render.height = H;
     s.render.termination = 0;

@@ -211,7 +211,6 @@ static inline void num_scene(vl_scene *s, uint32_t w, uint32_t h, int preset)
     s->render.termination = 0;
     s->render.tile = 16;
     s->render.precision = num_preset(preset);
-    s->render.ray_stride = 1; /* every pixel its own ray: the ray's arithmetic is checked */
 }
 
 /* Renders every tile and reads the linear float image (w * h * 3). 0 on success. */
