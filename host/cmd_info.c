@@ -5,6 +5,10 @@
 #include <string.h>
 #include "cli.h"
 #include "info_plan.h"
+
+/* --plan lives in info_plan.c, which needs the whole renderer: weak, so that a program
+ * linking this file alone (test_io_cmd_info) still links. */
+#pragma weak vl_info_plan
 #include "vl_error.h"
 #include "vl_volume.h"
 
@@ -187,8 +191,12 @@ int vl_cmd_info(int argc, char **argv)
     vl_raw_volume v;
     vl_err err = {{0}};
     int help = 0;
-    if (argc >= 2 && !strcmp(argv[1], "--plan"))
-        return vl_info_plan(argc - 2, argv + 2);
+    if (argc >= 2 && !strcmp(argv[1], "--plan")) {
+        if (vl_info_plan)
+            return vl_info_plan(argc - 2, argv + 2);
+        fprintf(stderr, "voxlum info: --plan is not built into this program\n");
+        return 1;
+    }
     memset(&sv, 0, sizeof sv);
     sv.endian = VL_ENDIAN_LITTLE;
     if (vl_info_args(argc, argv, &sv, &help))
