@@ -156,7 +156,7 @@ ALWAYS_INLINE void chunk_shared(const vl_voxels *v, const int64_t p[3], const vl
 
 /* The chunk for any direction: positions in 64-bit lanes, two per vector. */
 ALWAYS_INLINE void chunk_any(const vl_voxels *v, const int64_t p[3], const int64_t d[3], int q8,
-                             uint32_t out[VL_CHUNK])
+                             int bytes, uint32_t out[VL_CHUNK])
 {
     uint64x2_t pos[3], d2[3];
     for (int a = 0; a < 3; a++) {
