@@ -59,8 +59,8 @@ static int streamable(const vl_scene_volume *sv)
     vl_err e = {{0}};
     if (!sv->has_dims || !sv->has_type || vl_volume_file_format(sv->file, &format, &e) < 0)
         return 0;
-    return format == VL_FILE_RAW && (sv->type == VL_U8 || sv->type == VL_S8 ||
-                                     sv->type == VL_U16 || sv->type == VL_S16);
+    return format == VL_FILE_RAW &&
+           (sv->type == VL_U8 || sv->type == VL_S8 || sv->type == VL_U16 || sv->type == VL_S16);
 }
 
 /* The stream's set-up: the size checked as vl_volume_file_load checks it, and one pass

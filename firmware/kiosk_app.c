@@ -382,7 +382,9 @@ static int open_file_source(app *a, const char *spec)
     size_t slice_bytes = (size_t)info.dims[0] * info.dims[1] * vl_type_size(info.type);
     uint32_t slots = (uint32_t)(FILE_INBOX_BYTES / slice_bytes);
     vl_slice_inbox_config ic = {info.dims[0], info.dims[1], info.dims[2], info.type,
-                                slots < 4 ? 4 : slots > info.dims[2] + 8 ? 0 : slots};
+                                slots < 4                  ? 4
+                                : slots > info.dims[2] + 8 ? 0
+                                                           : slots};
     /* the value map `voxlum render` takes for the same file, so the pixels agree */
     vl_value_map map = vl_value_map_for_range(info.type, info.data_min, info.data_max);
     if (vl_slice_inbox_create(&a->inbox, &ic) ||

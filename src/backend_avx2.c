@@ -217,8 +217,7 @@ AVX2 uint32_t max8(__m256i v)
 /* VL_CHUNK samples from p on, eight at a time, and the largest value of each eight. */
 AVX2 void sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_t d[3],
                             const vl_chunk_steps *steps, int q8, vl_layout layout,
-                            uint32_t out[VL_CHUNK],
-                            uint32_t top[VL_CHUNK / 8])
+                            uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])
 {
     /* two loops, so that each is compiled for its own kind of offsets */
     if (steps->valid && steps->d[0] == d[0] && steps->d[1] == d[1] && steps->d[2] == d[2]) {
@@ -231,12 +230,12 @@ AVX2 void sample_chunk_avx2(const vl_voxels *v, const int64_t p[3], const int64_
 }
 
 /* Out of line, so that the loops calling them need no AVX2 themselves. */
-#define SAMPLE_CHUNK(NAME, Q8, LAYOUT)                                                              \
+#define SAMPLE_CHUNK(NAME, Q8, LAYOUT)                                                             \
     __attribute__((target("avx2"), noinline)) void NAME(                                           \
         const vl_voxels *v, const int64_t p[3], const int64_t d[3], const vl_chunk_steps *steps,   \
         uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])                                        \
     {                                                                                              \
-        sample_chunk_avx2(v, p, d, steps, Q8, LAYOUT, out, top);                                    \
+        sample_chunk_avx2(v, p, d, steps, Q8, LAYOUT, out, top);                                   \
     }
 SAMPLE_CHUNK(vl_avx2_chunk_q15, 0, VL_LAYOUT_ROWS16)
 SAMPLE_CHUNK(vl_avx2_chunk_q8, 1, VL_LAYOUT_ROWS16)

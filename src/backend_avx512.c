@@ -124,7 +124,7 @@ AVX512 void chunk16_avx512(const vl_voxels *v, const int64_t p[3], const int64_t
     top[1] = _mm512_mask_reduce_max_epu32(0xff00, val);
 }
 
-#define SAMPLE_CHUNK16(NAME, Q8, BYTES)                                                                   \
+#define SAMPLE_CHUNK16(NAME, Q8, BYTES)                                                            \
     __attribute__((target("avx512f,avx512dq,avx512bw"), noinline)) static void NAME(               \
         const vl_voxels *v, const int64_t p[3], const int64_t d[3], const vl_chunk_steps *steps,   \
         uint32_t out[VL_CHUNK], uint32_t top[VL_CHUNK / 8])                                        \

@@ -138,8 +138,8 @@ size_t vl_renderer_working_bytes(const vl_renderer *r)
     size_t work = r->n_work * (sizeof *r->work + r->work_pixels * (sizeof *r->work[0].rays +
                                                                    sizeof *r->work[0].state));
     return sizeof *r + pixels * sizeof *r->accum + sizeof *r->tf +
-           (size_t)VL_PREINT_SIZE * VL_PREINT_SIZE * sizeof *r->preint +
-           sizeof *r->preint_scratch + vl_skip_bytes(bricks) + vl_cover_bytes(&r->cover) + work;
+           (size_t)VL_PREINT_SIZE * VL_PREINT_SIZE * sizeof *r->preint + sizeof *r->preint_scratch +
+           vl_skip_bytes(bricks) + vl_cover_bytes(&r->cover) + work;
 }
 
 void vl_renderer_destroy(vl_renderer *r)

@@ -22,7 +22,7 @@ struct vl_volume {
     uint8_t *u8;     /* the same for 8-bit values (q16 = byte << 8), else NULL */
     uint16_t *zpair; /* NULL, or the z-pairs of 8-bit values (see vl_voxels) */
     size_t stride_y, stride_z;
-    size_t padded; /* voxels in the padded array */
+    size_t padded;              /* voxels in the padded array */
     uint64_t *slice_generation; /* dims[2] */
     uint16_t *brick_min, *brick_max;
     uint32_t bricks[3];

@@ -30,8 +30,10 @@ static uint32_t sample_ref(const vl_voxels *v, const int64_t p[3], int q8)
     for (int k = 0; k < 3; k++)
         w[k] = q8 ? (int32_t)(((uint64_t)p[k] >> 24) & 0xff)
                   : (int32_t)(((uint64_t)p[k] >> VL_WEIGHT_SHIFT) & 0x7fff);
-    int32_t a0 = (int32_t)lerp_ref(a[0], a[1], w[0], q8), a1 = (int32_t)lerp_ref(a[2], a[3], w[0], q8);
-    int32_t b0 = (int32_t)lerp_ref(b[0], b[1], w[0], q8), b1 = (int32_t)lerp_ref(b[2], b[3], w[0], q8);
+    int32_t a0 = (int32_t)lerp_ref(a[0], a[1], w[0], q8),
+            a1 = (int32_t)lerp_ref(a[2], a[3], w[0], q8);
+    int32_t b0 = (int32_t)lerp_ref(b[0], b[1], w[0], q8),
+            b1 = (int32_t)lerp_ref(b[2], b[3], w[0], q8);
     return lerp_ref((int32_t)lerp_ref(a0, a1, w[1], q8), (int32_t)lerp_ref(b0, b1, w[1], q8), w[2],
                     q8);
 }
