@@ -33,7 +33,9 @@ cat "$OUT/mon.out" > "$OUT/monitor.log" & mpid=$!
 cat "$OUT/ctl.out" > /dev/null & cpid=$!
 CHECKER=$(grep '/vl_devtest_display_play$' "${VL_DEVICES_BINS:-$OUT/guest-bins.txt}" 2>/dev/null | head -1)
 
-APPEND="console=ttyS0 quiet panic=-1 vt.global_cursor_default=0"
+# no_timer_check: under TCG on a loaded host the kernel's IO-APIC timer check can time
+# out and panic ("IO-APIC + timer doesn't work"); the emulated timer is known to work.
+APPEND="console=ttyS0 quiet panic=-1 vt.global_cursor_default=0 no_timer_check"
 [ -n "${VL_DEVICES_ONLY:-}" ] && APPEND="$APPEND VL_ONLY=$VL_DEVICES_ONLY"
 APPEND="$APPEND ${VL_DEVICES_APPEND:-}"
 t0=$(date +%s.%N)
