@@ -196,7 +196,8 @@ static uint32_t ray_stride(const vl_scene_render *rs, const vl_camera *cam)
 {
     if (rs->ray_stride != VL_RAYS_AUTO)
         return rs->algorithm == VL_SHELLS ? 1 : rs->ray_stride;
-    int small = cam->projection == VL_ORTHOGRAPHIC && cam->pixel <= VL_AUTO_HALF_PIXEL_VOX * cam->vox_len;
+    int small = cam->projection == VL_ORTHOGRAPHIC &&
+                cam->pixel <= VL_AUTO_HALF_PIXEL_VOX * cam->vox_len;
     return small && !rs->jitter && rs->algorithm == VL_RAYCAST ? 2 : 1;
 }
 
@@ -405,7 +406,8 @@ static void accum_lerp(vl_accum *out, const vl_accum *p, const vl_accum *q, uint
     for (int c = 0; c < 3; c++)
         out->c_q30[c] = (uint32_t)(((uint64_t)p->c_q30[c] * v_q16 +
                                     (uint64_t)q->c_q30[c] * w_q16 + 32768u) >> 16);
-    out->t_q30 = (uint32_t)(((uint64_t)p->t_q30 * v_q16 + (uint64_t)q->t_q30 * w_q16 + 32768u) >> 16);
+    out->t_q30 =
+        (uint32_t)(((uint64_t)p->t_q30 * v_q16 + (uint64_t)q->t_q30 * w_q16 + 32768u) >> 16);
 }
 
 /* Pixel i of n between the cast pixels i0 < i < i1 around it at stride s, and its weight

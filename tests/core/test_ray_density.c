@@ -110,8 +110,10 @@ static uint32_t check_against_full(const vl_renderer *r, uint32_t tile, uint32_t
                 continue;
             }
             interpolated++;
-            const vl_accum *p00 = &full[(ty + y0) * W + tx + x0], *p01 = &full[(ty + y0) * W + tx + x1];
-            const vl_accum *p10 = &full[(ty + y1) * W + tx + x0], *p11 = &full[(ty + y1) * W + tx + x1];
+            const vl_accum *p00 = &full[(ty + y0) * W + tx + x0],
+                           *p01 = &full[(ty + y0) * W + tx + x1];
+            const vl_accum *p10 = &full[(ty + y1) * W + tx + x0],
+                           *p11 = &full[(ty + y1) * W + tx + x1];
             for (int c = 0; c < 4; c++) {
                 double top = channel(p00, c) * (1 - fx) + channel(p01, c) * fx;
                 double bottom = channel(p10, c) * (1 - fx) + channel(p11, c) * fx;
