@@ -452,49 +452,6 @@ static uint32_t count_buttons(const vl_hid_desc *d)
     return n;
 }
 
-/* One past the highest button a Button-page usage numbers (usage n is button n - 1). */
-static uint32_t button_page_end(const vl_hid_desc *d)
-{
-    uint32_t end = 0;
-    for (uint32_t i = 0; i < d->n_controls; i++)
-        if (VL_HID_PAGE(d->controls[i].usage) == VL_HID_PAGE_BUTTON &&
-            VL_HID_ID(d->controls[i].usage) > end)
-            end = VL_HID_ID(d->controls[i].usage);
-    for (uint32_t i = 0; i < d->n_arrays; i++)
-        for (uint32_t j = 0; j < d->arrays[i].n_usages; j++) {
-            uint32_t u = d->pool[d->arrays[i].usage_first + j];
-            if (VL_HID_PAGE(u) == VL_HID_PAGE_BUTTON && VL_HID_ID(u) > end)
-                end = VL_HID_ID(u);
-        }
-    return end > VL_HID_BUTTON_IDS ? VL_HID_BUTTON_IDS : end;
-}
-
-/* Chord buttons are numbered after the Button page's, so that one button never has two
- * sources (one would press it while the other holds it, and a release be lost). The
- * devices with chord rules declare at most Button 1, so their numbers stay as listed. */
-static void number_chord_buttons(vl_hid_dev *dv)
-{
-    uint32_t end = button_page_end(&dv->desc), first = 256;
-    for (uint32_t i = 0; i < dv->n_chords; i++)
-        if (!dv->chords[i].delta && dv->chords[i].button < first)
-            first = dv->chords[i].button;
-    if (first >= end)
-        return;
-    uint32_t kept = 0;
-    for (uint32_t i = 0; i < dv->n_chords; i++) {
-        vl_hid_chord c = dv->chords[i];
-        if (!c.delta) {
-            if (c.button + (end - first) > 255) {
-                dv->n_buttons--; /* no number left for it */
-                continue;
-            }
-            c.button = (uint8_t)(c.button + (end - first));
-        }
-        dv->chords[kept++] = c;
-    }
-    dv->n_chords = (uint8_t)kept;
-}
-
 static int has_keyboard(const vl_hid_desc *d)
 {
     for (uint32_t i = 0; i < d->n_controls; i++)
@@ -551,7 +508,6 @@ int vl_hid_dev_init(vl_hid_dev *dv, uint16_t vid, uint16_t pid, const uint8_t *d
             if (!r->delta)
                 dv->n_buttons++;
         }
-    number_chord_buttons(dv);
     return dv->n_knobs;
 }
 

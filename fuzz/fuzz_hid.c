@@ -65,8 +65,9 @@ static void check_events(const vl_knob_event *ev, int n, uint64_t t_us)
             if (e->delta != 0 || k > VL_HID_MAX_ROTARIES)
                 abort();
             /* a full event buffer may have cut an edge (the decoder keeps its state), so
-             * the pairing is checked only until a report fills it */
-            if (!cut && held[k][e->button] != (e->kind == VL_KNOB_RELEASE))
+             * the pairing is checked only until a report fills it; chord buttons keep
+             * their documented numbers, which a descriptor's Button usages may share */
+            if (!cut && !dev.n_chords && held[k][e->button] != (e->kind == VL_KNOB_RELEASE))
                 abort();
             held[k][e->button] = e->kind == VL_KNOB_PRESS;
             break;
