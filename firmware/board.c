@@ -98,8 +98,8 @@ static int display_spec_ok(const char *v)
 static int set_display_device(ctx *cx, vl_board *b, const char *v)
 {
     if (!display_spec_ok(v))
-        return fail(cx, "'%s': expected drm, drm:/dev/dri/cardN, fbdev:/dev/fbN, sdl or file:PATTERN",
-                    v);
+        return fail(
+            cx, "'%s': expected drm, drm:/dev/dri/cardN, fbdev:/dev/fbN, sdl or file:PATTERN", v);
     return get_text(cx, v, b->display_device, sizeof b->display_device);
 }
 
@@ -359,8 +359,7 @@ int vl_board_parse(vl_board *b, vl_knob_config *knobs, const char *text, size_t 
     return rc;
 }
 
-int vl_board_source_options(vl_board *b, const char *spec, char *device, size_t cap,
-                            vl_err *err)
+int vl_board_source_options(vl_board *b, const char *spec, char *device, size_t cap, vl_err *err)
 {
     char buf[VL_PATH_MAX + 512];
     vl_ini_where w = {"--source", 0, NULL, NULL};

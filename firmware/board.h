@@ -36,10 +36,10 @@ typedef struct {
     double frame_budget_ms, idle_ms, overlay_seconds;
     int overlay;
 
-    char source_device[VL_PATH_MAX]; /* v4l2:/dev/videoN or file:PATH[@RATE]; "" not given */
-    uint32_t pixel_fourcc;           /* 0: auto */
-    char input[32];                  /* "" not given */
-    int marker;                      /* 1: slice index from the marker row */
+    char source_device[VL_PATH_MAX];    /* v4l2:/dev/videoN or file:PATH[@RATE]; "" not given */
+    uint32_t pixel_fourcc;              /* 0: auto */
+    char input[32];                     /* "" not given */
+    int marker;                         /* 1: slice index from the marker row */
     char ctrls[VL_BOARD_MAX_CTRLS][64]; /* "NAME=VALUE" V4L2 controls, set on every open */
     uint32_t n_ctrls;
 } vl_board;
@@ -62,7 +62,6 @@ int vl_board_fourcc_parse(const char *name, uint32_t *fourcc);
  * ctrl=brightness=100": the device path goes to device (cap bytes); each option is the
  * [source] key of that name (format is pixel_format) and is set in b. A spec without
  * options only fills device. 0, or negative with err naming the option. */
-int vl_board_source_options(vl_board *b, const char *spec, char *device, size_t cap,
-                            vl_err *err);
+int vl_board_source_options(vl_board *b, const char *spec, char *device, size_t cap, vl_err *err);
 
 #endif

@@ -272,7 +272,7 @@ typedef struct {
     atomic_int source_done, device_open;
     char dir[VL_PATH_MAX];
     char v4l2_device[VL_PATH_MAX]; /* the v4l2: spec's path, its options cut off */
-    uint64_t update_now; /* the clock at the update under way */
+    uint64_t update_now;           /* the clock at the update under way */
     int sig_fd;
 } app;
 
@@ -441,7 +441,8 @@ static void v4l2_log(void *user, const char *line)
 /* v4l2:/dev/videoN: slices the size of the scene's volume (which gives the spacing). A
  * device absent at start is waited for (the loop retries with back-off); the slice type
  * is the board's pixel_format's, else 8-bit until the device says otherwise. */
-_Static_assert(VL_BOARD_MAX_CTRLS == VL_V4L2_MAX_CTRLS, "the board's controls all reach the source");
+_Static_assert(VL_BOARD_MAX_CTRLS == VL_V4L2_MAX_CTRLS,
+               "the board's controls all reach the source");
 
 static int open_v4l2_source(app *a, const char *device)
 {

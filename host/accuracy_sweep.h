@@ -5,19 +5,19 @@
 #include "scene.h"
 
 typedef enum {
-    VL_ACC_BASE,  /* the scene's own render settings */
-    VL_ACC_GRID,  /* step x precision, everything else as the base */
-    VL_ACC_ONE,   /* one factor changed from the base */
-    VL_ACC_COMBO, /* a few factors changed together */
+    VL_ACC_BASE,    /* the scene's own render settings */
+    VL_ACC_GRID,    /* step x precision, everything else as the base */
+    VL_ACC_ONE,     /* one factor changed from the base */
+    VL_ACC_COMBO,   /* a few factors changed together */
     VL_ACC_EFFECTS, /* an effect's accuracy setting (and the step) changed */
     VL_ACC_KIND_COUNT
 } vl_acc_kind;
 
 typedef struct {
     vl_acc_kind kind;
-    vl_scene_render render; /* the base's render section with this setting's changes */
+    vl_scene_render render;   /* the base's render section with this setting's changes */
     vl_scene_effects effects; /* the base's effects, with this setting's changes */
-    char label[160];        /* what differs from the base ("step=2 jitter=on"), or "base" */
+    char label[160];          /* what differs from the base ("step=2 jitter=on"), or "base" */
 } vl_acc_setting;
 
 #define VL_ACC_MAX_SETTINGS 64

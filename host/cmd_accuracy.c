@@ -299,8 +299,7 @@ static int write_plot(const char *path, const char *scene_path, const vl_scene *
                       long frames, const row *rows, int n)
 {
     static const char *const groups[] = {"base (the scene's own settings)", "step x precision grid",
-                                         "one factor changed", "combination",
-                                         "effects' settings"};
+                                         "one factor changed", "combination", "effects' settings"};
     vl_acc_point pts[VL_ACC_MAX_SETTINGS];
     for (int i = 0; i < n; i++) {
         pts[i].time_ms = rows[i].ok ? rows[i].median_ms : NAN;

@@ -38,8 +38,8 @@ static void show_progress(void *ctx, uint32_t done, uint32_t rows)
         return;
     p->last_ms = now;
     double elapsed = (now - p->t0_ms) / 1000, left = done ? elapsed * (rows - done) / done : 0;
-    fprintf(stderr, "\rvoxlum reference: rows %u/%u, %.0f s elapsed, about %.0f s left\033[K",
-            done, rows, elapsed, left);
+    fprintf(stderr, "\rvoxlum reference: rows %u/%u, %.0f s elapsed, about %.0f s left\033[K", done,
+            rows, elapsed, left);
     fflush(stderr);
     p->shown = 1;
 }

@@ -22,8 +22,8 @@
 typedef void (*vl_reference_progress_fn)(void *ctx, uint32_t rows_done, uint32_t rows);
 
 typedef struct {
-    double substep_vox; /* largest substep in voxels; 0 = VL_REFERENCE_SUBSTEP_VOX */
-    uint32_t threads;   /* 0 = one per core */
+    double substep_vox;                /* largest substep in voxels; 0 = VL_REFERENCE_SUBSTEP_VOX */
+    uint32_t threads;                  /* 0 = one per core */
     vl_reference_progress_fn progress; /* NULL (default): none */
     void *progress_ctx;
 } vl_reference_opts;

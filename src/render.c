@@ -58,7 +58,7 @@ struct vl_renderer {
     vl_light light;
     uint64_t tf_version, light_tf_version; /* counts the transfer function's changes */
     vl_renderer_plan plan;
-    uint32_t ray_stride;          /* 1, 2 or 4: pixels between the rays cast (ray_stride) */
+    uint32_t ray_stride; /* 1, 2 or 4: pixels between the rays cast (ray_stride) */
 };
 
 /* Pixels per working set of the shells loop: a 64 x 64 tile, or whole rows of the widest
@@ -528,10 +528,11 @@ static void accum_lerp(vl_accum *out, const vl_accum *p, const vl_accum *q, uint
 {
     uint32_t v_q16 = 65536u - w_q16;
     for (int c = 0; c < 3; c++)
-        out->c_q30[c] = (uint32_t)(((uint64_t)p->c_q30[c] * v_q16 +
-                                    (uint64_t)q->c_q30[c] * w_q16 + 32768u) >> 16);
-    out->t_q30 =
-        (uint32_t)(((uint64_t)p->t_q30 * v_q16 + (uint64_t)q->t_q30 * w_q16 + 32768u) >> 16);
+        out->c_q30[c] =
+            (uint32_t)(((uint64_t)p->c_q30[c] * v_q16 + (uint64_t)q->c_q30[c] * w_q16 + 32768u) >>
+                       16);
+    out->t_q30 = (uint32_t)(((uint64_t)p->t_q30 * v_q16 + (uint64_t)q->t_q30 * w_q16 + 32768u) >>
+                            16);
 }
 
 /* Pixel i of n between the cast pixels i0 < i < i1 around it at stride s, and its weight

@@ -219,8 +219,7 @@ static void test_light_slices(void)
     vl_scene s;
     scene_for(&s, 1, 0.2);
     vl_tf_table *tf = calloc(1, sizeof *tf);
-    vl_tf_table_build(tf, &s.transfer, vl_value_map_for_range(VL_U8, 0, 255), 1,
-                      VL_TF_STEP30);
+    vl_tf_table_build(tf, &s.transfer, vl_value_map_for_range(VL_U8, 0, 255), 1, VL_TF_STEP30);
     for (uint32_t grid = 1; grid <= 2; grid++)
         for (size_t d = 0; d < sizeof dirs / sizeof *dirs; d++) {
             lumpy(data, dims, 7);

@@ -88,7 +88,8 @@ static void source_options(void)
           "ctrls: %u", b.n_ctrls);
     rc = vl_board_source_options(&b, "/dev/video0,pixel_format=Y16,marker=off", dev, sizeof dev,
                                  &e);
-    CHECK(rc == 0 && !b.marker && b.pixel_fourcc == ('Y' | '1' << 8 | '6' << 16 | (uint32_t)' ' << 24),
+    CHECK(rc == 0 && !b.marker &&
+              b.pixel_fourcc == ('Y' | '1' << 8 | '6' << 16 | (uint32_t)' ' << 24),
           "pixel_format: %s", e.msg);
 
     /* Each bad option: an error naming it, one line, and the board as it was. */

@@ -240,8 +240,8 @@ static void test_wall(void)
         }
         free(v.data);
     }
-    CHECK(fabs(with[1][0] - with[0][0]) <= TOL_CLOSED,
-          "scattering behind an opaque wall adds %.3g", with[1][0] - with[0][0]);
+    CHECK(fabs(with[1][0] - with[0][0]) <= TOL_CLOSED, "scattering behind an opaque wall adds %.3g",
+          with[1][0] - with[0][0]);
 
     /* the medium alone, lit from behind, scatters: albedo p(+1 for g 0) E T_L > 0 */
     const uint32_t m[3] = {8, 8, 16};
@@ -302,8 +302,9 @@ static void test_gradient(void)
                 x[a] = (k[5 + a] + u[a] + 0.5) * sp[a]; /* voxel centres at (i + 0.5) sp */
             vl_reference_gradient(r, x, g);
             for (int a = 0; a < 3; a++)
-                CHECK(fabs(g[a] - want[a]) <= 1e-12 * 1e3, "gradient[%d] at %g %g %g: %.15g, want %g",
-                      a, x[0], x[1], x[2], g[a], want[a]);
+                CHECK(fabs(g[a] - want[a]) <= 1e-12 * 1e3,
+                      "gradient[%d] at %g %g %g: %.15g, want %g", a, x[0], x[1], x[2], g[a],
+                      want[a]);
             tested++;
         }
         CHECK(tested > 500, "only %u points inside", tested);
@@ -403,8 +404,8 @@ int main(int argc, char **argv)
     static const struct {
         const char *name;
         void (*fn)(void);
-    } tests[] = {{"slab", test_slab},         {"phase", test_phase},       {"isotropic", test_isotropic},
-                 {"wall", test_wall},         {"gradient", test_gradient}, {"shaded", test_shaded}};
+    } tests[] = {{"slab", test_slab}, {"phase", test_phase},       {"isotropic", test_isotropic},
+                 {"wall", test_wall}, {"gradient", test_gradient}, {"shaded", test_shaded}};
     if (argc != 2) {
         fprintf(stderr, "usage: test_reference_effects NAME\n");
         return 2;
