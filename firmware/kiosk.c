@@ -80,7 +80,11 @@ struct vl_kiosk {
     uint64_t *slice_gen; /* generation of each slice as last shown */
     uint32_t dirty_z0, dirty_z1;
     int slices_pending;
-    unsigned changes;  /* VL_KNOB_CHANGED_* not yet rendered */
+    unsigned changes; /* VL_KNOB_CHANGED_* not yet rendered */
+    /* VL_CHANGED_* since the renderer's last prepare, and which scene that prepare was
+     * given: 0 none (or a failed one), 1 the full scene, 2 + L coarse level L */
+    unsigned prep_changed;
+    int prep_scene;
     uint64_t cause_us; /* the first input since the last frame, NONE if none */
     uint64_t slice_arrival_us;
     uint64_t last_input_us; /* the last knob event that changed a parameter */
@@ -369,6 +373,20 @@ static void set_scene(vl_kiosk *k, const vl_scene *s, const vl_knob_config *knob
         vl_knob_config_defaults(&k->knob_cfg);
     vl_knob_map_init(&k->map, &k->knob_cfg, &k->scene);
     vl_knob_map_take_changes(&k->map);
+    k->prep_scene = 0; /* a new scene: the next prepare redoes everything */
+}
+
+/* Prepares scene s, which is the full scene (which = 1) or coarse level L's (2 + L),
+ * telling the renderer what changed since its last prepare: what the knobs and slices
+ * changed if that prepare was of the same kind of scene, else everything (a coarse
+ * level's step, size and pixel differ from the full scene's). */
+static int prepare_scene(vl_kiosk *k, const vl_scene *s, int which)
+{
+    unsigned changed = which == k->prep_scene ? k->prep_changed : VL_CHANGED_ALL;
+    int rc = vl_renderer_prepare_changed(k->renderer, s, changed);
+    k->prep_changed = 0;
+    k->prep_scene = rc ? 0 : which;
+    return rc;
 }
 
 int vl_kiosk_create(vl_kiosk **out, const vl_kiosk_config *cfg, const vl_kiosk_parts *parts,
@@ -559,7 +577,7 @@ static int render_coarse(vl_kiosk *k, int L)
     s.render.height = (k->height + f - 1) / f;
     if (!s.camera.pixel_size_fit)
         s.camera.pixel_size_vox *= f;
-    int rc = vl_renderer_prepare(k->renderer, &s);
+    int rc = prepare_scene(k, &s, 2 + L);
     if (rc)
         return rc;
     if (f == 1) {
@@ -765,6 +783,7 @@ static void commit_slices(vl_kiosk *k, uint64_t now_us)
         if (g == k->slice_gen[z])
             continue;
         k->slice_gen[z] = g;
+        k->prep_changed |= VL_CHANGED_SLICES;
         if (!k->slices_pending || z < k->dirty_z0)
             k->dirty_z0 = z;
         if (!k->slices_pending || z > k->dirty_z1)
@@ -798,9 +817,12 @@ void vl_kiosk_set_source_state(vl_kiosk *k, vl_source_state s, uint64_t since_us
 static void apply_changes(vl_kiosk *k)
 {
     /* only what changed is taken over: an untouched camera stays exactly the scene's */
-    if (k->changes & VL_KNOB_CHANGED_TF)
+    if (k->changes & VL_KNOB_CHANGED_TF) {
         vl_knob_map_transfer(&k->map, &k->scene.transfer);
+        k->prep_changed |= VL_CHANGED_TRANSFER;
+    }
     if (k->changes & VL_KNOB_CHANGED_CAMERA) {
+        k->prep_changed |= VL_CHANGED_CAMERA;
         k->scene.camera.azimuth_deg = k->map.p.azimuth_deg;
         k->scene.camera.elevation_deg = k->map.p.elevation_deg;
     }
@@ -840,7 +862,7 @@ static void calibrate(vl_kiosk *k)
         if (!s.camera.pixel_size_fit)
             s.camera.pixel_size_vox *= f;
         uint64_t t0 = vl_fw_now_us();
-        if (vl_renderer_prepare(k->renderer, &s))
+        if (prepare_scene(k, &s, 2 + L))
             return;
         size_t saved = k->stride;
         k->stride = (size_t)s.render.width * k->bpp;
@@ -938,7 +960,7 @@ int vl_kiosk_update(vl_kiosk *k, uint64_t now_us, uint64_t *took_us)
     vl_frame_kind kind = VL_FRAME_REFINED;
     int rc = VL_OK;
     if (a == DO_PARTIAL) {
-        rc = vl_renderer_prepare(k->renderer, &k->scene);
+        rc = prepare_scene(k, &k->scene, 1);
         if (!rc) {
             /* the prepare (bricks, cover) is paid whatever the share of tiles */
             double prep_ms = (double)(vl_fw_now_us() - t0) / 1e3;
@@ -959,7 +981,7 @@ int vl_kiosk_update(vl_kiosk *k, uint64_t now_us, uint64_t *took_us)
         rc = render_coarse(k, level);
         kind = VL_FRAME_COARSE;
     } else if (!rc && a == DO_FULL) {
-        rc = vl_renderer_prepare(k->renderer, &k->scene);
+        rc = prepare_scene(k, &k->scene, 1);
         /* a full frame that misses the budget gives way to input that comes meanwhile:
          * the coarse frame for it is due within the budget */
         int abortable = k->cfg.coarse && k->showing != SHOWN_NONE && k->full_ms >= 0 &&

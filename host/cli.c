@@ -67,7 +67,7 @@ int vl_cli_renderer_open(vl_renderer **r, const vl_cli_scene *cs, const char *cm
         return 1;
     }
     if (rc == VL_OK)
-        rc = vl_renderer_prepare(*r, &cs->scene);
+        rc = vl_renderer_prepare_changed(*r, &cs->scene, VL_CHANGED_ALL); /* a new scene */
     if (rc == VL_OK)
         return 0;
     const char *why = vl_renderer_refusal(&cs->scene);

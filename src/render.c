@@ -58,7 +58,9 @@ struct vl_renderer {
     vl_light light;
     uint64_t tf_version, light_tf_version; /* counts the transfer function's changes */
     vl_renderer_plan plan;
-    uint32_t ray_stride;          /* 1, 2 or 4: pixels between the rays cast (ray_stride) */
+    uint32_t ray_stride;      /* 1, 2 or 4: pixels between the rays cast (ray_stride) */
+    int prepared;             /* the last prepare went through: its stages can be kept */
+    vl_compositor compositor; /* the prepared loop kind's, which skipping depends on */
 };
 
 /* Pixels per working set of the shells loop: a 64 x 64 tile, or whole rows of the widest
@@ -246,15 +248,17 @@ const char *vl_renderer_refusal(const vl_scene *s)
 
 /* The effects' volumes brought up to date and their frame constants (the normal field
  * and the light volume are allocated the first time their effect is switched on). */
-static int prepare_effects(vl_renderer *r, const vl_scene *s, const vl_camera *cam)
+static int prepare_effects(vl_renderer *r, const vl_scene *s, unsigned changed)
 {
     const vl_scene_effects *e = &s->effects;
+    const vl_camera *cam = &r->setup.cam;
     r->plan.gradient_slices = r->plan.light_slices = 0;
     r->ctx.fx = r->fx;
     if (e->shading) {
         if (!r->grad.normal && vl_gradient_init(&r->grad, r->vol))
             return VL_ERR_NOMEM;
-        r->plan.gradient_slices = vl_gradient_sync(&r->grad, r->vol, e->gradient_bits);
+        if (changed & VL_CHANGED_SLICES)
+            r->plan.gradient_slices = vl_gradient_sync(&r->grad, r->vol, e->gradient_bits);
         vl_effects_shade_setup(r->fx, e, cam->right, cam->up, cam->forward);
         r->fx->normal = r->grad.normal;
     }
@@ -308,25 +312,13 @@ static uint32_t ray_stride(const vl_scene_render *rs, const vl_camera *cam)
     return small && !rs->jitter && rs->algorithm == VL_RAYCAST ? 2 : 1;
 }
 
-int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
+/* The camera and what every ray's set-up shares, the tile grid and the ray stride. */
+static int prepare_camera(vl_renderer *r, const vl_scene *s)
 {
     const vl_scene_render *rs = &s->render;
-    if (vl_renderer_refusal(s))
-        return VL_ERR_UNSUPPORTED;
-    int stride_ok = rs->ray_stride == VL_RAYS_AUTO || rs->ray_stride == 1 || rs->ray_stride == 2 ||
-                    rs->ray_stride == 4;
-    if (rs->width > r->max_width || rs->height > r->max_height || !rs->tile || !stride_ok ||
-        !(rs->step_vox > 0) || !(s->transfer.unit_vox > 0) ||
-        !(rs->termination >= 0 && rs->termination < 1))
-        return VL_ERR_ARG;
-    /* the transfer function speaks data units (the scene's rescale of the stored values) */
-    vl_value_map map;
-    if (vl_tf_data_map(&s->volume, vl_volume_map(r->vol), &map))
-        return VL_ERR_ARG;
-    const uint32_t *dims = vl_volume_dims(r->vol);
     const double *sp = vl_volume_spacing(r->vol);
     vl_camera cam;
-    int rc = vl_camera_setup(&cam, &s->camera, dims, sp, rs->width, rs->height);
+    int rc = vl_camera_setup(&cam, &s->camera, vl_volume_dims(r->vol), sp, rs->width, rs->height);
     if (rc)
         return rc;
     r->rs = *rs;
@@ -334,13 +326,15 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
     r->tile = rs->tile;
     r->tiles_x = (rs->width + rs->tile - 1) / rs->tile;
     r->tiles_y = (rs->height + rs->tile - 1) / rs->tile;
-    r->ctx.vox = vl_volume_voxels(r->vol);
     vl_setup_frame_init(&r->setup, &cam, r->ctx.vox.dims, sp, rs->step_vox, rs->jitter);
-    r->ctx.steps.valid = 0;
-    if (cam.projection == VL_ORTHOGRAPHIC)
-        vl_chunk_steps_set(&r->ctx.steps, r->setup.dir_step_q32, r->ctx.vox.stride_y,
-                           r->ctx.vox.stride_z);
+    return VL_OK;
+}
 
+/* The transfer tables: the interior one the preset reads, and the pre-integrated one if
+ * the preset asks for it; each rebuilt only if what it was built from changed. */
+static void prepare_tables(vl_renderer *r, const vl_scene *s, vl_value_map map)
+{
+    const vl_scene_render *rs = &s->render;
     int tf_changed = !r->tf_valid || !same_transfer(&r->tf_source, &s->transfer) ||
                      map.offset != r->tf_map.offset || map.scale != r->tf_map.scale;
     /* only the interior table the preset reads (a preset change builds its own) */
@@ -363,7 +357,12 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
         r->preint_step = rs->step_vox;
         r->preint_valid = 1;
     }
+}
 
+/* The backend, the loop kind and the loop context's frame constants. */
+static int prepare_loops(vl_renderer *r, const vl_scene *s, vl_compositor *compositor)
+{
+    const vl_scene_render *rs = &s->render;
     r->backend = vl_backend_choose(rs->simd);
     vl_loop_kind kind = loop_kind(s, r->backend, r->tf->grey);
     const vl_loops *loops = vl_loops_find(kind);
@@ -380,20 +379,68 @@ int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
     r->ctx.t_stop_q30 = (uint32_t)(rs->termination * VL_ONE_Q30);
     for (int c = 0; c < 3; c++)
         r->ctx.background_q30[c] = unit_to_q30(rs->background[c]);
+    r->plan.loop = loops->name;
+    r->plan.backend = r->backend->name;
+    *compositor = kind.compositor;
+    return VL_OK;
+}
+
+int vl_renderer_prepare(vl_renderer *r, const vl_scene *s)
+{
+    return vl_renderer_prepare_changed(r, s, VL_CHANGED_ALL);
+}
+
+int vl_renderer_prepare_changed(vl_renderer *r, const vl_scene *s, unsigned changed)
+{
+    const vl_scene_render *rs = &s->render;
+    if (vl_renderer_refusal(s))
+        return VL_ERR_UNSUPPORTED;
+    int stride_ok = rs->ray_stride == VL_RAYS_AUTO || rs->ray_stride == 1 || rs->ray_stride == 2 ||
+                    rs->ray_stride == 4;
+    if (rs->width > r->max_width || rs->height > r->max_height || !rs->tile || !stride_ok ||
+        !(rs->step_vox > 0) || !(s->transfer.unit_vox > 0) ||
+        !(rs->termination >= 0 && rs->termination < 1) || (changed & ~VL_CHANGED_ALL))
+        return VL_ERR_ARG;
+    /* the transfer function speaks data units (the scene's rescale of the stored values) */
+    vl_value_map map;
+    if (vl_tf_data_map(&s->volume, vl_volume_map(r->vol), &map))
+        return VL_ERR_ARG;
+    if (!r->prepared || (changed & VL_CHANGED_RENDER))
+        changed = VL_CHANGED_ALL; /* the render settings reach every stage */
+    if (!changed)
+        return VL_OK;
+    r->prepared = 0; /* until this prepare has gone through */
+    r->ctx.vox = vl_volume_voxels(r->vol);
+    if (changed & VL_CHANGED_CAMERA) {
+        int rc = prepare_camera(r, s);
+        if (rc)
+            return rc;
+    }
+    r->ctx.steps.valid = 0;
+    if (r->setup.cam.projection == VL_ORTHOGRAPHIC)
+        vl_chunk_steps_set(&r->ctx.steps, r->setup.dir_step_q32, r->ctx.vox.stride_y,
+                           r->ctx.vox.stride_z);
+    if (changed & VL_CHANGED_TRANSFER)
+        prepare_tables(r, s, map);
+    int rc = prepare_loops(r, s, &r->compositor);
+    if (rc)
+        return rc;
     vl_bricks bricks = vl_volume_bricks(r->vol);
     r->ctx.brick_skip = r->skip.skip;
     r->ctx.brick_stride_y = bricks.n[0];
     r->ctx.brick_stride_z = (size_t)bricks.n[0] * bricks.n[1];
-    r->ctx.invisible_below_q16 = vl_skip_update(&r->skip, bricks, r->tf, kind.compositor,
-                                                rs->skip_empty);
+    if (changed & (VL_CHANGED_TRANSFER | VL_CHANGED_SLICES))
+        r->ctx.invisible_below_q16 = vl_skip_update(&r->skip, bricks, r->tf, r->compositor,
+                                                    rs->skip_empty);
+    const double *sp = vl_volume_spacing(r->vol);
     vl_cover_input ci = {&r->setup.cam, rs->width,  rs->height,
                          r->tile,       r->tiles_y, bricks,
                          r->skip.skip,  sp,         r->backend->cover_brick};
     vl_cover_prepare(&r->cover, &ci);
     r->setup.cover = vl_cover_get_view(&r->cover);
-    r->plan.loop = loops->name;
-    r->plan.backend = r->backend->name;
-    return prepare_effects(r, s, &cam);
+    rc = prepare_effects(r, s, changed);
+    r->prepared = rc == VL_OK;
+    return rc;
 }
 
 vl_renderer_plan vl_renderer_get_plan(const vl_renderer *r)

@@ -26,6 +26,24 @@ int vl_renderer_set_workers(vl_renderer *r, uint32_t threads);
  * tile grid and the specialised sample loop. No allocation. */
 int vl_renderer_prepare(vl_renderer *r, const vl_scene *s);
 
+/* What changed in the scene since the renderer's last prepare, for
+ * vl_renderer_prepare_changed: the transfer function (the tables, brick skipping, the
+ * light volume), the camera (the ray set-up, the cover, the light's direction), the
+ * volume's slices (brick skipping, the normal field, the light volume), or anything else
+ * (the render settings, effects, volume rescale: every stage). The cover is redone for
+ * any change. */
+#define VL_CHANGED_TRANSFER 1u
+#define VL_CHANGED_CAMERA 2u
+#define VL_CHANGED_SLICES 4u
+#define VL_CHANGED_RENDER 8u
+#define VL_CHANGED_ALL 15u
+/* vl_renderer_prepare told what changed (VL_CHANGED_* bits; 0: nothing, the frame stays
+ * as prepared), so that it redoes only the stages that depend on it. The first prepare,
+ * and the one after a failed prepare, redo everything whatever the bits. A part that
+ * changed but is not named gives a wrong frame: when in doubt, VL_CHANGED_ALL (which is
+ * what vl_renderer_prepare passes). VL_ERR_ARG for bits outside VL_CHANGED_ALL. */
+int vl_renderer_prepare_changed(vl_renderer *r, const vl_scene *s, unsigned changed);
+
 /* Why the core refuses the scene's effects settings (one line naming the key), or NULL
  * when it takes them. vl_renderer_prepare returns VL_ERR_UNSUPPORTED for such a scene. */
 const char *vl_renderer_refusal(const vl_scene *s);
