@@ -12,6 +12,10 @@
 #   4. prints one table, and the ratios against the performance goals.
 # `bench/peers.sh cost` instead counts the instructions per sample of voxlum's sample
 # loops under callgrind (shells, 128 x 128, one frame, one thread). See bench/README.md.
+# `bench/peers.sh compare` instead times a baseline voxlum (BASELINE, or a Release build
+# of BASELINE_COMMIT made under $OUT) and VOXLUM alternately on the same scenes, ROUNDS
+# rounds, and prints per scene, algorithm and thread count the median over the rounds of
+# each binary's median frame time, and their ratio (the peers' harness is not run).
 #
 # Environment (defaults in brackets):
 #   PEERS_DIR       required: the directory of the peers' harness (holds run.sh)
@@ -23,6 +27,7 @@
 #                   the harness's BUILD and DATA directories
 #   INSTALL [1]     1 = apt-get install missing Debian packages; 0 = only report them
 #   SKIP_PEERS [0]  1 = reuse the harness output already in $OUT (voxlum part only)
+#   ROUNDS [5], BASELINE, BASELINE_COMMIT [217735d]  compare mode (see above)
 #   QUIET [off]     e.g. 0.2: before the peers and before voxlum, wait (at most
 #                   QUIET_WAIT [900] s) until other processes use at most this many
 #                   cores over 5 s
@@ -55,10 +60,11 @@ die() { log "$*"; exit 1; }
 
 MODE=${1:-run}
 case $MODE in
-    run | cost) ;;
-    *) die "usage: PEERS_DIR=DIR bench/peers.sh [cost]" ;;
+    run | cost | compare) ;;
+    *) die "usage: PEERS_DIR=DIR bench/peers.sh [cost | compare]" ;;
 esac
 [ "$MODE" = cost ] && PACKAGES="$PACKAGES valgrind"
+[ "$MODE" = compare ] && PACKAGES="libvolpack1-dev cmake gcc"
 
 # ---- packages ----------------------------------------------------------------------
 missing=""
@@ -127,6 +133,88 @@ if [ "$MODE" = cost ]; then
             "$((2 * samples))" "$ir" "$(awk -v i="$ir" -v s="$samples" 'BEGIN {print i / (2 * s)}')" \
             "$frame" "$(awk -v i="$frame" -v s="$samples" 'BEGIN {print i / (2 * s)}')"
     done
+    exit 0
+fi
+
+# ---- baseline against the current binary -------------------------------------------------
+# Each round runs every scene x algorithm x thread count once with each binary, the
+# baseline first in odd rounds and second in even ones, so that a slow spell of the
+# machine falls on both; a binary's figure is the median over the rounds of its runs'
+# median frame times.
+if [ "$MODE" = compare ]; then
+    ROUNDS=${ROUNDS:-5}
+    BASELINE_COMMIT=${BASELINE_COMMIT:-217735d}
+    if [ -z "${BASELINE:-}" ]; then
+        BASELINE="$OUT/baseline-build/voxlum"
+        if [ ! -x "$BASELINE" ]; then
+            log "building $BASELINE_COMMIT (Release) in $OUT/baseline-build"
+            rm -rf "$OUT/baseline-src" && mkdir -p "$OUT/baseline-src"
+            git -C "$ROOT" archive "$BASELINE_COMMIT" | tar -x -C "$OUT/baseline-src"
+            cmake -S "$OUT/baseline-src" -B "$OUT/baseline-build" -DCMAKE_BUILD_TYPE=Release >&2
+            cmake --build "$OUT/baseline-build" --target voxlum -j "$(nproc)" >&2
+        fi
+    fi
+    [ -x "$BASELINE" ] || die "BASELINE=$BASELINE is not an executable"
+    mkdir -p "$SCENES/data"
+    for v in shells_256x256x256 blobs_256x256x256; do
+        if [ ! -f "$SCENES/data/$v.u8" ]; then
+            cc -O2 -o "$OUT/make_volumes" "$PEERS_DIR/make_volumes.c" -lm
+            "$OUT/make_volumes" "$SCENES/data" 256 >/dev/null
+        fi
+    done
+    ln -sf "$BRAIN_DEN" "$SCENES/data/brainsmall.den"
+    declare -A RUNS
+    t_start=$(date +%s)
+    busy0=$(awk '$1 == "cpu" {print $2 + $3 + $4 + $7 + $8 + $9; exit}' /proc/stat)
+    for round in $(seq 1 "$ROUNDS"); do
+        order="base cur"
+        [ $((round % 2)) = 0 ] && order="cur base"
+        for spec in $VOLUMES; do
+            scene=${spec%%:*}
+            for alg in $ALGORITHMS; do
+                for thr in $THREADS; do
+                    for who in $order; do
+                        bin=$VOXLUM
+                        [ "$who" = base ] && bin=$BASELINE
+                        j="$OUT/logs/compare_${who}_${alg}_t${thr}_${scene}_r$round.json"
+                        "$bin" bench "$SCENES/$scene.scene" --frames "$FRAMES" --threads "$thr" \
+                            --json --set render.algorithm="$alg" >"$j"
+                        RUNS["$who/$scene/$alg/$thr"]+=" $(json_get "$j" median_ms)"
+                    done
+                done
+            done
+        done
+        log "round $round of $ROUNDS done"
+    done
+    busy1=$(awk '$1 == "cpu" {print $2 + $3 + $4 + $7 + $8 + $9; exit}' /proc/stat)
+    median() { tr ' ' '\n' | awk 'NF' | sort -g | awk '{a[NR] = $1} END {
+        print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2 }'; }
+    {
+        echo "baseline against current: $(date -u '+%Y-%m-%d %H:%M UTC')"
+        echo "machine: $(nproc) cores, $(awk -F': ' '/model name/ {print $2; exit}' /proc/cpuinfo)"
+        echo "load: all processes (these runs included) used $(awk -v a="$busy0" -v b="$busy1" \
+            -v hz="$(getconf CLK_TCK)" -v s="$(($(date +%s) - t_start))" \
+            'BEGIN {printf "%.2f", (b - a) / hz / (s > 0 ? s : 1)}') cores on average"
+        echo "baseline: $BASELINE"
+        echo "current:  $VOXLUM"
+        echo "$ROUNDS rounds, alternating; each run $FRAMES timed frames after 1 warm-up;"
+        echo "ms = median over the rounds of the run's median frame time; ratio = current / baseline"
+        echo
+        printf '%-10s %-8s %3s %12s %12s %7s  %s\n' scene alg thr baseline_ms current_ms ratio \
+            "current's runs (ms)"
+        for spec in $VOLUMES; do
+            scene=${spec%%:*}
+            for alg in $ALGORITHMS; do
+                for thr in $THREADS; do
+                    b=$(echo "${RUNS["base/$scene/$alg/$thr"]}" | median)
+                    c=$(echo "${RUNS["cur/$scene/$alg/$thr"]}" | median)
+                    printf '%-10s %-8s %3s %12.2f %12.2f %7.3f %s\n' "$scene" "$alg" "$thr" \
+                        "$b" "$c" "$(awk -v b="$b" -v c="$c" 'BEGIN {print c / b}')" \
+                        "${RUNS["cur/$scene/$alg/$thr"]}"
+                done
+            done
+        done
+    } | tee "$OUT/compare.txt"
     exit 0
 fi
 
