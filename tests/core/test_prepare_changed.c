@@ -25,12 +25,14 @@ static uint32_t rnd(uint32_t n)
     return (seed >> 8) % n;
 }
 
-/* A blob with noise, and empty bricks around it so that skipping has work to do. */
+/* A blob with noise, and empty bricks around it so that skipping has work to do; salt
+ * moves the blob (so that a new slice turns bricks empty or not) and changes the noise. */
 static void fill_slice(uint8_t *out, uint32_t z, uint32_t salt)
 {
+    int cx = 17 + (int)(salt % 9) - 4, cy = 15 + (int)(salt / 9 % 9) - 4;
     for (uint32_t y = 0; y < NY; y++)
         for (uint32_t x = 0; x < NX; x++) {
-            int dx = (int)x - 17, dy = (int)y - 15, dz = (int)z - 13;
+            int dx = (int)x - cx, dy = (int)y - cy, dz = (int)z - 13;
             int blob = 255 - 2 * (dx * dx + dy * dy + dz * dz);
             uint32_t h = (x * 73856093u) ^ (y * 19349663u) ^ (z * 83492791u) ^ salt;
             int v = blob > 0 ? blob / 2 + (int)(h >> 27) : 0;
@@ -74,7 +76,7 @@ static void change_render(vl_scene *s)
     vl_scene_render *rs = &s->render;
     vl_scene_effects *e = &s->effects;
     rs->step_vox = rnd(2) ? 0.5 : 0.75;
-    rs->precision = (vl_precision)rnd(3);
+    rs->precision = rnd(2) ? VL_PRECISION_HIGH : (vl_precision)rnd(2);
     rs->algorithm = rnd(3) ? VL_RAYCAST : VL_SHELLS;
     rs->preintegrated = rnd(4) == 0;
     rs->skip_empty = rnd(4) != 0;
@@ -82,7 +84,7 @@ static void change_render(vl_scene *s)
     s->camera.projection = rnd(4) ? VL_ORTHOGRAPHIC : VL_PERSPECTIVE;
     e->shading = e->scattering = e->gradient_opacity = 0;
     if (rs->algorithm == VL_RAYCAST && rs->precision == VL_PRECISION_HIGH && !rs->preintegrated &&
-        rnd(2)) {
+        rnd(4)) {
         e->shading = (int)rnd(2);
         e->gradient_opacity = e->shading && rnd(2);
         e->scattering = s->camera.projection == VL_ORTHOGRAPHIC && (!e->shading || rnd(2));
@@ -140,7 +142,7 @@ static int run_sequence(vl_volume *vol, uint32_t first_seed, uint64_t *seq)
             }
             changed |= VL_CHANGED_SLICES;
         }
-        if ((what & 8) && rnd(2)) {
+        if ((what & 8) && (step == 0 || rnd(2))) {
             change_render(&s);
             changed |= VL_CHANGED_RENDER;
         }
