@@ -100,15 +100,21 @@ static int read_regular(const char *what, const char *path, char **out, size_t *
         return -1;
     }
     char *buf = malloc((size_t)st.st_size + 1);
+    if (!buf) {
+        die_line("%s %s: out of memory for %llu bytes", what, path,
+                 (unsigned long long)st.st_size + 1);
+        close(fd);
+        return -1;
+    }
     size_t n = 0;
-    while (buf && n < (size_t)st.st_size) {
+    while (n < (size_t)st.st_size) {
         ssize_t r = read(fd, buf + n, (size_t)st.st_size - n);
         if (r <= 0)
             break;
         n += (size_t)r;
     }
     close(fd);
-    if (!buf || n != (size_t)st.st_size) {
+    if (n != (size_t)st.st_size) {
         die_line("%s %s: cannot read", what, path);
         free(buf);
         return -1;
@@ -424,9 +430,12 @@ static int open_file_source(app *a, const char *spec)
                                                            : slots};
     /* the value map `voxlum render` takes for the same file, so the pixels agree */
     vl_value_map map = vl_value_map_for_range(info.type, info.data_min, info.data_max);
-    if (vl_slice_inbox_create(&a->inbox, &ic) ||
-        vl_volume_create(&a->volume, info.dims, info.spacing, map)) {
-        die_line("cannot hold a %ux%ux%u volume", info.dims[0], info.dims[1], info.dims[2]);
+    int rc = vl_slice_inbox_create(&a->inbox, &ic);
+    if (rc == VL_OK)
+        rc = vl_volume_create(&a->volume, info.dims, info.spacing, map);
+    if (rc != VL_OK) {
+        die_line("cannot hold a %ux%ux%u volume: %s", info.dims[0], info.dims[1], info.dims[2],
+                 vl_strerror(rc));
         return -1;
     }
     return 0;
