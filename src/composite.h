@@ -60,21 +60,108 @@ ALWAYS_INLINE uint32_t clamp_q20(int32_t x)
     return x < 0 ? 0u : x > (1 << 20) ? 1u << 20 : (uint32_t)x;
 }
 
-/* The cell of the light volume holding position p_a (padded voxel index, Q32) on an
- * axis: the nearest cell, clamped to the volume. */
-ALWAYS_INLINE size_t light_cell(const vl_effects_frame *fx, int64_t p_q32, int a)
+/* Where position p_q32 (padded voxel index, Q32) falls among the light cells on axis a:
+ * the lower of the two cells whose centres bracket it, the upper one and the upper's Q15
+ * weight (the weights of sample.h). Cell c's centre is voxel c g + (g - 1) / 2 (unpadded),
+ * so the cell coordinate is (p - (g + 1) / 2) / g; beyond the outer centres both cells are
+ * the edge cell (clamp to edge). */
+ALWAYS_INLINE void light_span(const vl_effects_frame *fx, int64_t p_q32, int a, size_t *c0,
+                              size_t *c1, int32_t *w_q15)
 {
-    int64_t c = (p_q32 - ((int64_t)1 << 31)) >> (32 + fx->light_shift);
-    c = c < 0 ? 0 : c;
-    return (size_t)(c > fx->light_max[a] ? fx->light_max[a] : c);
+    int64_t u = (p_q32 - ((((int64_t)1 << fx->light_shift) + 1) << 31)) >> fx->light_shift;
+    int64_t c = u >> 32, top = fx->light_max[a];
+    *w_q15 = (int32_t)((uint64_t)u >> VL_WEIGHT_SHIFT) & 0x7fff;
+    if (c < 0) {
+        *c0 = *c1 = 0;
+    } else if (c >= top) {
+        *c0 = *c1 = (size_t)top;
+    } else {
+        *c0 = (size_t)c;
+        *c1 = (size_t)c + 1;
+    }
+}
+
+/* The light transmittance at p (Q15), trilinear from the eight light cells around it. */
+ALWAYS_INLINE int32_t light_t_q15(const vl_effects_frame *fx, const int64_t p[3])
+{
+    size_t x0, x1, y0, y1, z0, z1;
+    int32_t wx, wy, wz;
+    light_span(fx, p[0], 0, &x0, &x1, &wx);
+    light_span(fx, p[1], 1, &y0, &y1, &wy);
+    light_span(fx, p[2], 2, &z0, &z1, &wz);
+    const uint16_t *t = fx->light_q15;
+    size_t r00 = y0 * fx->light_stride_y + z0 * fx->light_stride_z,
+           r10 = y1 * fx->light_stride_y + z0 * fx->light_stride_z,
+           r01 = y0 * fx->light_stride_y + z1 * fx->light_stride_z,
+           r11 = y1 * fx->light_stride_y + z1 * fx->light_stride_z;
+    int32_t a0 = vl_lerp_q15(t[r00 + x0], t[r00 + x1], wx),
+            a1 = vl_lerp_q15(t[r10 + x0], t[r10 + x1], wx),
+            b0 = vl_lerp_q15(t[r01 + x0], t[r01 + x1], wx),
+            b1 = vl_lerp_q15(t[r11 + x0], t[r11 + x1], wx);
+    return vl_lerp_q15(vl_lerp_q15(a0, a1, wy), vl_lerp_q15(b0, b1, wy), wz);
+}
+
+/* Byte s of word w: a normal component times the magnitude byte (the gradient, up to
+ * 127 * 255), or the magnitude byte times 256. */
+ALWAYS_INLINE int32_t nbyte(uint32_t w, int s, int is_signed)
+{
+    return is_signed ? (int32_t)(int8_t)(w >> s & 0xff) * (int32_t)(w >> 24)
+                     : (int32_t)(w >> s & 0xff) * 256;
+}
+
+/* Scales the interpolated gradient (nx, ny, nz) to the length 32512 (1 in Q15 with
+ * 127 * 256 = 1); 0 stays 0. */
+ALWAYS_INLINE void renormalise(const vl_effects_frame *fx, int32_t *nx, int32_t *ny, int32_t *nz)
+{
+    uint32_t m = (uint32_t)(*nx * *nx) + (uint32_t)(*ny * *ny) + (uint32_t)(*nz * *nz);
+    if (!m)
+        return;
+    int k = 0; /* m 4^k in [2^30, 2^32) */
+    if (m < (1u << 16)) {
+        m <<= 16;
+        k += 8;
+    }
+    if (m < (1u << 24)) {
+        m <<= 8;
+        k += 4;
+    }
+    if (m < (1u << 28)) {
+        m <<= 4;
+        k += 2;
+    }
+    if (m < (1u << 30)) {
+        m <<= 2;
+        k += 1;
+    }
+    int64_t sc = fx->renorm[(m >> 22) - 256];
+    int sh = 31 - k;
+    int64_t half = (int64_t)1 << (sh - 1);
+    *nx = (int32_t)((*nx * sc + half) >> sh);
+    *ny = (int32_t)((*ny * sc + half) >> sh);
+    *nz = (int32_t)((*nz * sc + half) >> sh);
+}
+
+/* Byte s of the normal words at i, i + 1, i + sy, i + sy + 1 (and the same at + sz),
+ * trilinear with the weights of p: the normal components in Q15 (127 * 256 = 1), the
+ * magnitude byte times 256. */
+ALWAYS_INLINE int32_t normal_lerp(const uint32_t *n, size_t sy, size_t sz, int s, int is_signed,
+                                  int32_t wx, int32_t wy, int32_t wz)
+{
+    const uint32_t *a = n, *b = n + sz;
+    int32_t a0 = vl_lerp_q15(nbyte(a[0], s, is_signed), nbyte(a[1], s, is_signed), wx),
+            a1 = vl_lerp_q15(nbyte(a[sy], s, is_signed), nbyte(a[sy + 1], s, is_signed), wx),
+            b0 = vl_lerp_q15(nbyte(b[0], s, is_signed), nbyte(b[1], s, is_signed), wx),
+            b1 = vl_lerp_q15(nbyte(b[sy], s, is_signed), nbyte(b[sy + 1], s, is_signed), wx);
+    return vl_lerp_q15(vl_lerp_q15(a0, a1, wy), vl_lerp_q15(b0, b1, wy), wz);
 }
 
 /*
  * The effects at position p on a sample of opacity *alpha and premultiplied colour ca
  * (Q30): with shading ca becomes ca (ambient + diffuse max(0, n.l)) + alpha specular
- * max(0, n.h)^shininess, n the nearest voxel's normal (and alpha, ca scaled by its
- * gradient magnitude with gradient opacity); with scattering alpha albedo p E T_L is
- * added, T_L the nearest light cell's. Integer only; the same bits everywhere.
+ * max(0, n.h)^shininess, n the normal interpolated trilinearly from the eight voxels'
+ * words around p (and alpha, ca scaled by the interpolated gradient magnitude with
+ * gradient opacity); with scattering alpha albedo p E T_L is added, T_L interpolated
+ * trilinearly from the eight light cells around p. Integer only; the same bits everywhere.
  */
 ALWAYS_INLINE void lit(const vl_loop_ctx *ctx, const int64_t p[3], uint32_t *alpha, uint32_t ca[3],
                        vl_compositor m)
@@ -82,20 +169,31 @@ ALWAYS_INLINE void lit(const vl_loop_ctx *ctx, const int64_t p[3], uint32_t *alp
     const vl_effects_frame *fx = ctx->fx;
     uint32_t a = *alpha;
     if (shades(m)) {
-        size_t ix = (size_t)((p[0] + VL_ROUND_NEAREST_Q32) >> 32);
-        size_t iy = (size_t)((p[1] + VL_ROUND_NEAREST_Q32) >> 32);
-        size_t iz = (size_t)((p[2] + VL_ROUND_NEAREST_Q32) >> 32);
-        uint32_t w = fx->normal[ix + iy * ctx->vox.stride_y + iz * ctx->vox.stride_z];
+        size_t ix = (size_t)(p[0] >> 32), iy = (size_t)(p[1] >> 32), iz = (size_t)(p[2] >> 32);
+        size_t sy = ctx->vox.stride_y, sz = ctx->vox.stride_z;
+        const uint32_t *w = fx->normal + ix + iy * sy + iz * sz;
+        int32_t wx = (int32_t)((uint64_t)p[0] >> VL_WEIGHT_SHIFT) & 0x7fff;
+        int32_t wy = (int32_t)((uint64_t)p[1] >> VL_WEIGHT_SHIFT) & 0x7fff;
+        int32_t wz = (int32_t)((uint64_t)p[2] >> VL_WEIGHT_SHIFT) & 0x7fff;
         if (gradient_opacity(m)) {
-            uint32_t g = fx->gop_q30[w >> 24];
+            int32_t mag = normal_lerp(w, sy, sz, 24, 0, wx, wy, wz);
+            uint32_t g = fx->gop_q30[(mag + 128) >> 8];
             a = vl_mul_q30(a, g);
             for (int c = 0; c < 3; c++)
                 ca[c] = vl_mul_q30(ca[c], g);
         }
-        int32_t nx = (int8_t)(w & 0xff), ny = (int8_t)(w >> 8 & 0xff),
-                nz = (int8_t)(w >> 16 & 0xff);
-        uint32_t dl = clamp_q20(nx * fx->l_q20[0] + ny * fx->l_q20[1] + nz * fx->l_q20[2]);
-        uint32_t dh = clamp_q20(nx * fx->h_q20[0] + ny * fx->h_q20[1] + nz * fx->h_q20[2]);
+        /* the gradient, renormalised to Q15 (127 * 256 = 1), times the Q7-scaled l, h:
+         * the cosines in Q28 */
+        int32_t nx = normal_lerp(w, sy, sz, 0, 1, wx, wy, wz),
+                ny = normal_lerp(w, sy, sz, 8, 1, wx, wy, wz),
+                nz = normal_lerp(w, sy, sz, 16, 1, wx, wy, wz);
+        renormalise(fx, &nx, &ny, &nz);
+        int64_t dl64 = (int64_t)nx * fx->l_q20[0] + (int64_t)ny * fx->l_q20[1] +
+                       (int64_t)nz * fx->l_q20[2];
+        int64_t dh64 = (int64_t)nx * fx->h_q20[0] + (int64_t)ny * fx->h_q20[1] +
+                       (int64_t)nz * fx->h_q20[2];
+        uint32_t dl = clamp_q20((int32_t)((dl64 + 128) >> 8));
+        uint32_t dh = clamp_q20((int32_t)((dh64 + 128) >> 8));
         uint32_t f = fx->ambient_q30 +
                      (uint32_t)(((uint64_t)fx->diffuse_q30 * dl + ((uint32_t)1 << 19)) >> 20);
         uint32_t sa = vl_mul_q30(a, fx->specular_q30[(dh + (1u << 7)) >> (20 - VL_SHADE_BITS)]);
@@ -103,9 +201,8 @@ ALWAYS_INLINE void lit(const vl_loop_ctx *ctx, const int64_t p[3], uint32_t *alp
             ca[c] = vl_mul_q30(ca[c], f) + sa;
     }
     if (scatters(m)) {
-        size_t cell = light_cell(fx, p[0], 0) + light_cell(fx, p[1], 1) * fx->light_stride_y +
-                      light_cell(fx, p[2], 2) * fx->light_stride_z;
-        uint32_t at = (uint32_t)(((uint64_t)a * fx->light_q15[cell] + VL_ROUND_NEAREST_Q15U) >> 15);
+        uint32_t tl = (uint32_t)light_t_q15(fx, p);
+        uint32_t at = (uint32_t)(((uint64_t)a * tl + VL_ROUND_NEAREST_Q15U) >> 15);
         for (int c = 0; c < 3; c++)
             ca[c] += vl_mul_q30(at, fx->scatter_q30[c]);
     }

@@ -90,6 +90,8 @@ void vl_effects_shade_setup(vl_effects_frame *f, const vl_scene_effects *e, cons
         f->specular_q30[i] = to_q30(ks * power01((double)i / (VL_SHADE_ENTRIES - 1), e->shininess));
     for (uint32_t m = 0; m < 256; m++)
         f->gop_q30[m] = e->gradient_opacity ? to_q30(m / 255.0) : VL_ONE_Q30;
+    for (uint32_t i = 0; i < VL_RENORM_ENTRIES; i++)
+        f->renorm[i] = (uint32_t)ceil(2147483648.0 * (127 * 256) / sqrt((i + 256.0) * (1u << 22)));
 }
 
 double vl_phase_hg(double g, double cos_theta)

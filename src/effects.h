@@ -41,6 +41,14 @@ uint32_t vl_gradient_sync(vl_gradient *g, const vl_volume *vol, uint32_t bits);
 #define VL_SHADE_BITS 12
 #define VL_SHADE_ENTRIES ((1u << VL_SHADE_BITS) + 1)
 
+/* The renormalisation of an interpolated gradient g (integer components): |g|^2 shifted
+ * left by an even 2k into [2^30, 2^32), then entry (|g|^2 2^2k >> 22) - 256 holds
+ * ceil(2^31 32512 / sqrt of the lower end of its range), so that g entry 2^k >> 31 has
+ * a length from 32512 (127 * 256, the Q7 unit times 256) to 32512 (1 + 2^-9): never
+ * shorter, so that a normal along the light or the half vector still gives a cosine of
+ * exactly 1 (clamped), as a unit normal word does. */
+#define VL_RENORM_ENTRIES 768
+
 /*
  * The light volume: transmittance from the light to the centre of each cell of
  * light_grid^3 voxels, Q15 (32768 = 1) in a uint16 per cell, x fastest.
@@ -78,6 +86,7 @@ typedef struct {
     uint32_t ambient_q30, diffuse_q30;
     uint32_t specular_q30[VL_SHADE_ENTRIES]; /* ks * x^shininess, x = i / 4096 */
     uint32_t gop_q30[256];                   /* gradient opacity factor per magnitude byte */
+    uint32_t renorm[VL_RENORM_ENTRIES];      /* see VL_RENORM_ENTRIES */
     const uint16_t *light_q15;
     uint32_t light_shift, light_max[3];
     size_t light_stride_y, light_stride_z;

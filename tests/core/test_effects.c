@@ -12,10 +12,10 @@
 #define H 32
 
 /* made on x86-64 by test_core_effects --print (see test_hashes) */
-#define HASH_SHADE 0x19f0640ad31573adull
-#define HASH_SHADE_GOP 0x4fc9c55c6ff4d4c8ull
-#define HASH_SCATTER 0x3ede0509d0420cf2ull
-#define HASH_BOTH 0x4cfd04e9f5d2ff02ull
+#define HASH_SHADE 0xf14f333b3aba1799ull
+#define HASH_SHADE_GOP 0x3c83549a43508ed0ull
+#define HASH_SCATTER 0x45209129062f083aull
+#define HASH_BOTH 0xc25e2503b306169full
 
 static float image[W * H * 3], other[W * H * 3];
 
