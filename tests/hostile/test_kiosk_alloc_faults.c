@@ -267,8 +267,9 @@ int main(void)
     uint8_t *ref = read_frame(&ref_len);
     if (st < 0 || !WIFEXITED(st) || WEXITSTATUS(st) != 0 || lines != 0 || !ref || total < 1 ||
         clear_frames() != 1) {
-        fprintf(stderr, "the run without a failed allocation did not give one frame "
-                        "(status %#x, %d stderr line(s): %s)\n",
+        fprintf(stderr,
+                "the run without a failed allocation did not give one frame "
+                "(status %#x, %d stderr line(s): %s)\n",
                 (unsigned)st, lines, first);
         return 1;
     }
@@ -301,8 +302,9 @@ int main(void)
              * reference run bit for bit */
             int same = frame && frames == 1 && len == ref_len && !memcmp(frame, ref, len);
             if (WEXITSTATUS(st) != 0 || lines != 0 || !same) {
-                fprintf(stderr, "the whole run (%ld allocations) differs from the first: "
-                                "exit %d, %d stderr line(s), %d frame(s)%s\n",
+                fprintf(stderr,
+                        "the whole run (%ld allocations) differs from the first: "
+                        "exit %d, %d stderr line(s), %d frame(s)%s\n",
                         made, WEXITSTATUS(st), lines, frames,
                         frames == 1 && !same ? ", other bytes" : "");
                 failures++;
