@@ -35,7 +35,9 @@ CHECKER=$(grep '/vl_devtest_display_play$' "${VL_DEVICES_BINS:-$OUT/guest-bins.t
 
 # no_timer_check: under TCG on a loaded host the kernel's IO-APIC timer check can time
 # out and panic ("IO-APIC + timer doesn't work"); the emulated timer is known to work.
-APPEND="console=ttyS0 quiet panic=-1 vt.global_cursor_default=0 no_timer_check"
+# printk.devkmsg=on: systemd in the watchdog case logs to /dev/kmsg, which the kernel
+# otherwise rate-limits (a burst of ten lines), dropping the lines the case reads.
+APPEND="console=ttyS0 quiet panic=-1 vt.global_cursor_default=0 no_timer_check printk.devkmsg=on"
 [ -n "${VL_DEVICES_ONLY:-}" ] && APPEND="$APPEND VL_ONLY=$VL_DEVICES_ONLY"
 APPEND="$APPEND ${VL_DEVICES_APPEND:-}"
 t0=$(date +%s.%N)
