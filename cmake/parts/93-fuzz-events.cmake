@@ -7,7 +7,8 @@ if(VL_FUZZ AND NOT VL_CORE_ONLY)
   # the parser is compiled in, so that it carries the fuzzer's coverage instrumentation
   add_executable(fuzz_events ${CMAKE_SOURCE_DIR}/fuzz/fuzz_events.c
                  ${CMAKE_SOURCE_DIR}/firmware/kiosk_events.c)
-  target_include_directories(fuzz_events PRIVATE ${CMAKE_SOURCE_DIR}/firmware ${CMAKE_SOURCE_DIR}/src)
+  target_include_directories(fuzz_events PRIVATE ${CMAKE_SOURCE_DIR}/firmware ${CMAKE_SOURCE_DIR}/src
+                                             ${CMAKE_SOURCE_DIR}/io)
   target_compile_options(fuzz_events PRIVATE -fsanitize=fuzzer,address,undefined
                          -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(fuzz_events PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -7,7 +7,8 @@ if(VL_FUZZ AND NOT VL_CORE_ONLY)
       -fno-omit-frame-pointer)
   add_executable(fuzz_hid ${CMAKE_SOURCE_DIR}/fuzz/fuzz_hid.c
                  ${CMAKE_SOURCE_DIR}/firmware/knobs_hid_desc.c)
-  target_include_directories(fuzz_hid PRIVATE ${CMAKE_SOURCE_DIR}/firmware ${CMAKE_SOURCE_DIR}/src)
+  target_include_directories(fuzz_hid PRIVATE ${CMAKE_SOURCE_DIR}/firmware ${CMAKE_SOURCE_DIR}/src
+                                           ${CMAKE_SOURCE_DIR}/io)
   target_compile_options(fuzz_hid PRIVATE ${VL_FUZZ_RUN_FLAGS})
   target_link_options(fuzz_hid PRIVATE -fsanitize=fuzzer,address,undefined)
   add_test(NAME hid_fuzz_seeds COMMAND fuzz_hid -runs=0 ${CMAKE_SOURCE_DIR}/fuzz/corpus/hid)
